@@ -1,7 +1,10 @@
 // common.wgsl — shared declarations for every hydro kernel (prepended by the host).
 //
-// Layout: every field is a plane of B members × nr rows × nphi columns, memory
-// `(b*nr + j)*nphi + i` (PHYSICS.md). A thread owns a run of `seg_len` cells of one
+// Layout: every field is a plane of B members × nr rows × nphi columns, cell
+// `(b*nr + j)*nphi + i` (PHYSICS.md); the fields a kernel reads together are packed
+// into one vec4 per cell, because a software adapter pays per load instruction
+// (lavapipe walks the lanes one by one for every non-uniform load, whatever its
+// width: a vec4 costs under twice a scalar). A thread owns a run of `seg_len` cells of one
 // row and walks along φ, keeping what it still needs in registers: each value is
 // read about once, and threads never wait for each other. A dispatch covers
 // (rows × runs, 1, members). `real` is f32, or f64 where the adapter has SHADER_F64: no
@@ -54,7 +57,7 @@ struct Object {
     present: real,      // 1 if the slot is used
 }
 
-// Radial profiles: NPROF planes of nr values per member, then the angle tables.
+// Radial profiles: NPROF planes of nr values per member.
 const P_RC: u32 = 0u;       // cell-centre radius r_j
 const P_RF: u32 = 1u;       // inner-face radius r_{j-1/2}
 const P_CS2: u32 = 2u;      // c_s² at r_j
@@ -75,15 +78,19 @@ const NPROF: u32 = 15u;
 
 @group(0) @binding(0) var<uniform> grid: Grid;
 @group(0) @binding(1) var<storage, read> geom: array<real>;
-@group(0) @binding(2) var<storage, read_write> cons: array<real>;   // Σ, Σ v_r⁻, Σ v_r⁺, Σ δℓ⁻, Σ δℓ⁺
-@group(0) @binding(3) var<storage, read_write> vel: array<real>;    // v_r, δv
-@group(0) @binding(4) var<storage, read_write> star: array<real>;   // Σ*, v_r*, δv* after the source step
+// The conservative state between steps: (Σ, Σ v_r⁻, Σ v_r⁺, Σ δℓ⁻) per cell, and Σ δℓ⁺.
+@group(0) @binding(2) var<storage, read_write> cons: array<vec4<real>>;
+@group(0) @binding(3) var<storage, read_write> cons_l: array<real>;
+// After the source step: (Σ*, v_r* on the inner face, δv* on the left face, 0).
+@group(0) @binding(4) var<storage, read_write> star: array<vec4<real>>;
 @group(0) @binding(5) var<storage, read> objects: array<Object>;
 @group(0) @binding(6) var<storage, read_write> torque: array<real>; // see torque layout below
 @group(0) @binding(7) var<storage, read_write> aux: array<f32>;     // per-row orbital-advection shifts
 // status: [0] first bad step (complement), [1 + b] CFL inverse time of member b (bits),
 // [1 + nmem + s] first bad cell of step s (complement); cleared every interval.
 @group(0) @binding(8) var<storage, read_write> status: array<atomic<u32>>;
+// (cos φ, sin φ) at the cell centre and at the left face φ_i = iΔφ, per column.
+@group(0) @binding(9) var<storage, read> angles: array<vec4<real>>;
 @group(1) @binding(0) var<uniform> step: Step;
 
 fn plane() -> u32 {
@@ -105,12 +112,6 @@ fn grid_dphi() -> real {
 
 fn step_dt() -> real {
     return real(step.dt_hi) + real(step.dt_lo);
-}
-
-// cos φ and sin φ at cell centres (kind 0) and at the azimuthal faces φ_i = iΔφ (kind 1).
-fn trig(kind: u32, i: u32) -> vec2<real> {
-    let base = grid.nmem * NPROF * grid.nr + kind * 2u * grid.nphi;
-    return vec2<real>(geom[base + i], geom[base + grid.nphi + i]);
 }
 
 // The run of cells a marching thread owns: member b, row j, columns [i0, i1).

@@ -74,60 +74,58 @@ fn rc_of(b: u32, j: i32) -> real {
     return prof(b, P_RC, u32(j));
 }
 
+// Row j + d of column c, clamped to the grid (the caller masks rows outside).
+fn cons_at(b: u32, j: i32, d: i32, c: u32) -> u32 {
+    return cell(b, u32(clamp(j + d, 0, i32(grid.nr) - 1)), c);
+}
+
 // Σ and Σ δℓ⁺ of rows j−1, j, j+1 in column c (ghost rows: Σ extrapolated, δℓ = 0).
 fn load_partial(b: u32, j: i32, c: u32, k: RowC) -> Col {
-    let n = plane();
     let nr = i32(grid.nr);
     var col: Col;
-    let c0 = cell(b, u32(j), c);
-    col.s.y = cons[c0];
-    col.lp.y = cons[c0 + 4u * n];
-    if (j >= 1) {
-        col.s.x = cons[c0 - grid.nphi];
-        col.lp.x = cons[c0 - grid.nphi + 4u * n];
-    } else {
-        col.s.x = col.s.y * k.ghost.x;
-        col.lp.x = real(0.0);
-    }
-    if (j + 1 < nr) {
-        col.s.z = cons[c0 + grid.nphi];
-        col.lp.z = cons[c0 + grid.nphi + 4u * n];
-    } else {
-        col.s.z = col.s.y * k.ghost.y;
-        col.lp.z = real(0.0);
-    }
+    let below = j >= 1;
+    let above = j + 1 < nr;
+    let s0 = cons[cons_at(b, j, 0, c)].x;
+    col.s = vec3<real>(
+        select(s0 * k.ghost.x, cons[cons_at(b, j, -1, c)].x, below),
+        s0,
+        select(s0 * k.ghost.y, cons[cons_at(b, j, 1, c)].x, above),
+    );
+    col.lp = vec3<real>(
+        select(real(0.0), cons_l[cons_at(b, j, -1, c)], below),
+        cons_l[cons_at(b, j, 0, c)],
+        select(real(0.0), cons_l[cons_at(b, j, 1, c)], above),
+    );
     return col;
 }
 
-// Column c with its face velocities; `prev` is column c−1.
+// Column c with its face velocities; `prev` is column c−1 (its Σ, Σ δℓ⁺ and v_r).
 fn load_col(b: u32, j: i32, c: u32, prev: Col, k: RowC) -> Col {
-    let n = plane();
     let nr = i32(grid.nr);
-    var col = load_partial(b, j, c, k);
-    let c0 = cell(b, u32(j), c);
-    // v_r on faces j−1, j, j+1: (Σv_r⁺ below + Σv_r⁻ above)/(Σ below + Σ above).
-    col.vr = vec3<real>(0.0);
-    if (j - 1 >= 1) {
-        let cm2 = c0 - 2u * grid.nphi;
-        col.vr.x = (cons[cm2 + 2u * n] + cons[c0 - grid.nphi + n]) / (cons[cm2] + col.s.x);
-    }
-    if (j >= 1) {
-        col.vr.y = (cons[c0 - grid.nphi + 2u * n] + cons[c0 + n]) / (col.s.x + col.s.y);
-    }
-    if (j + 1 < nr) {
-        col.vr.z = (cons[c0 + 2u * n] + cons[c0 + grid.nphi + n]) / (col.s.y + col.s.z);
-    }
-    // δv on the left face: (Σδℓ⁺ of c−1 + Σδℓ⁻ of c)/(r (Σ of c−1 + Σ of c)).
-    var lm = vec3<real>(0.0, cons[c0 + 3u * n], 0.0);
-    var real_row = vec3<real>(0.0, 1.0, 0.0);
-    if (j >= 1) {
-        lm.x = cons[c0 - grid.nphi + 3u * n];
-        real_row.x = real(1.0);
-    }
-    if (j + 1 < nr) {
-        lm.z = cons[c0 + grid.nphi + 3u * n];
-        real_row.z = real(1.0);
-    }
+    let below = j >= 1;
+    let above = j + 1 < nr;
+    // Four vec4 and three scalar loads: rows j−2..j+1 of (Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻),
+    // rows j−1..j+1 of Σδℓ⁺.
+    let q2 = cons[cons_at(b, j, -2, c)];
+    let q1 = cons[cons_at(b, j, -1, c)];
+    let q0 = cons[cons_at(b, j, 0, c)];
+    let q3 = cons[cons_at(b, j, 1, c)];
+    var col: Col;
+    col.s = vec3<real>(select(q0.x * k.ghost.x, q1.x, below), q0.x, select(q0.x * k.ghost.y, q3.x, above));
+    col.lp = vec3<real>(
+        select(real(0.0), cons_l[cons_at(b, j, -1, c)], below),
+        cons_l[cons_at(b, j, 0, c)],
+        select(real(0.0), cons_l[cons_at(b, j, 1, c)], above),
+    );
+    // v_r on faces j−1, j, j+1: (Σv_r⁺ below + Σv_r⁻ above)/(Σ below + Σ above); walls 0.
+    col.vr = vec3<real>(
+        select(real(0.0), (q2.z + q1.y) / (q2.x + col.s.x), j - 1 >= 1),
+        select(real(0.0), (q1.z + q0.y) / (col.s.x + col.s.y), below),
+        select(real(0.0), (q0.z + q3.y) / (col.s.y + col.s.z), above),
+    );
+    // δv on the left face: (Σδℓ⁺ of c−1 + Σδℓ⁻ of c)/(r (Σ of c−1 + Σ of c)); ghost rows 0.
+    let lm = vec3<real>(select(real(0.0), q1.w, below), q0.w, select(real(0.0), q3.w, above));
+    let real_row = vec3<real>(select(real(0.0), real(1.0), below), real(1.0), select(real(0.0), real(1.0), above));
     col.dv = real_row * (prev.lp + lm) / (k.rc * (prev.s + col.s));
     // τ_rφ at the corners on this column's left edge (faces j and j+1).
     col.k = vec2<real>(
@@ -178,7 +176,6 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i0 = me.i0;
     let i1 = me.i1;
     let j = i32(ju);
-    let n = plane();
     let dt = step_dt();
     let dr = grid_dr();
     let dphi = grid_dphi();
@@ -210,7 +207,7 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     var prev = load_col(b, j, wrap(i32(i0) - 1), load_partial(b, j, wrap(i32(i0) - 2), rk), rk);
     var phi_left: array<real, NOBJ>;
     {
-        let t = trig(0u, wrap(i32(i0) - 1));
+        let t = angles[wrap(i32(i0) - 1)];
         for (var k = 0u; k < nobj; k++) {
             let o = objs[k];
             let dx = rc * t.x - real(o.x);
@@ -239,8 +236,9 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
             let cur = prev;
             let i = c - 1u;
             let ci = cell(b, ju, i);
-            let tc = trig(0u, i);
-            let tf = trig(1u, i);
+            let ang = angles[i];
+            let tc = ang.xy;
+            let tf = ang.zw;
             let s = cur.s.y;
             let s_jm = cur.s.x;
             let s_im = s_left;
@@ -304,9 +302,7 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
             // Wave-killing zones: q ← (q τ + q0 dt)/(τ + dt), q0 = Σ0, 0, 0.
             dv_new = dv_new - dv_new * kc / (real(1.0) + kc);
             let s_new = s + (sig0 - s) * kc / (real(1.0) + kc);
-            star[ci] = s_new;
-            star[ci + n] = vr_new;
-            star[ci + 2u * n] = dv_new;
+            star[ci] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
 
             // CFL inverse time (FARGO3D's cfl.c terms combined in quadrature).
             let c2 = abs(f32(cur.dv.y)) / f32(rc * dphi);

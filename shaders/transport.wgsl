@@ -36,26 +36,26 @@ struct RCol {
     w: real,
 }
 
+// One vec4 load per row (Σ*, v_r*, δv*), and v_r* alone for row j+3.
 fn load_tcol(b: u32, j: i32, c: u32) -> TCol {
-    let n = plane();
     let nr = i32(grid.nr);
     var t: TCol;
-    for (var d = 0; d < 6; d++) {
+    for (var d = 0; d < 5; d++) {
         let row = j + d - 2;
-        let cc = cell(b, u32(clamp(row, 0, nr - 1)), c);
-        let v = select(real(0.0), star[cc + n], row > 0 && row < nr);
+        let q = star[cell(b, u32(clamp(row, 0, nr - 1)), c)];
+        let v = select(real(0.0), q.y, row > 0 && row < nr);
         if (d < 4) {
-            t.s[d] = star[cc];
+            t.s[d] = q.x;
             t.vr[d] = v;
-            t.dv[d] = star[cc + 2u * n];
-        } else if (d == 4) {
-            t.s4 = star[cc];
-            t.vr4.x = v;
-            t.dv4 = star[cc + 2u * n];
+            t.dv[d] = q.z;
         } else {
-            t.vr4.y = v;
+            t.s4 = q.x;
+            t.vr4.x = v;
+            t.dv4 = q.z;
         }
     }
+    let row = j + 3;
+    t.vr4.y = select(real(0.0), star[cell(b, u32(clamp(row, 0, nr - 1)), c)].y, row < nr);
     return t;
 }
 
@@ -173,7 +173,6 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     let b = me.b;
     let ju = me.j;
     let j = i32(ju);
-    let n = plane();
     let dt = step_dt();
     let dphi = grid_dphi();
     let i0 = i32(me.i0);
@@ -226,11 +225,8 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
                 mqa -= flux * qf;
             }
             let dest = cell(b, ju, wrap(x + shift));
-            cons[dest] = ma;
-            cons[dest + n] = mqa.x;
-            cons[dest + 2u * n] = mqa.y;
-            cons[dest + 3u * n] = mqa.z;
-            cons[dest + 4u * n] = mqa.w;
+            cons[dest] = vec4<real>(ma, mqa.x, mqa.y, mqa.z);
+            cons_l[dest] = mqa.w;
             let bits = bitcast<u32>(f32(ma));
             if (!(ma > real(0.0)) || (bits & 0x7f800000u) == 0x7f800000u) {
                 // atomicMax of the complement = the first step, then the first cell (cleared to 0).

@@ -85,9 +85,11 @@ pub struct IntervalReport {
 struct Buffers {
     grid: wgpu::Buffer,
     geom: wgpu::Buffer,
+    /// (Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻) per cell, then Σδℓ⁺ (common.wgsl).
     cons: wgpu::Buffer,
-    vel: wgpu::Buffer,
+    cons_l: wgpu::Buffer,
     star: wgpu::Buffer,
+    angles: wgpu::Buffer,
     objects: wgpu::Buffer,
     torque: wgpu::Buffer,
     aux: wgpu::Buffer,
@@ -321,12 +323,16 @@ impl Ensemble {
         };
         let q = &self.gpu.queue;
         q.write_buffer(&self.bufs.grid, 0, bytemuck::bytes_of(&grid));
-        let mut geom = Vec::with_capacity(nm * NPROF * g.nr + 4 * g.nphi);
+        let mut geom = Vec::with_capacity(nm * NPROF * g.nr);
         for m in &self.members {
             geom.extend(member_profiles(&m.cfg));
         }
-        geom.extend(angle_tables(g));
         q.write_buffer(&self.bufs.geom, 0, &real_bytes(&geom, self.precision));
+        q.write_buffer(
+            &self.bufs.angles,
+            0,
+            &real_bytes(&angle_tables(g), self.precision),
+        );
     }
 
     /// Cells of one field plane (all members).
@@ -355,19 +361,40 @@ impl Ensemble {
 
     /// Replace the conservative state (5 planes: Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻, Σδℓ⁺).
     pub fn upload_cons(&self, cons: &[f64]) {
-        assert_eq!(cons.len(), 5 * self.plane());
-        self.gpu
-            .queue
-            .write_buffer(&self.bufs.cons, 0, &real_bytes(cons, self.precision));
+        let n = self.plane();
+        assert_eq!(cons.len(), 5 * n);
+        let packed: Vec<f64> = (0..n)
+            .flat_map(|c| (0..4).map(move |f| cons[c + f * n]))
+            .collect();
+        let q = &self.gpu.queue;
+        q.write_buffer(&self.bufs.cons, 0, &real_bytes(&packed, self.precision));
+        q.write_buffer(
+            &self.bufs.cons_l,
+            0,
+            &real_bytes(&cons[4 * n..], self.precision),
+        );
     }
 
-    /// Read the conservative state back (blocking; for snapshots and checkpoints).
+    /// Read the conservative state back as 5 planes (blocking; snapshots, checkpoints).
     pub fn download_cons(&self) -> Vec<f64> {
-        let bytes = self.real_size() * 5 * self.plane() as u64;
-        real_values(
-            &self.gpu.read_buffer(&self.bufs.cons, 0, bytes),
+        let n = self.plane();
+        let rs = self.real_size();
+        let packed = real_values(
+            &self.gpu.read_buffer(&self.bufs.cons, 0, rs * 4 * n as u64),
             self.precision,
-        )
+        );
+        let last = real_values(
+            &self.gpu.read_buffer(&self.bufs.cons_l, 0, rs * n as u64),
+            self.precision,
+        );
+        let mut cons = vec![0.0; 5 * n];
+        for c in 0..n {
+            for f in 0..4 {
+                cons[c + f * n] = packed[4 * c + f];
+            }
+        }
+        cons[4 * n..].copy_from_slice(&last);
+        cons
     }
 
     /// Σ, v_r (inner faces) and v_φ (azimuthal faces) of every member, in f64.
@@ -406,6 +433,8 @@ impl Ensemble {
         let mut enc = self.gpu.device.create_command_encoder(&Default::default());
         for (a, b) in [
             (&old.cons, &self.bufs.cons),
+            (&old.cons_l, &self.bufs.cons_l),
+            (&old.angles, &self.bufs.angles),
             (&old.geom, &self.bufs.geom),
             (&old.grid, &self.bufs.grid),
         ] {
@@ -716,14 +745,11 @@ impl Buffers {
                     | wgpu::BufferUsages::COPY_DST
                     | wgpu::BufferUsages::COPY_SRC,
             ),
-            geom: mk(
-                "geom",
-                (nm * NPROF * g.nr + 4 * g.nphi) as u64 * rs,
-                storage,
-            ),
-            cons: mk("cons", 5 * plane * rs, storage),
-            vel: mk("vel", 2 * plane * rs, storage),
-            star: mk("star", 3 * plane * rs, storage),
+            geom: mk("geom", (nm * NPROF * g.nr) as u64 * rs, storage),
+            cons: mk("cons", 4 * plane * rs, storage),
+            cons_l: mk("cons_l", plane * rs, storage),
+            star: mk("star", 4 * plane * rs, storage),
+            angles: mk("angles", 4 * g.nphi as u64 * rs, storage),
             objects: mk("objects", (capacity * nm * MAXOBJ * 8) as u64 * rs, storage),
             torque: mk("torque", torque_len, storage),
             aux: mk("aux", aux_len, storage),
@@ -784,6 +810,7 @@ impl Pipelines {
                 storage(6, false),
                 storage(7, false),
                 storage(8, false),
+                storage(9, true),
             ],
         });
         let layout1 = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -856,12 +883,13 @@ fn bind_groups(gpu: &Gpu, p: &Pipelines, b: &Buffers) -> (wgpu::BindGroup, wgpu:
             entry(0, &b.grid),
             entry(1, &b.geom),
             entry(2, &b.cons),
-            entry(3, &b.vel),
+            entry(3, &b.cons_l),
             entry(4, &b.star),
             entry(5, &b.objects),
             entry(6, &b.torque),
             entry(7, &b.aux),
             entry(8, &b.status),
+            entry(9, &b.angles),
         ],
     });
     let bg1 = d.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -183,14 +183,15 @@ pub fn member_profiles(cfg: &Config) -> Vec<f64> {
     p
 }
 
-/// cos, sin at cell centres, then at azimuthal faces φ = iΔφ.
+/// Per column: cos, sin at the cell centre, then at the left face φ = iΔφ (one vec4,
+/// read in one load).
 pub fn angle_tables(g: &Radii) -> Vec<f64> {
-    let mut t = Vec::with_capacity(4 * g.nphi);
-    t.extend((0..g.nphi).map(|i| g.phi(i).cos()));
-    t.extend((0..g.nphi).map(|i| g.phi(i).sin()));
-    t.extend((0..g.nphi).map(|i| (i as f64 * g.dphi).cos()));
-    t.extend((0..g.nphi).map(|i| (i as f64 * g.dphi).sin()));
-    t
+    (0..g.nphi)
+        .flat_map(|i| {
+            let (fc, ff) = (g.phi(i), i as f64 * g.dphi);
+            [fc.cos(), fc.sin(), ff.cos(), ff.sin()]
+        })
+        .collect()
 }
 
 #[cfg(test)]
