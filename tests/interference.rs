@@ -219,10 +219,11 @@ fn off_resonance_the_passive_torque_averages_to_zero_while_its_instantaneous_val
 
 #[test]
 fn interference_torque_is_linear_in_the_outer_planets_mass() {
-    // scan --vary planet.A.mass=3e-5,6e-5: both pairs and both B-alone runs in one
+    // scan --vary planet.A.mass=1.5e-5,3e-5: both pairs and both B-alone runs in one
     // ensemble. τ_int ∝ μ_A in linear theory; the corrections are the disc's
-    // nonlinear response, of order μ_A/h³ (0.24 and 0.48 thermal masses) times the
-    // small wave amplitude at B's orbit: 10% allowed (measured 3% at 32×64).
+    // nonlinear response, of order μ_A/h³ (0.12 and 0.24 thermal masses). Measured at
+    // 32×64: ratio 1.95 (f32), 1.93 (f64); 10% allowed. With 3e-5 and 6e-5 (0.48
+    // thermal masses) the ratio falls to 1.80: out of the linear regime.
     let _g = gpu_lock();
     let dir = fresh_dir("mass");
     ok(&lindblad(&[
@@ -238,7 +239,7 @@ fn interference_torque_is_linear_in_the_outer_planets_mass() {
         "--set",
         "run.output_every=0.5",
         "--vary",
-        "planet.A.mass=3e-5,6e-5",
+        "planet.A.mass=1.5e-5,3e-5",
         "--quiet",
         "--out",
         dir.to_str().unwrap(),
@@ -252,7 +253,10 @@ fn interference_torque_is_linear_in_the_outer_planets_mass() {
     let t2 = num(&p[1], "interference_B");
     // B alone does not know about A: identical in both points, bit for bit.
     assert_eq!(num(&p[0], "torque_B_single"), num(&p[1], "torque_B_single"));
-    eprintln!("τ_int(3e-5) {t1:e}, τ_int(6e-5) {t2:e}, ratio {}", t2 / t1);
+    eprintln!(
+        "τ_int(1.5e-5) {t1:e}, τ_int(3e-5) {t2:e}, ratio {}",
+        t2 / t1
+    );
     assert!((t2 / t1 - 2.0).abs() < 0.2, "ratio {}", t2 / t1);
     assert!(dir.join("scan.csv").is_file() && dir.join("tau_int.png").is_file());
     let _ = std::fs::remove_dir_all(&dir);
