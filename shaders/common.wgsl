@@ -138,9 +138,11 @@ fn run_valid(gid: vec3<u32>) -> bool {
     return gid.x < grid.nr * grid.nchunk;
 }
 
+// Column index i ∈ [−nφ, 2nφ) brought into [0, nφ). No integer division: SIMD has
+// none, and a software adapter would run it lane by lane for every cell.
 fn wrap(i: i32) -> u32 {
     let n = i32(grid.nphi);
-    return u32(((i % n) + n) % n);
+    return u32(select(select(i, i - n, i >= n), i + n, i < 0));
 }
 
 fn cell(b: u32, j: u32, i: u32) -> u32 {

@@ -39,6 +39,11 @@ struct RowC {
     nu_f: vec2<real>,       // ν at faces j, j+1
     shear0: vec2<real>,     // r ∂(v_φ0/r)/∂r at faces j, j+1
     ghost: vec2<real>,      // Σ ghost ratios inside, outside
+    // Reciprocals, so that the per-cell work multiplies instead of dividing:
+    inv_rc: vec3<real>,     // 1/r of rows j−1, j, j+1
+    inv_rfdphi: vec2<real>, // 1/(r_f Δφ) of faces j, j+1
+    inv_dr: real,
+    inv_dphi: real,
 }
 
 fn row_consts(b: u32, j: i32) -> RowC {
@@ -60,6 +65,10 @@ fn row_consts(b: u32, j: i32) -> RowC {
         k.shear0.y = prof(b, P_SHEAR0, u32(j + 1));
     }
     k.ghost = vec2<real>(prof(b, P_MISC, 0u), prof(b, P_MISC, 1u));
+    k.inv_rc = real(1.0) / k.rc;
+    k.inv_rfdphi = real(1.0) / (k.rf * grid_dphi());
+    k.inv_dr = real(1.0) / dr;
+    k.inv_dphi = real(1.0) / grid_dphi();
     return k;
 }
 
@@ -129,39 +138,39 @@ fn load_col(b: u32, j: i32, c: u32, prev: Col, k: RowC) -> Col {
     col.dv = real_row * (prev.lp + lm) / (k.rc * (prev.s + col.s));
     // τ_rφ at the corners on this column's left edge (faces j and j+1).
     col.k = vec2<real>(
-        corner_stress(k.rf.x, k.nu_f.x, k.shear0.x, k.rc.y, k.rc.x,
-            col.s.y + col.s.x + prev.s.y + prev.s.x, col.dv.y, col.dv.x, col.vr.y, prev.vr.y),
-        corner_stress(k.rf.y, k.nu_f.y, k.shear0.y, k.rc.z, k.rc.y,
-            col.s.z + col.s.y + prev.s.z + prev.s.y, col.dv.z, col.dv.y, col.vr.z, prev.vr.z),
+        corner_stress(k, 0u, col.s.y + col.s.x + prev.s.y + prev.s.x, col.dv.y, col.dv.x, col.vr.y, prev.vr.y),
+        corner_stress(k, 1u, col.s.z + col.s.y + prev.s.z + prev.s.y, col.dv.z, col.dv.y, col.vr.z, prev.vr.z),
     );
     return col;
 }
 
-// At the centre of row j: (τ_rr, τ_φφ, q_r, q_φ) — viscous stresses and the
-// von Neumann–Richtmyer pressures — from the face velocities around the cell.
-fn centre_stress(rc: real, nu: real, s: real, vin: real, vout: real, dvi: real, dvo: real) -> vec4<real> {
+// At the centre of row j + d (d = 0: row j−1, d = 1: row j): (τ_rr, τ_φφ, q_r, q_φ) —
+// viscous stresses and the von Neumann–Richtmyer pressures — from the face
+// velocities around the cell.
+fn centre_stress(k: RowC, d: u32, s: real, vin: real, vout: real, dvi: real, dvo: real) -> vec4<real> {
     let dr = grid_dr();
-    let dphi = grid_dphi();
+    let rc = k.rc[d];
+    let inv_rc = k.inv_rc[d];
+    let nu = k.nu_c[d];
     let rin = rc - real(0.5) * dr;
     let rout = rc + real(0.5) * dr;
     let dvr = vout - vin;
     let dvp = dvo - dvi;
-    let div = (rout * vout - rin * vin) / (rc * dr) + dvp / (rc * dphi);
-    let trr = real(2.0) * s * nu * (dvr / dr - div / real(3.0));
-    let tpp = real(2.0) * s * nu * (dvp / (rc * dphi) + real(0.5) * (vin + vout) / rc - div / real(3.0));
+    let dvp_r = dvp * inv_rc * k.inv_dphi;
+    let div = (rout * vout - rin * vin) * inv_rc * k.inv_dr + dvp_r;
+    let trr = real(2.0) * s * nu * (dvr * k.inv_dr - div * real(1.0 / 3.0));
+    let tpp = real(2.0) * s * nu * (dvp_r + real(0.5) * (vin + vout) * inv_rc - div * real(1.0 / 3.0));
     let c2 = real(grid.cvnr * grid.cvnr);
     let qr = c2 * s * min(dvr, real(0.0)) * min(dvr, real(0.0));
     let qp = c2 * s * min(dvp, real(0.0)) * min(dvp, real(0.0));
     return vec4<real>(trr, tpp, qr, qp);
 }
 
-// τ_rφ at the corner (r_{J-1/2}, φ_{i-1/2}) of face radius rf (ν, background shear,
-// centre radii above and below): the four cells' Σ summed, δv above and below,
-// v_r right and left.
-fn corner_stress(rf: real, nu: real, shear0: real, rc_up: real, rc_dn: real,
-                 s4: real, dv_up: real, dv_dn: real, vr_here: real, vr_left: real) -> real {
-    let shear = shear0 + rf * (dv_up / rc_up - dv_dn / rc_dn) / grid_dr();
-    return nu * real(0.25) * s4 * (shear + (vr_here - vr_left) / (rf * grid_dphi()));
+// τ_rφ at the corner (r_{J−1/2}, φ_{i−1/2}) of face J = j + f (f = 0, 1): the four
+// cells' Σ summed, δv above and below, v_r right and left.
+fn corner_stress(k: RowC, f: u32, s4: real, dv_up: real, dv_dn: real, vr_here: real, vr_left: real) -> real {
+    let shear = k.shear0[f] + k.rf[f] * (dv_up * k.inv_rc[f + 1u] - dv_dn * k.inv_rc[f]) * k.inv_dr;
+    return k.nu_f[f] * real(0.25) * s4 * (shear + (vr_here - vr_left) * k.inv_rfdphi[f]);
 }
 
 @compute @workgroup_size(WG_SIZE)
@@ -185,8 +194,17 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let rcm = rk.rc.x;
     let cs2 = prof(b, P_CS2, ju);
     let cs2m = prof(b, P_CS2, max(ju, 1u) - 1u);
+    // Wave-killing zones: q ← (q τ + q0 dt)/(τ + dt), i.e. q ← q + (q0 − q) k/(1 + k).
     let kc = dt * prof(b, P_DAMPC, ju);
     let kr = dt * prof(b, P_DAMPF, ju);
+    let damp_c = kc / (real(1.0) + kc);
+    let damp_r = kr / (real(1.0) + kr);
+    let inv_dr = rk.inv_dr;
+    let inv_rf = real(1.0) / rf;
+    let inv_rdphi = rk.inv_rc.y * rk.inv_dphi;
+    let inv_rfdr = inv_rf * inv_dr;
+    let inv_rfdphi = rk.inv_rfdphi.x;
+    let inv_rc2dr = rk.inv_rc.y * rk.inv_rc.y * inv_dr;
     let sig0 = prof(b, P_SIG0, ju);
     let vbar0 = prof(b, P_VBAR0, ju);
     let a0f = prof(b, P_A0F, ju);
@@ -229,8 +247,8 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
         let next = load_col(b, j, wrap(i32(c)), prev, rk);
         // centre stresses of the column left of `next`, now that its right face is known
         let cm = select(vec4<real>(0.0),
-            centre_stress(rk.rc.x, rk.nu_c.x, prev.s.x, prev.vr.x, prev.vr.y, prev.dv.x, next.dv.x), j >= 1);
-        let c0 = centre_stress(rk.rc.y, rk.nu_c.y, prev.s.y, prev.vr.y, prev.vr.z, prev.dv.y, next.dv.y);
+            centre_stress(rk, 0u, prev.s.x, prev.vr.x, prev.vr.y, prev.dv.x, next.dv.x), j >= 1);
+        let c0 = centre_stress(rk, 1u, prev.s.y, prev.vr.y, prev.vr.z, prev.dv.y, next.dv.y);
         if (c > i0) {
             // ---- update cell (j, i), i = c − 1: `cur` is column i, `next` column i+1
             let cur = prev;
@@ -259,9 +277,9 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
                     let dym = rcm * tc.y - real(o.y);
                     let phim = -real(o.mu) / sqrt(dxm * dxm + dym * dym + real(o.eps2));
                     if (j > 0) {
-                        ar -= (phi0 - phim) / dr;
+                        ar -= (phi0 - phim) * inv_dr;
                     }
-                    ap -= (phi0 - phi_left[k]) / (rc * dphi);
+                    ap -= (phi0 - phi_left[k]) * inv_rdphi;
                     phi_left[k] = phi0;
                     // Indirect term μ (r·r_p)/|r_p|³: a uniform acceleration −μ r_p/|r_p|³.
                     let gx = -real(o.ind) * real(o.x);
@@ -280,36 +298,33 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
             let sc = c0;
             var vr_new = real(0.0);
             if (j > 0) {
-                let rho_f = real(0.5) * (s + s_jm);
+                let inv_rho_f = real(2.0) / (s + s_jm);
                 let dbar = real(0.25) * (cur.dv.y + next.dv.y + cur.dv.x + next.dv.x);
-                var a = a0f + (real(2.0) * vbar0 * dbar + dbar * dbar) / rf;
-                a -= (cs2 * s - cs2m * s_jm) / (dr * rho_f);
-                let visc = (rc * sc.x - rcm * cm.x) / (rf * dr)
-                    + (next.k.x - cur.k.x) / (rf * dphi)
-                    - real(0.5) * (sc.y + cm.y) / rf;
-                a += visc / rho_f;
-                a -= (sc.z - cm.z) / (dr * rho_f);
+                var a = a0f + (real(2.0) * vbar0 * dbar + dbar * dbar) * inv_rf;
+                let visc = (rc * sc.x - rcm * cm.x) * inv_rfdr
+                    + (next.k.x - cur.k.x) * inv_rfdphi
+                    - real(0.5) * (sc.y + cm.y) * inv_rf;
+                // pressure, viscous stress and artificial pressure, per unit face density
+                a += (visc - (cs2 * s - cs2m * s_jm + sc.z - cm.z) * inv_dr) * inv_rho_f;
                 vr_new = cur.vr.y + dt * (a + ar);
-                vr_new = vr_new - vr_new * kr / (real(1.0) + kr);
+                vr_new = vr_new - vr_new * damp_r;
             }
-            let rho_p = real(0.5) * (s + s_im);
-            var apt = -cs2 * (s - s_im) / (rc * dphi * rho_p);
+            let inv_rho_p = real(2.0) / (s + s_im);
             let rout = rc + real(0.5) * dr;
-            let viscp = (rout * rout * cur.k.y - rf * rf * cur.k.x) / (rc * rc * dr) + (sc.y - c_left.y) / (rc * dphi);
-            apt += viscp / rho_p;
-            apt -= (sc.w - c_left.w) / (rc * dphi * rho_p);
+            let viscp = (rout * rout * cur.k.y - rf * rf * cur.k.x) * inv_rc2dr + (sc.y - c_left.y) * inv_rdphi;
+            let apt = (viscp - (cs2 * (s - s_im) + sc.w - c_left.w) * inv_rdphi) * inv_rho_p;
             var dv_new = cur.dv.y + dt * (apt + ap);
-            // Wave-killing zones: q ← (q τ + q0 dt)/(τ + dt), q0 = Σ0, 0, 0.
-            dv_new = dv_new - dv_new * kc / (real(1.0) + kc);
-            let s_new = s + (sig0 - s) * kc / (real(1.0) + kc);
+            // Wave-killing zones, q0 = Σ0, 0, 0 (de Val-Borro et al. 2006).
+            dv_new = dv_new - dv_new * damp_c;
+            let s_new = s + (sig0 - s) * damp_c;
             star[ci] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
 
             // CFL inverse time (FARGO3D's cfl.c terms combined in quadrature).
-            let c2 = abs(f32(cur.dv.y)) / f32(rc * dphi);
-            let c3 = abs(f32(cur.vr.y)) / f32(dr);
+            let c2 = abs(f32(cur.dv.y)) * f32(inv_rdphi);
+            let c3 = abs(f32(cur.vr.y)) * f32(inv_dr);
             let dvr = f32(cur.vr.z - cur.vr.y);
             let dvp = f32(next.dv.y - cur.dv.y);
-            let c5 = 4.0 * grid.cvnr * grid.cvnr * max(max(-dvr / f32(dr), -dvp / f32(rc * dphi)), 0.0);
+            let c5 = 4.0 * grid.cvnr * grid.cvnr * max(max(-dvr * f32(inv_dr), -dvp * f32(inv_rdphi)), 0.0);
             inv_max = max(inv_max, c2 * c2 + c3 * c3 + c5 * c5);
         }
         s_left = prev.s.y;

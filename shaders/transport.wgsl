@@ -29,11 +29,14 @@ struct TCol {
     dv4: real,          //     row j+2
 }
 
-// Radial result of one column: Σ', the four specific quantities, δv*(j) on its left face.
+// Radial result of one column: Σ', the four specific quantities, δv*(j) on its left
+// face, and (once both neighbours are known) the azimuthal van Leer slopes of Σ', q.
 struct RCol {
     s: real,
     q: vec4<real>,
     w: real,
+    ss: real,
+    qs: vec4<real>,
 }
 
 // One vec4 load per row (Σ*, v_r*, δv*), and v_r* alone for row j+3.
@@ -66,6 +69,10 @@ struct RowT {
     lslope: vec3<real>,     // dℓ0/dr, rows j−1, j, j+1
     dl0: vec2<real>,        // ℓ0 jumps across faces j, j+1
     rf: vec2<real>,         // face radii j, j+1
+    // This step's constants of the row (multiplied, not divided, per cell):
+    dt_dr: real,            // Δt/Δr
+    flux: vec2<real>,       // Δt r_f Δφ / (r_j Δr Δφ), faces j, j+1
+    dt_rdphi: real,         // Δt/(r_j Δφ)
 }
 
 fn row_t(b: u32, j: i32) -> RowT {
@@ -86,6 +93,12 @@ fn row_t(b: u32, j: i32) -> RowT {
     let jp = u32(min(j + 1, nr - 1));
     k.dl0 = vec2<real>(prof(b, P_DL0, u32(j)), prof(b, P_DL0, jp));
     k.rf = vec2<real>(prof(b, P_RF, u32(j)), prof(b, P_RF, jp));
+    let dt = step_dt();
+    let dr = grid_dr();
+    let dphi = grid_dphi();
+    k.dt_dr = dt / dr;
+    k.flux = k.rf * dphi * dt / (k.rc.z * dr * dphi);
+    k.dt_rdphi = dt / (k.rc.z * dphi);
     return k;
 }
 
@@ -98,10 +111,9 @@ fn van_leer4(qm: vec4<real>, q0: vec4<real>, qp: vec4<real>) -> vec4<real> {
 
 // Radial transport of cell (j, column of `t`): fluxes through its inner face (j)
 // and outer face (j+1); `dvr` is δv* of the right neighbour column, rows j−2..j+2.
-fn radial_update(k: RowT, j: i32, t: TCol, dvr: vec4<real>, dvr4: real, dt: real) -> RCol {
+fn radial_update(k: RowT, j: i32, t: TCol, dvr: vec4<real>, dvr4: real) -> RCol {
     let nr = i32(grid.nr);
     let dr = grid_dr();
-    let dphi = grid_dphi();
     let rc0 = k.rc.x;
     let rc1 = k.rc.y;
     let rc2 = k.rc.z;
@@ -122,7 +134,6 @@ fn radial_update(k: RowT, j: i32, t: TCol, dvr: vec4<real>, dvr4: real, dt: real
     let qs1 = select(vec4<real>(0.0), van_leer4(q0, q1, q2), in1);
     let qs2 = select(vec4<real>(0.0), van_leer4(q1, q2, q3), in2);
     let qs3 = select(vec4<real>(0.0), van_leer4(q2, q3, q4), in3);
-    let area = rc2 * dr * dphi;
     let lsl1 = k.lslope.x;
     let lsl2 = k.lslope.y;
     let lsl3 = k.lslope.z;
@@ -132,14 +143,14 @@ fn radial_update(k: RowT, j: i32, t: TCol, dvr: vec4<real>, dvr4: real, dt: real
     if (j > 0) {
         let v = t.vr.z;
         let pos = v > real(0.0);
-        let frac = select(-real(0.5) * (real(1.0) + v * dt / dr), real(0.5) * (real(1.0) - v * dt / dr), pos);
+        let frac = select(-real(0.5) * (real(1.0) + v * k.dt_dr), real(0.5) * (real(1.0) - v * k.dt_dr), pos);
         let sf = select(t.s.z + frac * ss2, t.s.y + frac * ss1, pos);
         var qf = select(q2 + frac * qs2, q1 + frac * qs1, vec4<bool>(pos));
         // ℓ0 at the face relative to ℓ0 of this row: only the residual is stored.
         let l0 = select(frac * dr * lsl2, frac * dr * lsl1 - k.dl0.x, pos);
         qf.z += l0;
         qf.w += l0;
-        let flux = v * sf * k.rf.x * dphi * dt / area;
+        let flux = v * sf * k.flux.x;
         m += flux;
         mq += flux * qf;
     }
@@ -147,19 +158,19 @@ fn radial_update(k: RowT, j: i32, t: TCol, dvr: vec4<real>, dvr4: real, dt: real
     if (j + 1 < nr) {
         let v = t.vr.w;
         let pos = v > real(0.0);
-        let frac = select(-real(0.5) * (real(1.0) + v * dt / dr), real(0.5) * (real(1.0) - v * dt / dr), pos);
+        let frac = select(-real(0.5) * (real(1.0) + v * k.dt_dr), real(0.5) * (real(1.0) - v * k.dt_dr), pos);
         let sf = select(t.s.w + frac * ss3, t.s.z + frac * ss2, pos);
         var qf = select(q3 + frac * qs3, q2 + frac * qs2, vec4<bool>(pos));
         let l0 = select(frac * dr * lsl3 + k.dl0.y, frac * dr * lsl2, pos);
         qf.z += l0;
         qf.w += l0;
-        let flux = v * sf * k.rf.y * dphi * dt / area;
+        let flux = v * sf * k.flux.y;
         m -= flux;
         mq -= flux * qf;
     }
     var out: RCol;
     out.s = m;
-    out.q = mq / m;
+    out.q = mq * (real(1.0) / m);
     out.w = t.dv.z;
     return out;
 }
@@ -173,12 +184,11 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     let b = me.b;
     let ju = me.j;
     let j = i32(ju);
-    let dt = step_dt();
-    let dphi = grid_dphi();
     let i0 = i32(me.i0);
     let i1 = i32(me.i1);
-    let rc = prof(b, P_RC, ju);
-    let shift = i32(aux[2u * (b * grid.nr + ju)]);
+    let n = i32(grid.nphi);
+    // The whole-cell shift, brought into [0, nφ) once: it may be any size.
+    let shift = ((i32(aux[2u * (b * grid.nr + ju)]) % n) + n) % n;
     let wfrac = real(aux[2u * (b * grid.nr + ju) + 1u]);
     let rk = row_t(b, j);
 
@@ -195,7 +205,10 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
         w1 = w2;
         w2 = w3;
         w3 = w4;
-        w4 = radial_update(rk, j, prev, col.dv, col.dv4, dt);
+        w4 = radial_update(rk, j, prev, col.dv, col.dv4);
+        // w3 now has both neighbours: its azimuthal slopes, computed once per column
+        w3.ss = van_leer(w2.s, w3.s, w4.s);
+        w3.qs = van_leer4(w2.q, w3.q, w4.q);
         prev = col;
         let x = c - 3;
         if (x >= i0 && x < i1) {
@@ -204,22 +217,22 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
             var mqa = w2.q * ma;
             // left face: between w1 and w2
             {
-                let cour = (w2.w + wfrac) * dt / (rc * dphi);
+                let cour = (w2.w + wfrac) * rk.dt_rdphi;
                 let pos = cour > real(0.0);
                 let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
-                let sf = select(w2.s + frac * van_leer(w1.s, w2.s, w3.s), w1.s + frac * van_leer(w0.s, w1.s, w2.s), pos);
-                let qf = select(w2.q + frac * van_leer4(w1.q, w2.q, w3.q), w1.q + frac * van_leer4(w0.q, w1.q, w2.q), vec4<bool>(pos));
+                let sf = select(w2.s + frac * w2.ss, w1.s + frac * w1.ss, pos);
+                let qf = select(w2.q + frac * w2.qs, w1.q + frac * w1.qs, vec4<bool>(pos));
                 let flux = cour * sf;
                 ma += flux;
                 mqa += flux * qf;
             }
             // right face: between w2 and w3
             {
-                let cour = (w3.w + wfrac) * dt / (rc * dphi);
+                let cour = (w3.w + wfrac) * rk.dt_rdphi;
                 let pos = cour > real(0.0);
                 let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
-                let sf = select(w3.s + frac * van_leer(w2.s, w3.s, w4.s), w2.s + frac * van_leer(w1.s, w2.s, w3.s), pos);
-                let qf = select(w3.q + frac * van_leer4(w2.q, w3.q, w4.q), w2.q + frac * van_leer4(w1.q, w2.q, w3.q), vec4<bool>(pos));
+                let sf = select(w3.s + frac * w3.ss, w2.s + frac * w2.ss, pos);
+                let qf = select(w3.q + frac * w3.qs, w2.q + frac * w2.qs, vec4<bool>(pos));
                 let flux = cour * sf;
                 ma -= flux;
                 mqa -= flux * qf;
