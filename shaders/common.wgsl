@@ -123,10 +123,11 @@ struct Run {
     i1: u32,
 }
 
-fn run_of(gid: vec3<u32>) -> Run {
+// `rows`: rows per thread (the source kernel takes two, the transport one).
+fn run_of(gid: vec3<u32>, rows: u32) -> Run {
     var r: Run;
     r.b = gid.z;
-    r.j = gid.x / grid.nchunk;
+    r.j = (gid.x / grid.nchunk) * rows;
     r.run = gid.x % grid.nchunk;
     r.i0 = r.run * grid.seg_len;
     r.i1 = min(r.i0 + grid.seg_len, grid.nphi);
@@ -134,8 +135,8 @@ fn run_of(gid: vec3<u32>) -> Run {
 }
 
 // False for the threads past the last run (the dispatch is rounded up).
-fn run_valid(gid: vec3<u32>) -> bool {
-    return gid.x < grid.nr * grid.nchunk;
+fn run_valid(gid: vec3<u32>, rows: u32) -> bool {
+    return gid.x < ((grid.nr + rows - 1u) / rows) * grid.nchunk;
 }
 
 // Column index i ∈ [−nφ, 2nφ) brought into [0, nφ). No integer division: SIMD has

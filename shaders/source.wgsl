@@ -15,10 +15,11 @@
 // (torque and power per unit body mass), summed along the thread's run of cells in
 // index order, so the bits never depend on scheduling; and the CFL measure.
 //
-// Marching: a thread owns a run of SEG cells of one row and walks along φ, keeping
-// the columns it still needs (rows j−1, j, j+1) in registers, so every value is read
-// once and no thread waits for another (no barriers: a software adapter pays dearly
-// for them). Walls at r_min, r_max reflect (v_r = 0); ghost rows carry Σ as the
+// Marching: a thread owns a run of SEG cells of two rows, j0 and j0 + 1, and walks
+// along φ, keeping the columns it still needs in registers, so no thread waits for
+// another (no barriers: a software adapter pays dearly for them). A column is read
+// once for both rows (rows j0−2..j0+2): a software adapter pays per load
+// instruction, and the second row reuses the first's potential and centre stresses. Walls at r_min, r_max reflect (v_r = 0); ghost rows carry Σ as the
 // initial power law (fargo) or a copy (closed), and the initial rotation (δv = 0).
 
 // One column (φ index c) around row j: rows j−1, j, j+1 in x, y, z.
@@ -88,51 +89,52 @@ fn cons_at(b: u32, j: i32, d: i32, c: u32) -> u32 {
     return cell(b, u32(clamp(j + d, 0, i32(grid.nr) - 1)), c);
 }
 
-// Σ and Σ δℓ⁺ of rows j−1, j, j+1 in column c (ghost rows: Σ extrapolated, δℓ = 0).
-fn load_partial(b: u32, j: i32, c: u32, k: RowC) -> Col {
-    let nr = i32(grid.nr);
-    var col: Col;
-    let below = j >= 1;
-    let above = j + 1 < nr;
-    let s0 = cons[cons_at(b, j, 0, c)].x;
-    col.s = vec3<real>(
-        select(s0 * k.ghost.x, cons[cons_at(b, j, -1, c)].x, below),
-        s0,
-        select(s0 * k.ghost.y, cons[cons_at(b, j, 1, c)].x, above),
-    );
-    col.lp = vec3<real>(
-        select(real(0.0), cons_l[cons_at(b, j, -1, c)], below),
-        cons_l[cons_at(b, j, 0, c)],
-        select(real(0.0), cons_l[cons_at(b, j, 1, c)], above),
-    );
-    return col;
+// One column of the state around rows j0, j0 + 1: (Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻) of rows
+// j0−2..j0+2 and Σδℓ⁺ of rows j0−1..j0+2, in nine loads.
+struct Fetch {
+    qm2: vec4<real>,
+    qm1: vec4<real>,
+    q0: vec4<real>,
+    qp1: vec4<real>,
+    qp2: vec4<real>,
+    lm1: real,
+    l0: real,
+    lp1: real,
+    lp2: real,
 }
 
-// Column c with its face velocities; `prev` is column c−1 (its Σ, Σ δℓ⁺ and v_r).
-fn load_col(b: u32, j: i32, c: u32, prev: Col, k: RowC) -> Col {
+fn fetch(b: u32, j0: i32, c: u32) -> Fetch {
+    var f: Fetch;
+    f.qm2 = cons[cons_at(b, j0, -2, c)];
+    f.qm1 = cons[cons_at(b, j0, -1, c)];
+    f.q0 = cons[cons_at(b, j0, 0, c)];
+    f.qp1 = cons[cons_at(b, j0, 1, c)];
+    f.qp2 = cons[cons_at(b, j0, 2, c)];
+    f.lm1 = cons_l[cons_at(b, j0, -1, c)];
+    f.l0 = cons_l[cons_at(b, j0, 0, c)];
+    f.lp1 = cons_l[cons_at(b, j0, 1, c)];
+    f.lp2 = cons_l[cons_at(b, j0, 2, c)];
+    return f;
+}
+
+// Column c around row j from its rows j−2..j+1 (q2, q1, q0, q3) and Σδℓ⁺ of rows
+// j−1..j+1, with the face velocities; `prev` is column c−1 (its Σ, Σδℓ⁺ and v_r).
+// Ghost rows: Σ extrapolated, δℓ = 0; walls: v_r = 0.
+fn col_from(q2: vec4<real>, q1: vec4<real>, q0: vec4<real>, q3: vec4<real>, lpm: real, lp0: real, lpp: real,
+            j: i32, prev: Col, k: RowC) -> Col {
     let nr = i32(grid.nr);
     let below = j >= 1;
     let above = j + 1 < nr;
-    // Four vec4 and three scalar loads: rows j−2..j+1 of (Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻),
-    // rows j−1..j+1 of Σδℓ⁺.
-    let q2 = cons[cons_at(b, j, -2, c)];
-    let q1 = cons[cons_at(b, j, -1, c)];
-    let q0 = cons[cons_at(b, j, 0, c)];
-    let q3 = cons[cons_at(b, j, 1, c)];
     var col: Col;
     col.s = vec3<real>(select(q0.x * k.ghost.x, q1.x, below), q0.x, select(q0.x * k.ghost.y, q3.x, above));
-    col.lp = vec3<real>(
-        select(real(0.0), cons_l[cons_at(b, j, -1, c)], below),
-        cons_l[cons_at(b, j, 0, c)],
-        select(real(0.0), cons_l[cons_at(b, j, 1, c)], above),
-    );
-    // v_r on faces j−1, j, j+1: (Σv_r⁺ below + Σv_r⁻ above)/(Σ below + Σ above); walls 0.
+    col.lp = vec3<real>(select(real(0.0), lpm, below), lp0, select(real(0.0), lpp, above));
+    // v_r on faces j−1, j, j+1: (Σv_r⁺ below + Σv_r⁻ above)/(Σ below + Σ above).
     col.vr = vec3<real>(
         select(real(0.0), (q2.z + q1.y) / (q2.x + col.s.x), j - 1 >= 1),
         select(real(0.0), (q1.z + q0.y) / (col.s.x + col.s.y), below),
         select(real(0.0), (q0.z + q3.y) / (col.s.y + col.s.z), above),
     );
-    // δv on the left face: (Σδℓ⁺ of c−1 + Σδℓ⁻ of c)/(r (Σ of c−1 + Σ of c)); ghost rows 0.
+    // δv on the left face: (Σδℓ⁺ of c−1 + Σδℓ⁻ of c)/(r (Σ of c−1 + Σ of c)).
     let lm = vec3<real>(select(real(0.0), q1.w, below), q0.w, select(real(0.0), q3.w, above));
     let real_row = vec3<real>(select(real(0.0), real(1.0), below), real(1.0), select(real(0.0), real(1.0), above));
     col.dv = real_row * (prev.lp + lm) / (k.rc * (prev.s + col.s));
@@ -141,6 +143,25 @@ fn load_col(b: u32, j: i32, c: u32, prev: Col, k: RowC) -> Col {
         corner_stress(k, 0u, col.s.y + col.s.x + prev.s.y + prev.s.x, col.dv.y, col.dv.x, col.vr.y, prev.vr.y),
         corner_stress(k, 1u, col.s.z + col.s.y + prev.s.z + prev.s.y, col.dv.z, col.dv.y, col.vr.z, prev.vr.z),
     );
+    return col;
+}
+
+fn col_row0(f: Fetch, j0: i32, prev: Col, k: RowC) -> Col {
+    return col_from(f.qm2, f.qm1, f.q0, f.qp1, f.lm1, f.l0, f.lp1, j0, prev, k);
+}
+
+fn col_row1(f: Fetch, j0: i32, prev: Col, k: RowC) -> Col {
+    return col_from(f.qm1, f.q0, f.qp1, f.qp2, f.l0, f.lp1, f.lp2, j0 + 1, prev, k);
+}
+
+// Σ and Σδℓ⁺ only (the warm-up column, which only feeds the next column's δv).
+fn partial_from(q1: vec4<real>, q0: vec4<real>, q3: vec4<real>, lpm: real, lp0: real, lpp: real,
+                j: i32, k: RowC) -> Col {
+    var col: Col;
+    let below = j >= 1;
+    let above = j + 1 < i32(grid.nr);
+    col.s = vec3<real>(select(q0.x * k.ghost.x, q1.x, below), q0.x, select(q0.x * k.ghost.y, q3.x, above));
+    col.lp = vec3<real>(select(real(0.0), lpm, below), lp0, select(real(0.0), lpp, above));
     return col;
 }
 
@@ -173,184 +194,266 @@ fn corner_stress(k: RowC, f: u32, s4: real, dv_up: real, dv_dn: real, vr_here: r
     return k.nu_f[f] * real(0.25) * s4 * (shear + (vr_here - vr_left) * k.inv_rfdphi[f]);
 }
 
-@compute @workgroup_size(WG_SIZE)
-fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (!run_valid(gid)) {
-        return;
-    }
-    let me = run_of(gid);
-    let b = me.b;
-    let ju = me.j;
-    let run = me.run;
-    let i0 = me.i0;
-    let i1 = me.i1;
-    let j = i32(ju);
+// Everything one row's update needs that is fixed along the row.
+struct RowS {
+    k: RowC,
+    j: i32,
+    rc: real,
+    rf: real,
+    cs2: real,
+    cs2m: real,
+    damp_c: real,           // wave-killing zones: q ← q + (q0 − q) k/(1 + k), k = Δt/τ
+    damp_r: real,
+    sig0: real,
+    vbar0: real,
+    a0f: real,
+    inv_rf: real,
+    inv_rdphi: real,
+    inv_rfdr: real,
+    inv_rc2dr: real,
+    cfl_static: f32,        // CFL terms fixed for the row: sound speed and viscosity
+}
+
+fn row_source(b: u32, j: i32) -> RowS {
+    var r: RowS;
+    let ju = u32(j);
     let dt = step_dt();
     let dr = grid_dr();
     let dphi = grid_dphi();
-    let rc = prof(b, P_RC, ju);
-    let rf = prof(b, P_RF, ju);
-    let rk = row_consts(b, j);
-    let rcm = rk.rc.x;
-    let cs2 = prof(b, P_CS2, ju);
-    let cs2m = prof(b, P_CS2, max(ju, 1u) - 1u);
-    // Wave-killing zones: q ← (q τ + q0 dt)/(τ + dt), i.e. q ← q + (q0 − q) k/(1 + k).
+    r.k = row_consts(b, j);
+    r.j = j;
+    r.rc = prof(b, P_RC, ju);
+    r.rf = prof(b, P_RF, ju);
+    r.cs2 = prof(b, P_CS2, ju);
+    r.cs2m = prof(b, P_CS2, max(ju, 1u) - 1u);
     let kc = dt * prof(b, P_DAMPC, ju);
     let kr = dt * prof(b, P_DAMPF, ju);
-    let damp_c = kc / (real(1.0) + kc);
-    let damp_r = kr / (real(1.0) + kr);
-    let inv_dr = rk.inv_dr;
-    let inv_rf = real(1.0) / rf;
-    let inv_rdphi = rk.inv_rc.y * rk.inv_dphi;
-    let inv_rfdr = inv_rf * inv_dr;
-    let inv_rfdphi = rk.inv_rfdphi.x;
-    let inv_rc2dr = rk.inv_rc.y * rk.inv_rc.y * inv_dr;
-    let sig0 = prof(b, P_SIG0, ju);
-    let vbar0 = prof(b, P_VBAR0, ju);
-    let a0f = prof(b, P_A0F, ju);
-    let dxmin = min(f32(dr), f32(rc * dphi));
-    // CFL terms fixed for the row: sound speed and viscosity.
-    let c1 = sqrt(f32(cs2)) / dxmin;
-    let c7 = 4.0 * f32(rk.nu_c.y) / (dxmin * dxmin);
-    let cfl_static = c1 * c1 + c7 * c7;
-    let nobj = NOBJ;
-    let obase = step.slot * grid.nmem * MAXOBJ + b * MAXOBJ;
+    r.damp_c = kc / (real(1.0) + kc);
+    r.damp_r = kr / (real(1.0) + kr);
+    r.sig0 = prof(b, P_SIG0, ju);
+    r.vbar0 = prof(b, P_VBAR0, ju);
+    r.a0f = prof(b, P_A0F, ju);
+    r.inv_rf = real(1.0) / r.rf;
+    r.inv_rdphi = r.k.inv_rc.y * r.k.inv_dphi;
+    r.inv_rfdr = r.inv_rf * r.k.inv_dr;
+    r.inv_rc2dr = r.k.inv_rc.y * r.k.inv_rc.y * r.k.inv_dr;
+    let dxmin = min(f32(dr), f32(r.rc * dphi));
+    let c1 = sqrt(f32(r.cs2)) / dxmin;
+    let c7 = 4.0 * f32(r.k.nu_c.y) / (dxmin * dxmin);
+    r.cfl_static = c1 * c1 + c7 * c7;
+    return r;
+}
 
-    // The bodies at this step, held in registers for the whole march.
-    var objs: array<Object, NOBJ>;
-    for (var k = 0u; k < nobj; k++) {
-        objs[k] = objects[obase + k];
-    }
-    // Warm-up: columns i0−2 (partial) and i0−1, and the potential at i0−1.
-    var prev = load_col(b, j, wrap(i32(i0) - 1), load_partial(b, j, wrap(i32(i0) - 2), rk), rk);
-    var phi_left: array<real, NOBJ>;
-    {
-        let t = angles[wrap(i32(i0) - 1)];
-        for (var k = 0u; k < nobj; k++) {
-            let o = objs[k];
-            let dx = rc * t.x - real(o.x);
-            let dy = rc * t.y - real(o.y);
-            phi_left[k] = -real(o.mu) / sqrt(dx * dx + dy * dy + real(o.eps2));
-        }
-    }
-    var c_left = vec4<real>(0.0);    // centre stresses of row j, column c−2
-    var s_left = real(0.0);          // Σ of row j, column c−2
-    var acc_t: array<real, NOBJ>;
-    var acc_p: array<real, NOBJ>;
-    for (var k = 0u; k < nobj; k++) {
-        acc_t[k] = real(0.0);
-        acc_p[k] = real(0.0);
-    }
-    var inv_max = 0.0;
+// What a row's march carries from one column to the next.
+struct RowState {
+    prev: Col,                      // column c−1
+    s_left: real,                   // Σ of column c−2
+    c_left: vec4<real>,             // centre stresses of column c−2
+    phi_left: array<real, NOBJ>,    // each planet's potential at column c−2
+    phi_here: array<real, NOBJ>,    // ... and at the cell just updated (row j0 + 1 reuses it)
+    acc_t: array<real, NOBJ>,       // Σ over the run: torque on each body
+    acc_p: array<real, NOBJ>,       // ... and power
+    inv_max: f32,                   // CFL: largest squared inverse time
+}
 
-    for (var c = i0; c <= i1; c++) {
-        let next = load_col(b, j, wrap(i32(c)), prev, rk);
-        // centre stresses of the column left of `next`, now that its right face is known
-        let cm = select(vec4<real>(0.0),
-            centre_stress(rk, 0u, prev.s.x, prev.vr.x, prev.vr.y, prev.dv.x, next.dv.x), j >= 1);
-        let c0 = centre_stress(rk, 1u, prev.s.y, prev.vr.y, prev.vr.z, prev.dv.y, next.dv.y);
-        if (c > i0) {
-            // ---- update cell (j, i), i = c − 1: `cur` is column i, `next` column i+1
-            let cur = prev;
-            let i = c - 1u;
-            let ci = cell(b, ju, i);
-            let ang = angles[i];
-            let tc = ang.xy;
-            let tf = ang.zw;
-            let s = cur.s.y;
-            let s_jm = cur.s.x;
-            let s_im = s_left;
-            let xc = rc * tc.x;
-            let yc = rc * tc.y;
-            let mcell = s * rc * dr * dphi;
-            var ar = real(0.0);
-            var ap = real(0.0);
-            for (var k = 0u; k < nobj; k++) {
-                let o = objs[k];
-                let dx = xc - real(o.x);
-                let dy = yc - real(o.y);
-                let d2 = dx * dx + dy * dy + real(o.eps2);
-                let invd = real(1.0) / sqrt(d2);
-                if (o.mu > 0.0) {
-                    let phi0 = -real(o.mu) * invd;
-                    let dxm = rcm * tc.x - real(o.x);
-                    let dym = rcm * tc.y - real(o.y);
-                    let phim = -real(o.mu) / sqrt(dxm * dxm + dym * dym + real(o.eps2));
-                    if (j > 0) {
-                        ar -= (phi0 - phim) * inv_dr;
-                    }
-                    ap -= (phi0 - phi_left[k]) * inv_rdphi;
-                    phi_left[k] = phi0;
-                    // Indirect term μ (r·r_p)/|r_p|³: a uniform acceleration −μ r_p/|r_p|³.
-                    let gx = -real(o.ind) * real(o.x);
-                    let gy = -real(o.ind) * real(o.y);
-                    ar += gx * tc.x + gy * tc.y;
-                    ap += -gx * tf.y + gy * tf.x;
+// The softened potential of body o at (x, y), rounded as `source_row` rounds it.
+fn potential(o: Object, x: real, y: real) -> real {
+    let dx = x - real(o.x);
+    let dy = y - real(o.y);
+    return -real(o.mu) * (real(1.0) / sqrt(dx * dx + dy * dy + real(o.eps2)));
+}
+
+fn row_start(b: u32, rs: RowS, prev: Col, objs: array<Object, NOBJ>, t: vec4<real>) -> RowState {
+    var st: RowState;
+    st.prev = prev;
+    st.s_left = real(0.0);
+    st.c_left = vec4<real>(0.0);
+    for (var k = 0u; k < NOBJ; k++) {
+        st.phi_left[k] = potential(objs[k], rs.rc * t.x, rs.rc * t.y);
+        st.acc_t[k] = real(0.0);
+        st.acc_p[k] = real(0.0);
+    }
+    st.inv_max = 0.0;
+    return st;
+}
+
+// One column step of one row: `next` is column c; if `update`, cell (j, c − 1) gets
+// its new Σ*, v_r*, δv* (written if `write`) and the pull on every body. `cm` is the
+// centre stress of row j−1, column c−1, and `phim` the potential of row j−1 at
+// column c−1. Returns this row's centre stress at column c−1 (row j0+1's `cm`).
+fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, phim: array<real, NOBJ>,
+              objs: array<Object, NOBJ>, ang: vec4<real>, b: u32, i: u32, update: bool, write: bool) -> vec4<real> {
+    let k = rs.k;
+    let j = rs.j;
+    let dt = step_dt();
+    let dr = grid_dr();
+    let dphi = grid_dphi();
+    let cur = (*st).prev;
+    let c0 = centre_stress(k, 1u, cur.s.y, cur.vr.y, cur.vr.z, cur.dv.y, next.dv.y);
+    if (update) {
+        let tc = ang.xy;
+        let tf = ang.zw;
+        let rc = rs.rc;
+        let rf = rs.rf;
+        let s = cur.s.y;
+        let s_jm = cur.s.x;
+        let s_im = (*st).s_left;
+        let c_left = (*st).c_left;
+        let xc = rc * tc.x;
+        let yc = rc * tc.y;
+        let mcell = s * rc * dr * dphi;
+        var ar = real(0.0);
+        var ap = real(0.0);
+        for (var n = 0u; n < NOBJ; n++) {
+            let o = objs[n];
+            let dx = xc - real(o.x);
+            let dy = yc - real(o.y);
+            let d2 = dx * dx + dy * dy + real(o.eps2);
+            let invd = real(1.0) / sqrt(d2);
+            let phi0 = -real(o.mu) * invd;
+            (*st).phi_here[n] = phi0;
+            if (o.mu > 0.0) {
+                if (j > 0) {
+                    ar -= (phi0 - phim[n]) * k.inv_dr;
                 }
-                // Pull of this cell on the body, with the gas's own softening (PHYSICS.md).
-                let inv3 = invd * invd * invd * mcell * o.present;
-                let fx = dx * inv3;
-                let fy = dy * inv3;
-                acc_t[k] += real(o.x) * fy - real(o.y) * fx;
-                acc_p[k] += real(o.vx) * fx + real(o.vy) * fy;
+                ap -= (phi0 - (*st).phi_left[n]) * rs.inv_rdphi;
+                // Indirect term μ (r·r_p)/|r_p|³: a uniform acceleration −μ r_p/|r_p|³.
+                let gx = -real(o.ind) * real(o.x);
+                let gy = -real(o.ind) * real(o.y);
+                ar += gx * tc.x + gy * tc.y;
+                ap += -gx * tf.y + gy * tf.x;
             }
-
-            let sc = c0;
-            var vr_new = real(0.0);
-            if (j > 0) {
-                let inv_rho_f = real(2.0) / (s + s_jm);
-                let dbar = real(0.25) * (cur.dv.y + next.dv.y + cur.dv.x + next.dv.x);
-                var a = a0f + (real(2.0) * vbar0 * dbar + dbar * dbar) * inv_rf;
-                let visc = (rc * sc.x - rcm * cm.x) * inv_rfdr
-                    + (next.k.x - cur.k.x) * inv_rfdphi
-                    - real(0.5) * (sc.y + cm.y) * inv_rf;
-                // pressure, viscous stress and artificial pressure, per unit face density
-                a += (visc - (cs2 * s - cs2m * s_jm + sc.z - cm.z) * inv_dr) * inv_rho_f;
-                vr_new = cur.vr.y + dt * (a + ar);
-                vr_new = vr_new - vr_new * damp_r;
-            }
-            let inv_rho_p = real(2.0) / (s + s_im);
-            let rout = rc + real(0.5) * dr;
-            let viscp = (rout * rout * cur.k.y - rf * rf * cur.k.x) * inv_rc2dr + (sc.y - c_left.y) * inv_rdphi;
-            let apt = (viscp - (cs2 * (s - s_im) + sc.w - c_left.w) * inv_rdphi) * inv_rho_p;
-            var dv_new = cur.dv.y + dt * (apt + ap);
-            // Wave-killing zones, q0 = Σ0, 0, 0 (de Val-Borro et al. 2006).
-            dv_new = dv_new - dv_new * damp_c;
-            let s_new = s + (sig0 - s) * damp_c;
-            star[ci] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
-
-            // CFL inverse time (FARGO3D's cfl.c terms combined in quadrature).
-            let c2 = abs(f32(cur.dv.y)) * f32(inv_rdphi);
-            let c3 = abs(f32(cur.vr.y)) * f32(inv_dr);
-            let dvr = f32(cur.vr.z - cur.vr.y);
-            let dvp = f32(next.dv.y - cur.dv.y);
-            let c5 = 4.0 * grid.cvnr * grid.cvnr * max(max(-dvr * f32(inv_dr), -dvp * f32(inv_rdphi)), 0.0);
-            inv_max = max(inv_max, c2 * c2 + c3 * c3 + c5 * c5);
+            (*st).phi_left[n] = phi0;
+            // Pull of this cell on the body, with the gas's own softening (PHYSICS.md).
+            let inv3 = invd * invd * invd * mcell * o.present;
+            let fx = dx * inv3;
+            let fy = dy * inv3;
+            (*st).acc_t[n] += real(o.x) * fy - real(o.y) * fx;
+            (*st).acc_p[n] += real(o.vx) * fx + real(o.vy) * fy;
         }
-        s_left = prev.s.y;
-        c_left = c0;
-        prev = next;
-    }
 
-    // This run's share of row j, accumulated over the interval (Kahan-compensated).
+        let sc = c0;
+        var vr_new = real(0.0);
+        if (j > 0) {
+            let inv_rho_f = real(2.0) / (s + s_jm);
+            let dbar = real(0.25) * (cur.dv.y + next.dv.y + cur.dv.x + next.dv.x);
+            var a = rs.a0f + (real(2.0) * rs.vbar0 * dbar + dbar * dbar) * rs.inv_rf;
+            let visc = (rc * sc.x - k.rc.x * cm.x) * rs.inv_rfdr
+                + (next.k.x - cur.k.x) * k.inv_rfdphi.x
+                - real(0.5) * (sc.y + cm.y) * rs.inv_rf;
+            // pressure, viscous stress and artificial pressure, per unit face density
+            a += (visc - (rs.cs2 * s - rs.cs2m * s_jm + sc.z - cm.z) * k.inv_dr) * inv_rho_f;
+            vr_new = cur.vr.y + dt * (a + ar);
+            vr_new = vr_new - vr_new * rs.damp_r;
+        }
+        let inv_rho_p = real(2.0) / (s + s_im);
+        let rout = rc + real(0.5) * dr;
+        let viscp = (rout * rout * cur.k.y - rf * rf * cur.k.x) * rs.inv_rc2dr + (sc.y - c_left.y) * rs.inv_rdphi;
+        let apt = (viscp - (rs.cs2 * (s - s_im) + sc.w - c_left.w) * rs.inv_rdphi) * inv_rho_p;
+        var dv_new = cur.dv.y + dt * (apt + ap);
+        // Wave-killing zones, q0 = Σ0, 0, 0 (de Val-Borro et al. 2006).
+        dv_new = dv_new - dv_new * rs.damp_c;
+        let s_new = s + (rs.sig0 - s) * rs.damp_c;
+        if (write) {
+            star[cell(b, u32(j), i)] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
+        }
+
+        // CFL inverse time (FARGO3D's cfl.c terms combined in quadrature).
+        let c2 = abs(f32(cur.dv.y)) * f32(rs.inv_rdphi);
+        let c3 = abs(f32(cur.vr.y)) * f32(k.inv_dr);
+        let dvr = f32(cur.vr.z - cur.vr.y);
+        let dvp = f32(next.dv.y - cur.dv.y);
+        let c5 = 4.0 * grid.cvnr * grid.cvnr * max(max(-dvr * f32(k.inv_dr), -dvp * f32(rs.inv_rdphi)), 0.0);
+        (*st).inv_max = max((*st).inv_max, c2 * c2 + c3 * c3 + c5 * c5);
+    }
+    (*st).s_left = cur.s.y;
+    (*st).c_left = c0;
+    (*st).prev = next;
+    return c0;
+}
+
+// This run's share of row j, accumulated over the interval (Kahan-compensated).
+fn flush_torques(st: RowState, b: u32, j: u32, run: u32) {
     let tp = torque_plane();
-    for (var k = 0u; k < nobj; k++) {
-        let t = torque_index(b, k, ju, run);
-        let vt = acc_t[k];
-        let vp = acc_p[k];
+    let dt = step_dt();
+    for (var k = 0u; k < NOBJ; k++) {
+        let t = torque_index(b, k, j, run);
+        let vt = st.acc_t[k];
+        let vp = st.acc_p[k];
         if ((step.flags & 1u) != 0u) {
             torque[t] = vt;
             torque[t + tp] = vp;
         }
         let yt = vt * dt - torque[t + 4u * tp];
-        let st = torque[t + 2u * tp] + yt;
-        torque[t + 4u * tp] = (st - torque[t + 2u * tp]) - yt;
-        torque[t + 2u * tp] = st;
+        let s = torque[t + 2u * tp] + yt;
+        torque[t + 4u * tp] = (s - torque[t + 2u * tp]) - yt;
+        torque[t + 2u * tp] = s;
         let yp = vp * dt - torque[t + 5u * tp];
         let sp = torque[t + 3u * tp] + yp;
         torque[t + 5u * tp] = (sp - torque[t + 3u * tp]) - yp;
         torque[t + 3u * tp] = sp;
     }
+}
+
+// Rows per thread (the host sizes the dispatch from the same constant).
+const SOURCE_ROWS: u32 = SOURCE_ROWS_COUNT;
+
+@compute @workgroup_size(WG_SIZE)
+fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (!run_valid(gid, SOURCE_ROWS)) {
+        return;
+    }
+    let me = run_of(gid, SOURCE_ROWS);
+    let b = me.b;
+    let i0 = me.i0;
+    let i1 = me.i1;
+    let j0 = i32(me.j);
+    // An odd last row: the thread's second row repeats the first and writes nothing.
+    let has1 = j0 + 1 < i32(grid.nr);
+    let j1 = select(j0, j0 + 1, has1);
+    let r0 = row_source(b, j0);
+    let r1 = row_source(b, j1);
+    let obase = step.slot * grid.nmem * MAXOBJ + b * MAXOBJ;
+
+    // The bodies at this step, held in registers for the whole march.
+    var objs: array<Object, NOBJ>;
+    for (var k = 0u; k < NOBJ; k++) {
+        objs[k] = objects[obase + k];
+    }
+    // Warm-up: columns i0−2 (Σ, Σδℓ⁺ only) and i0−1, and the potentials at i0−1.
+    let fw = fetch(b, j0, wrap(i32(i0) - 2));
+    let pw0 = partial_from(fw.qm1, fw.q0, fw.qp1, fw.lm1, fw.l0, fw.lp1, j0, r0.k);
+    let pw1 = partial_from(fw.q0, fw.qp1, fw.qp2, fw.l0, fw.lp1, fw.lp2, j0 + 1, r1.k);
+    let fp = fetch(b, j0, wrap(i32(i0) - 1));
+    let tw = angles[wrap(i32(i0) - 1)];
+    var st0 = row_start(b, r0, col_row0(fp, j0, pw0, r0.k), objs, tw);
+    var st1 = row_start(b, r1, col_row1(fp, j0, pw1, r1.k), objs, tw);
+
+    for (var c = i0; c <= i1; c++) {
+        let f = fetch(b, j0, wrap(i32(c)));
+        let next0 = col_row0(f, j0, st0.prev, r0.k);
+        let next1 = col_row1(f, j0, st1.prev, r1.k);
+        let i = wrap(i32(c) - 1);
+        let update = c > i0;
+        let ang = angles[i];
+        // Row j0 − 1 at column c − 1: its centre stress and each planet's potential.
+        let p0 = st0.prev;
+        let cm0 = select(vec4<real>(0.0),
+            centre_stress(r0.k, 0u, p0.s.x, p0.vr.x, p0.vr.y, p0.dv.x, next0.dv.x), j0 >= 1);
+        var phim0: array<real, NOBJ>;
+        for (var k = 0u; k < NOBJ; k++) {
+            phim0[k] = potential(objs[k], r0.k.rc.x * ang.x, r0.k.rc.x * ang.y);
+        }
+        let cm1 = source_row(&st0, r0, next0, cm0, phim0, objs, ang, b, i, update, true);
+        source_row(&st1, r1, next1, cm1, st0.phi_here, objs, ang, b, i, update, has1);
+    }
+
+    flush_torques(st0, b, u32(j0), me.run);
+    var inv = sqrt(r0.cfl_static + st0.inv_max);
+    if (has1) {
+        flush_torques(st1, b, u32(j1), me.run);
+        inv = max(inv, sqrt(r1.cfl_static + st1.inv_max));
+    }
     // Positive floats order like their bits: atomicMax gives the exact maximum.
-    atomicMax(&status[1u + b], bitcast<u32>(sqrt(cfl_static + inv_max) / grid.cfl));
+    atomicMax(&status[1u + b], bitcast<u32>(inv / grid.cfl));
 }

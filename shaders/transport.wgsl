@@ -177,10 +177,10 @@ fn radial_update(k: RowT, j: i32, t: TCol, dvr: vec4<real>, dvr4: real) -> RCol 
 
 @compute @workgroup_size(WG_SIZE)
 fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (!run_valid(gid)) {
+    if (!run_valid(gid, 1u)) {
         return;
     }
-    let me = run_of(gid);
+    let me = run_of(gid, 1u);
     let b = me.b;
     let ju = me.j;
     let j = i32(ju);

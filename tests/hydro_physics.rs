@@ -202,9 +202,11 @@ fn equilibrium_disc_stays_put_and_axisymmetric() {
 /// update to 6e-8 relative; these errors are unbiased and mostly average out over the
 /// 8192 cells, so the drift over ~2000 steps should stay ≲ 1e-6; tolerance 2e-6.
 /// f64: the same argument with 1.1e-16 ulps gives ≲ 1e-13; tolerance 1e-12.
-fn mass_conservation(precision: Precision, tol: f64) {
+/// The f64 run takes an odd number of rows, so the source kernel's last thread has
+/// one row instead of two: a row it skipped or wrote twice would break the balance.
+fn mass_conservation(precision: Precision, tol: f64, nr: u32) {
     let t0 = Instant::now();
-    let mut c = paper_disc(64, 128);
+    let mut c = paper_disc(nr, 128);
     c.numerics.boundary = Boundary::Closed;
     c.numerics.precision = precision;
     c.damping.enabled = false;
@@ -243,7 +245,7 @@ fn mass_conservation(precision: Precision, tol: f64) {
 #[test]
 fn mass_is_conserved_with_closed_walls_f32() {
     let _g = gpu_lock();
-    mass_conservation(Precision::F32, 2e-6);
+    mass_conservation(Precision::F32, 2e-6, 64);
 }
 
 #[test]
@@ -254,7 +256,7 @@ fn mass_is_conserved_with_closed_walls_f64() {
         "adapter `{}` has no SHADER_F64: the f64 build cannot be tested",
         gpu().info.name
     );
-    mass_conservation(Precision::F64, 1e-12);
+    mass_conservation(Precision::F64, 1e-12, 65);
 }
 
 // ---------------------------------------------------------------------------------

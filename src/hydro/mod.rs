@@ -219,6 +219,7 @@ pub fn shader_source(kernel: &str, precision: Precision, wg: u32, nobj: usize) -
         .replace("REAL", real)
         .replace("WG_SIZE", &format!("{wg}u"))
         .replace("NOBJ_COUNT", &format!("{nobj}u"))
+        .replace("SOURCE_ROWS_COUNT", &format!("{}u", source::SOURCE_ROWS))
 }
 
 impl Ensemble {
@@ -913,9 +914,10 @@ impl Ensemble {
         pass: &mut wgpu::ComputePass<'_>,
         pipeline: &wgpu::ComputePipeline,
         offset: u32,
+        rows: usize,
     ) {
-        // One thread per run of cells: nr × nchunk runs per member.
-        let threads = (self.radii.nr * self.nchunk) as u32;
+        // One thread per run of cells of `rows` rows: ⌈nr/rows⌉ × nchunk per member.
+        let threads = (self.radii.nr.div_ceil(rows) * self.nchunk) as u32;
         let groups = (threads.div_ceil(self.wg), 1, self.members.len() as u32);
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &self.bg0, &[]);
