@@ -13,8 +13,9 @@
 // is transported with van Leer (|w dt/(rΔφ)| ≤ 1/2 + the CFL residual term < 1), so
 // a shift of any size is exact and dt does not feel the Keplerian speed.
 //
-// Marching: a thread owns a run of cells of row j and walks along φ: it loads one
-// column (rows j−2..j+2) per cell, finishes that column's radial update one cell
+// Marching: a thread owns a run of cells of rows j0 and j0 + 1 and walks along φ: it
+// loads one column (rows j0−2..j0+3, seven loads for both rows: a software adapter
+// pays per load instruction) per cell, finishes that column's radial update one cell
 // later (it needs the right neighbour's δv), and the azimuthal update two cells
 // after that (it needs the radial results of two neighbours on each side). Bad
 // cells (Σ ≤ 0 or NaN) are recorded in `status`.
@@ -39,27 +40,59 @@ struct RCol {
     qs: vec4<real>,
 }
 
-// One vec4 load per row (Σ*, v_r*, δv*), and v_r* alone for row j+3.
-fn load_tcol(b: u32, j: i32, c: u32) -> TCol {
+// One column after the source step around rows j0, j0 + 1: (Σ*, v_r*, δv*) of rows
+// j0−2..j0+3 and v_r* of row j0+4, v_r* already 0 on the walls.
+struct TFetch {
+    q0: vec4<real>,
+    q1: vec4<real>,
+    q2: vec4<real>,
+    q3: vec4<real>,
+    q4: vec4<real>,
+    q5: vec4<real>,
+    vr6: real,
+}
+
+// Row j0 + d of column c: (Σ*, v_r* (0 on the walls), δv*).
+fn star_row(b: u32, j0: i32, d: i32, c: u32) -> vec4<real> {
     let nr = i32(grid.nr);
+    let row = j0 + d;
+    let q = star[cell(b, u32(clamp(row, 0, nr - 1)), c)];
+    return vec4<real>(q.x, select(real(0.0), q.y, row > 0 && row < nr), q.z, real(0.0));
+}
+
+fn fetch_t(b: u32, j0: i32, c: u32) -> TFetch {
+    let nr = i32(grid.nr);
+    var f: TFetch;
+    f.q0 = star_row(b, j0, -2, c);
+    f.q1 = star_row(b, j0, -1, c);
+    f.q2 = star_row(b, j0, 0, c);
+    f.q3 = star_row(b, j0, 1, c);
+    f.q4 = star_row(b, j0, 2, c);
+    f.q5 = star_row(b, j0, 3, c);
+    let row = j0 + 4;
+    f.vr6 = select(real(0.0), star[cell(b, u32(clamp(row, 0, nr - 1)), c)].y, row < nr);
+    return f;
+}
+
+// Rows j−2..j+2 (and v_r* of j+3) of a fetched column, from its rows q0..q4 and
+// v_r* of the row above.
+fn tcol_from(q0: vec4<real>, q1: vec4<real>, q2: vec4<real>, q3: vec4<real>, q4: vec4<real>, vr5: real) -> TCol {
     var t: TCol;
-    for (var d = 0; d < 5; d++) {
-        let row = j + d - 2;
-        let q = star[cell(b, u32(clamp(row, 0, nr - 1)), c)];
-        let v = select(real(0.0), q.y, row > 0 && row < nr);
-        if (d < 4) {
-            t.s[d] = q.x;
-            t.vr[d] = v;
-            t.dv[d] = q.z;
-        } else {
-            t.s4 = q.x;
-            t.vr4.x = v;
-            t.dv4 = q.z;
-        }
-    }
-    let row = j + 3;
-    t.vr4.y = select(real(0.0), star[cell(b, u32(clamp(row, 0, nr - 1)), c)].y, row < nr);
+    t.s = vec4<real>(q0.x, q1.x, q2.x, q3.x);
+    t.vr = vec4<real>(q0.y, q1.y, q2.y, q3.y);
+    t.dv = vec4<real>(q0.z, q1.z, q2.z, q3.z);
+    t.s4 = q4.x;
+    t.dv4 = q4.z;
+    t.vr4 = vec2<real>(q4.y, vr5);
     return t;
+}
+
+fn tcol_row0(f: TFetch) -> TCol {
+    return tcol_from(f.q0, f.q1, f.q2, f.q3, f.q4, f.q5.y);
+}
+
+fn tcol_row1(f: TFetch) -> TCol {
+    return tcol_from(f.q1, f.q2, f.q3, f.q4, f.q5, f.vr6);
 }
 
 // Radial profiles of rows j−2..j+2 and faces j, j+1, read once per thread.
@@ -175,69 +208,61 @@ fn radial_update(k: RowT, j: i32, t: TCol, dvr: vec4<real>, dvr4: real) -> RCol 
     return out;
 }
 
-@compute @workgroup_size(WG_SIZE)
-fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (!run_valid(gid, 1u)) {
-        return;
-    }
-    let me = run_of(gid, 1u);
-    let b = me.b;
-    let ju = me.j;
-    let j = i32(ju);
-    let i0 = i32(me.i0);
-    let i1 = i32(me.i1);
-    let n = i32(grid.nphi);
-    // The whole-cell shift, brought into [0, nφ) once: it may be any size.
-    let shift = ((i32(aux[2u * (b * grid.nr + ju)]) % n) + n) % n;
-    let wfrac = real(aux[2u * (b * grid.nr + ju) + 1u]);
-    let rk = row_t(b, j);
+// What one row's march carries: the last fetched column and the window of radial
+// results, columns c−5..c−1.
+struct TRow {
+    prev: TCol,
+    w0: RCol,
+    w1: RCol,
+    w2: RCol,
+    w3: RCol,
+    w4: RCol,
+}
 
-    var prev = load_tcol(b, j, wrap(i0 - 2));
-    var w0: RCol;
-    var w1: RCol;
-    var w2: RCol;
-    var w3: RCol;
-    var w4: RCol;
-    for (var c = i0 - 1; c <= i1 + 2; c++) {
-        let col = load_tcol(b, j, wrap(c));
-        // radial result of column c − 1 joins the window (columns c−5..c−1)
-        w0 = w1;
-        w1 = w2;
-        w2 = w3;
-        w3 = w4;
-        w4 = radial_update(rk, j, prev, col.dv, col.dv4);
-        // w3 now has both neighbours: its azimuthal slopes, computed once per column
-        w3.ss = van_leer(w2.s, w3.s, w4.s);
-        w3.qs = van_leer4(w2.q, w3.q, w4.q);
-        prev = col;
-        let x = c - 3;
-        if (x >= i0 && x < i1) {
-            // ---- azimuthal update of column x (= w2), then the whole-cell shift on write
-            var ma = w2.s;
-            var mqa = w2.q * ma;
-            // left face: between w1 and w2
-            {
-                let cour = (w2.w + wfrac) * rk.dt_rdphi;
-                let pos = cour > real(0.0);
-                let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
-                let sf = select(w2.s + frac * w2.ss, w1.s + frac * w1.ss, pos);
-                let qf = select(w2.q + frac * w2.qs, w1.q + frac * w1.qs, vec4<bool>(pos));
-                let flux = cour * sf;
-                ma += flux;
-                mqa += flux * qf;
-            }
-            // right face: between w2 and w3
-            {
-                let cour = (w3.w + wfrac) * rk.dt_rdphi;
-                let pos = cour > real(0.0);
-                let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
-                let sf = select(w3.s + frac * w3.ss, w2.s + frac * w2.ss, pos);
-                let qf = select(w3.q + frac * w3.qs, w2.q + frac * w2.qs, vec4<bool>(pos));
-                let flux = cour * sf;
-                ma -= flux;
-                mqa -= flux * qf;
-            }
-            let dest = cell(b, ju, wrap(x + shift));
+// One column step of row j: the radial update of column c − 1 (`col` is column c),
+// then, if x = c − 3 is in the run, the azimuthal update of column x and its write,
+// shifted by `shift` whole cells (if `write`).
+fn transport_row(st: ptr<function, TRow>, rk: RowT, col: TCol, b: u32, j: i32, x: i32,
+                 in_run: bool, shift: i32, wfrac: real, write: bool) {
+    (*st).w0 = (*st).w1;
+    (*st).w1 = (*st).w2;
+    (*st).w2 = (*st).w3;
+    (*st).w3 = (*st).w4;
+    (*st).w4 = radial_update(rk, j, (*st).prev, col.dv, col.dv4);
+    // w3 now has both neighbours: its azimuthal slopes, computed once per column
+    (*st).w3.ss = van_leer((*st).w2.s, (*st).w3.s, (*st).w4.s);
+    (*st).w3.qs = van_leer4((*st).w2.q, (*st).w3.q, (*st).w4.q);
+    (*st).prev = col;
+    if (in_run) {
+        let w1 = (*st).w1;
+        let w2 = (*st).w2;
+        let w3 = (*st).w3;
+        var ma = w2.s;
+        var mqa = w2.q * ma;
+        // left face: between w1 and w2
+        {
+            let cour = (w2.w + wfrac) * rk.dt_rdphi;
+            let pos = cour > real(0.0);
+            let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
+            let sf = select(w2.s + frac * w2.ss, w1.s + frac * w1.ss, pos);
+            let qf = select(w2.q + frac * w2.qs, w1.q + frac * w1.qs, vec4<bool>(pos));
+            let flux = cour * sf;
+            ma += flux;
+            mqa += flux * qf;
+        }
+        // right face: between w2 and w3
+        {
+            let cour = (w3.w + wfrac) * rk.dt_rdphi;
+            let pos = cour > real(0.0);
+            let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
+            let sf = select(w3.s + frac * w3.ss, w2.s + frac * w2.ss, pos);
+            let qf = select(w3.q + frac * w3.qs, w2.q + frac * w2.qs, vec4<bool>(pos));
+            let flux = cour * sf;
+            ma -= flux;
+            mqa -= flux * qf;
+        }
+        if (write) {
+            let dest = cell(b, u32(j), wrap(x + shift));
             cons[dest] = vec4<real>(ma, mqa.x, mqa.y, mqa.z);
             cons_l[dest] = mqa.w;
             let bits = bitcast<u32>(f32(ma));
@@ -245,8 +270,56 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
                 // atomicMax of the complement = the first step, then the first cell (cleared to 0).
                 atomicMax(&status[0], 0xffffffffu - step.slot);
                 atomicMax(&status[1u + grid.nmem + step.slot],
-                    0xffffffffu - ((b * grid.nr + ju) * grid.nphi + u32(x)));
+                    0xffffffffu - ((b * grid.nr + u32(j)) * grid.nphi + u32(x)));
             }
         }
+    }
+}
+
+// The whole-cell shift of row j, brought into [0, nφ) once (it may be any size),
+// and the residual velocity.
+fn shift_of(b: u32, j: i32) -> i32 {
+    let n = i32(grid.nphi);
+    return ((i32(aux[2u * (b * grid.nr + u32(j))]) % n) + n) % n;
+}
+
+fn wfrac_of(b: u32, j: i32) -> real {
+    return real(aux[2u * (b * grid.nr + u32(j)) + 1u]);
+}
+
+// Rows per thread (the host sizes the dispatch from the same constant).
+const TRANSPORT_ROWS: u32 = TRANSPORT_ROWS_COUNT;
+
+@compute @workgroup_size(WG_SIZE)
+fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (!run_valid(gid, TRANSPORT_ROWS)) {
+        return;
+    }
+    let me = run_of(gid, TRANSPORT_ROWS);
+    let b = me.b;
+    let j0 = i32(me.j);
+    let i0 = i32(me.i0);
+    let i1 = i32(me.i1);
+    // An odd last row: the thread's second row repeats the first and writes nothing.
+    let has1 = j0 + 1 < i32(grid.nr);
+    let j1 = select(j0, j0 + 1, has1);
+    let rk0 = row_t(b, j0);
+    let rk1 = row_t(b, j1);
+    let shift0 = shift_of(b, j0);
+    let shift1 = shift_of(b, j1);
+    let wfrac0 = wfrac_of(b, j0);
+    let wfrac1 = wfrac_of(b, j1);
+
+    let fw = fetch_t(b, j0, wrap(i0 - 2));
+    var st0: TRow;
+    var st1: TRow;
+    st0.prev = tcol_row0(fw);
+    st1.prev = tcol_row1(fw);
+    for (var c = i0 - 1; c <= i1 + 2; c++) {
+        let f = fetch_t(b, j0, wrap(c));
+        let x = c - 3;
+        let in_run = x >= i0 && x < i1;
+        transport_row(&st0, rk0, tcol_row0(f), b, j0, x, in_run, shift0, wfrac0, true);
+        transport_row(&st1, rk1, tcol_row1(f), b, j1, x, in_run, shift1, wfrac1, has1);
     }
 }

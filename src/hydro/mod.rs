@@ -220,6 +220,10 @@ pub fn shader_source(kernel: &str, precision: Precision, wg: u32, nobj: usize) -
         .replace("WG_SIZE", &format!("{wg}u"))
         .replace("NOBJ_COUNT", &format!("{nobj}u"))
         .replace("SOURCE_ROWS_COUNT", &format!("{}u", source::SOURCE_ROWS))
+        .replace(
+            "TRANSPORT_ROWS_COUNT",
+            &format!("{}u", transport::TRANSPORT_ROWS),
+        )
 }
 
 impl Ensemble {
