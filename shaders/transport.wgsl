@@ -20,16 +20,6 @@
 // after that (it needs the radial results of two neighbours on each side). Bad
 // cells (Σ ≤ 0 or NaN) are recorded in `status`.
 
-// Rows j−2..j+2 of one column after the source step.
-struct TCol {
-    s: vec4<real>,      // Σ*, rows j−2..j+1
-    s4: real,           //     row j+2
-    vr: vec4<real>,     // v_r* on the inner faces of rows j−2..j+1 (0 on walls)
-    vr4: vec2<real>,    //     rows j+2, j+3
-    dv: vec4<real>,     // δv* on the left face, rows j−2..j+1
-    dv4: real,          //     row j+2
-}
-
 // Radial result of one column: Σ', the four specific quantities, δv*(j) on its left
 // face, and (once both neighbours are known) the azimuthal van Leer slopes of Σ', q.
 struct RCol {
@@ -72,27 +62,6 @@ fn fetch_t(b: u32, j0: i32, c: u32) -> TFetch {
     let row = j0 + 4;
     f.vr6 = select(real(0.0), star[cell(b, u32(clamp(row, 0, nr - 1)), c)].y, row < nr);
     return f;
-}
-
-// Rows j−2..j+2 (and v_r* of j+3) of a fetched column, from its rows q0..q4 and
-// v_r* of the row above.
-fn tcol_from(q0: vec4<real>, q1: vec4<real>, q2: vec4<real>, q3: vec4<real>, q4: vec4<real>, vr5: real) -> TCol {
-    var t: TCol;
-    t.s = vec4<real>(q0.x, q1.x, q2.x, q3.x);
-    t.vr = vec4<real>(q0.y, q1.y, q2.y, q3.y);
-    t.dv = vec4<real>(q0.z, q1.z, q2.z, q3.z);
-    t.s4 = q4.x;
-    t.dv4 = q4.z;
-    t.vr4 = vec2<real>(q4.y, vr5);
-    return t;
-}
-
-fn tcol_row0(f: TFetch) -> TCol {
-    return tcol_from(f.q0, f.q1, f.q2, f.q3, f.q4, f.q5.y);
-}
-
-fn tcol_row1(f: TFetch) -> TCol {
-    return tcol_from(f.q1, f.q2, f.q3, f.q4, f.q5, f.vr6);
 }
 
 // Radial profiles of rows j−2..j+2 and faces j, j+1, read once per thread.
@@ -142,45 +111,50 @@ fn van_leer4(qm: vec4<real>, q0: vec4<real>, qp: vec4<real>) -> vec4<real> {
     return select(vec4<real>(0.0), real(2.0) * ab / (a + b), ab > vec4<real>(0.0));
 }
 
-// Radial transport of cell (j, column of `t`): fluxes through its inner face (j)
-// and outer face (j+1); `dvr` is δv* of the right neighbour column, rows j−2..j+2.
-fn radial_update(k: RowT, j: i32, t: TCol, dvr: vec4<real>, dvr4: real) -> RCol {
+// One row of a column ready for radial transport: Σ*, the four specific quantities
+// q = (v_r⁻, v_r⁺, δℓ⁻, δℓ⁺) and their radial van Leer slopes (0 next to the walls:
+// first order there). Built once per column for rows j0−1..j0+2 and shared by the
+// thread's two rows.
+struct Slab {
+    s: real,
+    q: vec4<real>,
+    ss: real,
+    qs: vec4<real>,
+}
+
+// q of one row of column c−1 (`p`): v_r* on its two faces, δℓ* = r δv* on its left
+// face and on its right face (`dv_right`, δv* of column c).
+fn q_of(p: vec4<real>, vr_up: real, rc: real, dv_right: real) -> vec4<real> {
+    return vec4<real>(p.y, vr_up, rc * p.z, rc * dv_right);
+}
+
+fn slab(sm: real, s: real, sp: real, qm: vec4<real>, q: vec4<real>, qp: vec4<real>, row: i32) -> Slab {
+    let inside = row > 0 && row < i32(grid.nr) - 1;
+    var o: Slab;
+    o.s = s;
+    o.q = q;
+    o.ss = select(real(0.0), van_leer(sm, s, sp), inside);
+    o.qs = select(vec4<real>(0.0), van_leer4(qm, q, qp), inside);
+    return o;
+}
+
+// Radial transport of cell j: fluxes through its inner face (v_r* = v_in) and outer
+// face (v_out), upwind from the slabs below (lo), here (mid) and above (hi); `w` is
+// δv* on the cell's left face, carried on to the azimuthal step.
+fn radial_row(k: RowT, j: i32, lo: Slab, mid: Slab, hi: Slab, v_in: real, v_out: real, w: real) -> RCol {
     let nr = i32(grid.nr);
     let dr = grid_dr();
-    let rc0 = k.rc.x;
-    let rc1 = k.rc.y;
-    let rc2 = k.rc.z;
-    let rc3 = k.rc.w;
-    let rc4 = k.rc4;
-    let q0 = vec4<real>(t.vr.x, t.vr.y, rc0 * t.dv.x, rc0 * dvr.x);
-    let q1 = vec4<real>(t.vr.y, t.vr.z, rc1 * t.dv.y, rc1 * dvr.y);
-    let q2 = vec4<real>(t.vr.z, t.vr.w, rc2 * t.dv.z, rc2 * dvr.z);
-    let q3 = vec4<real>(t.vr.w, t.vr4.x, rc3 * t.dv.w, rc3 * dvr.w);
-    let q4 = vec4<real>(t.vr4.x, t.vr4.y, rc4 * t.dv4, rc4 * dvr4);
-    // slopes of rows j−1, j, j+1; first order in the rows next to the walls
-    let in1 = j - 1 > 0 && j - 1 < nr - 1;
-    let in2 = j > 0 && j < nr - 1;
-    let in3 = j + 1 > 0 && j + 1 < nr - 1;
-    let ss1 = select(real(0.0), van_leer(t.s.x, t.s.y, t.s.z), in1);
-    let ss2 = select(real(0.0), van_leer(t.s.y, t.s.z, t.s.w), in2);
-    let ss3 = select(real(0.0), van_leer(t.s.z, t.s.w, t.s4), in3);
-    let qs1 = select(vec4<real>(0.0), van_leer4(q0, q1, q2), in1);
-    let qs2 = select(vec4<real>(0.0), van_leer4(q1, q2, q3), in2);
-    let qs3 = select(vec4<real>(0.0), van_leer4(q2, q3, q4), in3);
-    let lsl1 = k.lslope.x;
-    let lsl2 = k.lslope.y;
-    let lsl3 = k.lslope.z;
-    var m = t.s.z;
-    var mq = q2 * t.s.z;
+    var m = mid.s;
+    var mq = mid.q * mid.s;
     // inner face j: upwind row j−1 (v > 0) or j; the wall (j = 0) carries nothing
     if (j > 0) {
-        let v = t.vr.z;
+        let v = v_in;
         let pos = v > real(0.0);
         let frac = select(-real(0.5) * (real(1.0) + v * k.dt_dr), real(0.5) * (real(1.0) - v * k.dt_dr), pos);
-        let sf = select(t.s.z + frac * ss2, t.s.y + frac * ss1, pos);
-        var qf = select(q2 + frac * qs2, q1 + frac * qs1, vec4<bool>(pos));
+        let sf = select(mid.s + frac * mid.ss, lo.s + frac * lo.ss, pos);
+        var qf = select(mid.q + frac * mid.qs, lo.q + frac * lo.qs, vec4<bool>(pos));
         // ℓ0 at the face relative to ℓ0 of this row: only the residual is stored.
-        let l0 = select(frac * dr * lsl2, frac * dr * lsl1 - k.dl0.x, pos);
+        let l0 = select(frac * dr * k.lslope.y, frac * dr * k.lslope.x - k.dl0.x, pos);
         qf.z += l0;
         qf.w += l0;
         let flux = v * sf * k.flux.x;
@@ -189,12 +163,12 @@ fn radial_update(k: RowT, j: i32, t: TCol, dvr: vec4<real>, dvr4: real) -> RCol 
     }
     // outer face j+1: upwind row j (v > 0) or j+1
     if (j + 1 < nr) {
-        let v = t.vr.w;
+        let v = v_out;
         let pos = v > real(0.0);
         let frac = select(-real(0.5) * (real(1.0) + v * k.dt_dr), real(0.5) * (real(1.0) - v * k.dt_dr), pos);
-        let sf = select(t.s.w + frac * ss3, t.s.z + frac * ss2, pos);
-        var qf = select(q3 + frac * qs3, q2 + frac * qs2, vec4<bool>(pos));
-        let l0 = select(frac * dr * lsl3 + k.dl0.y, frac * dr * lsl2, pos);
+        let sf = select(hi.s + frac * hi.ss, mid.s + frac * mid.ss, pos);
+        var qf = select(hi.q + frac * hi.qs, mid.q + frac * mid.qs, vec4<bool>(pos));
+        let l0 = select(frac * dr * k.lslope.z + k.dl0.y, frac * dr * k.lslope.y, pos);
         qf.z += l0;
         qf.w += l0;
         let flux = v * sf * k.flux.y;
@@ -204,14 +178,12 @@ fn radial_update(k: RowT, j: i32, t: TCol, dvr: vec4<real>, dvr4: real) -> RCol 
     var out: RCol;
     out.s = m;
     out.q = mq * (real(1.0) / m);
-    out.w = t.dv.z;
+    out.w = w;
     return out;
 }
 
-// What one row's march carries: the last fetched column and the window of radial
-// results, columns c−5..c−1.
+// What one row's march carries: the window of radial results, columns c−5..c−1.
 struct TRow {
-    prev: TCol,
     w0: RCol,
     w1: RCol,
     w2: RCol,
@@ -219,20 +191,19 @@ struct TRow {
     w4: RCol,
 }
 
-// One column step of row j: the radial update of column c − 1 (`col` is column c),
+// One column step of row j: the radial result of column c − 1 joins the window,
 // then, if x = c − 3 is in the run, the azimuthal update of column x and its write,
 // shifted by `shift` whole cells (if `write`).
-fn transport_row(st: ptr<function, TRow>, rk: RowT, col: TCol, b: u32, j: i32, x: i32,
+fn transport_row(st: ptr<function, TRow>, rk: RowT, radial: RCol, b: u32, j: i32, x: i32,
                  in_run: bool, shift: i32, wfrac: real, write: bool) {
     (*st).w0 = (*st).w1;
     (*st).w1 = (*st).w2;
     (*st).w2 = (*st).w3;
     (*st).w3 = (*st).w4;
-    (*st).w4 = radial_update(rk, j, (*st).prev, col.dv, col.dv4);
+    (*st).w4 = radial;
     // w3 now has both neighbours: its azimuthal slopes, computed once per column
     (*st).w3.ss = van_leer((*st).w2.s, (*st).w3.s, (*st).w4.s);
     (*st).w3.qs = van_leer4((*st).w2.q, (*st).w3.q, (*st).w4.q);
-    (*st).prev = col;
     if (in_run) {
         let w1 = (*st).w1;
         let w2 = (*st).w2;
@@ -310,16 +281,35 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     let wfrac0 = wfrac_of(b, j0);
     let wfrac1 = wfrac_of(b, j1);
 
-    let fw = fetch_t(b, j0, wrap(i0 - 2));
+    // Radii of rows j0−2..j0+3.
+    let rc0 = rk0.rc.x;
+    let rc1 = rk0.rc.y;
+    let rc2 = rk0.rc.z;
+    let rc3 = rk0.rc.w;
+    let rc4 = rk0.rc4;
+    let rc5 = rk1.rc4;
+    var pf = fetch_t(b, j0, wrap(i0 - 2));
     var st0: TRow;
     var st1: TRow;
-    st0.prev = tcol_row0(fw);
-    st1.prev = tcol_row1(fw);
     for (var c = i0 - 1; c <= i1 + 2; c++) {
         let f = fetch_t(b, j0, wrap(c));
+        // Radial step of column c − 1 (`pf`), which needs δv* of column c on its right.
+        let q0 = q_of(pf.q0, pf.q1.y, rc0, f.q0.z);
+        let q1 = q_of(pf.q1, pf.q2.y, rc1, f.q1.z);
+        let q2 = q_of(pf.q2, pf.q3.y, rc2, f.q2.z);
+        let q3 = q_of(pf.q3, pf.q4.y, rc3, f.q3.z);
+        let q4 = q_of(pf.q4, pf.q5.y, rc4, f.q4.z);
+        let q5 = q_of(pf.q5, pf.vr6, rc5, f.q5.z);
+        let s1 = slab(pf.q0.x, pf.q1.x, pf.q2.x, q0, q1, q2, j0 - 1);
+        let s2 = slab(pf.q1.x, pf.q2.x, pf.q3.x, q1, q2, q3, j0);
+        let s3 = slab(pf.q2.x, pf.q3.x, pf.q4.x, q2, q3, q4, j0 + 1);
+        let s4 = slab(pf.q3.x, pf.q4.x, pf.q5.x, q3, q4, q5, j0 + 2);
+        let r0 = radial_row(rk0, j0, s1, s2, s3, pf.q2.y, pf.q3.y, pf.q2.z);
+        let r1 = radial_row(rk1, j0 + 1, s2, s3, s4, pf.q3.y, pf.q4.y, pf.q3.z);
+        pf = f;
         let x = c - 3;
         let in_run = x >= i0 && x < i1;
-        transport_row(&st0, rk0, tcol_row0(f), b, j0, x, in_run, shift0, wfrac0, true);
-        transport_row(&st1, rk1, tcol_row1(f), b, j1, x, in_run, shift1, wfrac1, has1);
+        transport_row(&st0, rk0, r0, b, j0, x, in_run, shift0, wfrac0, true);
+        transport_row(&st1, rk1, r1, b, j1, x, in_run, shift1, wfrac1, has1);
     }
 }
