@@ -117,41 +117,57 @@ fn fetch(b: u32, j0: i32, c: u32) -> Fetch {
     return f;
 }
 
-// Column c around row j from its rows j−2..j+1 (q2, q1, q0, q3) and Σδℓ⁺ of rows
-// j−1..j+1, with the face velocities; `prev` is column c−1 (its Σ, Σδℓ⁺ and v_r).
-// Ghost rows: Σ extrapolated, δℓ = 0; walls: v_r = 0.
-fn col_from(q2: vec4<real>, q1: vec4<real>, q0: vec4<real>, q3: vec4<real>, lpm: real, lp0: real, lpp: real,
-            j: i32, prev: Col, k: RowC) -> Col {
+// Columns of rows j0 and j0 + 1 from one fetch, sharing what the rows have in common
+// (the v_r of faces j0, j0+1, the δv of rows j0, j0+1 and the corner stress of face
+// j0+1): each row gets what it would compute on its own, bit for bit.
+struct ColPair {
+    c0: Col,
+    c1: Col,
+}
+
+fn col_pair(f: Fetch, j0: i32, prev0: Col, prev1: Col, k0: RowC, k1: RowC) -> ColPair {
     let nr = i32(grid.nr);
-    let below = j >= 1;
-    let above = j + 1 < nr;
-    var col: Col;
-    col.s = vec3<real>(select(q0.x * k.ghost.x, q1.x, below), q0.x, select(q0.x * k.ghost.y, q3.x, above));
-    col.lp = vec3<real>(select(real(0.0), lpm, below), lp0, select(real(0.0), lpp, above));
-    // v_r on faces j−1, j, j+1: (Σv_r⁺ below + Σv_r⁻ above)/(Σ below + Σ above).
-    col.vr = vec3<real>(
-        select(real(0.0), (q2.z + q1.y) / (q2.x + col.s.x), j - 1 >= 1),
-        select(real(0.0), (q1.z + q0.y) / (col.s.x + col.s.y), below),
-        select(real(0.0), (q0.z + q3.y) / (col.s.y + col.s.z), above),
-    );
-    // δv on the left face: (Σδℓ⁺ of c−1 + Σδℓ⁻ of c)/(r (Σ of c−1 + Σ of c)).
-    let lm = vec3<real>(select(real(0.0), q1.w, below), q0.w, select(real(0.0), q3.w, above));
-    let real_row = vec3<real>(select(real(0.0), real(1.0), below), real(1.0), select(real(0.0), real(1.0), above));
-    col.dv = real_row * (prev.lp + lm) / (k.rc * (prev.s + col.s));
-    // τ_rφ at the corners on this column's left edge (faces j and j+1).
-    col.k = vec2<real>(
-        corner_stress(k, 0u, col.s.y + col.s.x + prev.s.y + prev.s.x, col.dv.y, col.dv.x, col.vr.y, prev.vr.y),
-        corner_stress(k, 1u, col.s.z + col.s.y + prev.s.z + prev.s.y, col.dv.z, col.dv.y, col.vr.z, prev.vr.z),
-    );
-    return col;
-}
-
-fn col_row0(f: Fetch, j0: i32, prev: Col, k: RowC) -> Col {
-    return col_from(f.qm2, f.qm1, f.q0, f.qp1, f.lm1, f.l0, f.lp1, j0, prev, k);
-}
-
-fn col_row1(f: Fetch, j0: i32, prev: Col, k: RowC) -> Col {
-    return col_from(f.qm1, f.q0, f.qp1, f.qp2, f.l0, f.lp1, f.lp2, j0 + 1, prev, k);
+    let ok_m1 = j0 >= 1;
+    let ok_p1 = j0 + 1 < nr;
+    let ok_p2 = j0 + 2 < nr;
+    // Σ of rows j0−1..j0+2 (ghost rows extrapolated) and Σδℓ⁺ (0 in ghost rows)
+    let s_m1 = select(f.q0.x * k0.ghost.x, f.qm1.x, ok_m1);
+    let s_0 = f.q0.x;
+    let s_p1 = select(f.q0.x * k0.ghost.y, f.qp1.x, ok_p1);
+    let s_p2 = select(f.qp1.x * k0.ghost.y, f.qp2.x, ok_p2);
+    let l_m1 = select(real(0.0), f.lm1, ok_m1);
+    let l_p1 = select(real(0.0), f.lp1, ok_p1);
+    let l_p2 = select(real(0.0), f.lp2, ok_p2);
+    // v_r on faces j0−1..j0+2: (Σv_r⁺ below + Σv_r⁻ above)/(Σ below + Σ above); walls 0.
+    let v_m1 = select(real(0.0), (f.qm2.z + f.qm1.y) / (f.qm2.x + s_m1), j0 - 1 >= 1);
+    let v_0 = select(real(0.0), (f.qm1.z + f.q0.y) / (s_m1 + s_0), ok_m1);
+    let v_p1 = select(real(0.0), (f.q0.z + f.qp1.y) / (s_0 + s_p1), ok_p1);
+    let v_p2 = select(real(0.0), (f.qp1.z + f.qp2.y) / (s_p1 + s_p2), ok_p2);
+    // δv on the left face of rows j0−1..j0+2 (0 in ghost rows).
+    let lm = vec4<real>(select(real(0.0), f.qm1.w, ok_m1), f.q0.w, select(real(0.0), f.qp1.w, ok_p1),
+        select(real(0.0), f.qp2.w, ok_p2));
+    let real_row = vec4<real>(select(real(0.0), real(1.0), ok_m1), real(1.0), select(real(0.0), real(1.0), ok_p1),
+        select(real(0.0), real(1.0), ok_p2));
+    let ps = vec4<real>(prev0.s, prev1.s.z);
+    let pl = vec4<real>(prev0.lp, prev1.lp.z);
+    let rc = vec4<real>(k0.rc, k1.rc.z);
+    let dv = real_row * (pl + lm) / (rc * (ps + vec4<real>(s_m1, s_0, s_p1, s_p2)));
+    // τ_rφ at the left corners of faces j0, j0+1, j0+2.
+    let k_0 = corner_stress(k0, 0u, s_0 + s_m1 + prev0.s.y + prev0.s.x, dv.y, dv.x, v_0, prev0.vr.y);
+    let k_p1 = corner_stress(k0, 1u, s_p1 + s_0 + prev0.s.z + prev0.s.y, dv.z, dv.y, v_p1, prev0.vr.z);
+    let k_p2 = corner_stress(k1, 1u, s_p2 + s_p1 + prev1.s.z + prev1.s.y, dv.w, dv.z, v_p2, prev1.vr.z);
+    var o: ColPair;
+    o.c0.s = vec3<real>(s_m1, s_0, s_p1);
+    o.c0.lp = vec3<real>(l_m1, f.l0, l_p1);
+    o.c0.vr = vec3<real>(v_m1, v_0, v_p1);
+    o.c0.dv = dv.xyz;
+    o.c0.k = vec2<real>(k_0, k_p1);
+    o.c1.s = vec3<real>(s_0, s_p1, s_p2);
+    o.c1.lp = vec3<real>(f.l0, l_p1, l_p2);
+    o.c1.vr = vec3<real>(v_0, v_p1, v_p2);
+    o.c1.dv = dv.yzw;
+    o.c1.k = vec2<real>(k_p1, k_p2);
+    return o;
 }
 
 // Σ and Σδℓ⁺ only (the warm-up column, which only feeds the next column's δv).
@@ -426,13 +442,15 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let pw1 = partial_from(fw.q0, fw.qp1, fw.qp2, fw.l0, fw.lp1, fw.lp2, j0 + 1, r1.k);
     let fp = fetch(b, j0, wrap(i32(i0) - 1));
     let tw = angles[wrap(i32(i0) - 1)];
-    var st0 = row_start(b, r0, col_row0(fp, j0, pw0, r0.k), objs, tw);
-    var st1 = row_start(b, r1, col_row1(fp, j0, pw1, r1.k), objs, tw);
+    let cw = col_pair(fp, j0, pw0, pw1, r0.k, r1.k);
+    var st0 = row_start(b, r0, cw.c0, objs, tw);
+    var st1 = row_start(b, r1, cw.c1, objs, tw);
 
     for (var c = i0; c <= i1; c++) {
         let f = fetch(b, j0, wrap(i32(c)));
-        let next0 = col_row0(f, j0, st0.prev, r0.k);
-        let next1 = col_row1(f, j0, st1.prev, r1.k);
+        let cp = col_pair(f, j0, st0.prev, st1.prev, r0.k, r1.k);
+        let next0 = cp.c0;
+        let next1 = cp.c1;
         let i = wrap(i32(c) - 1);
         let update = c > i0;
         let ang = angles[i];
