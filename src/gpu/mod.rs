@@ -70,7 +70,25 @@ fn is_software(info: &wgpu::AdapterInfo) -> bool {
         || info.name.to_lowercase().contains("swiftshader")
 }
 
+/// lavapipe runs compute dispatches on a pool of `LP_NUM_THREADS` threads (Mesa's
+/// default: one per core). With one per core the 2-core machine this project is
+/// measured on stayed about half idle on small grids: 96×160 ran at 7.1e6 cell
+/// updates/s with 2 threads and 1.34e7 with 4 (192×320: 8.3e6 and 1.49e7; 384×640:
+/// 1.07× faster). Unless the user chose a value, ask for twice as many threads as
+/// cores. Only Mesa's software drivers read the variable; set once, before any
+/// instance exists (later reads are Mesa's own).
+fn tune_software_threads() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        if std::env::var_os("LP_NUM_THREADS").is_none() {
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            std::env::set_var("LP_NUM_THREADS", (2 * cores).max(4).to_string());
+        }
+    });
+}
+
 fn instance(backend: BackendChoice) -> wgpu::Instance {
+    tune_software_threads();
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
     desc.backends = backend.backends();
     wgpu::Instance::new(desc)
