@@ -1,13 +1,15 @@
-//! The hydro engine: B members on one polar grid, advanced by three WGSL kernels
+//! The hydro engine: B members on one polar grid, advanced by two WGSL kernels
 //! per step on one shared clock.
 //!
 //! Design (FARGO3D-class, Benítez-Llambay & Masset 2016; PHYSICS.md):
 //! - State between steps is cell-centred and conservative: Σ and four momenta
-//!   (`cons`). Each step runs `velocities` (face velocities from momenta), `source`
-//!   (all forces, viscosity, artificial viscosity, damping, plus the disc's force on
-//!   every planet and passive particle and the CFL measure) and `transport` (radial
-//!   then azimuthal van Leer transport with FARGO orbital advection). One host
-//!   function per kernel, same name, in the module of the same name.
+//!   (`cons`, packed as one vec4 per cell plus Σδℓ⁺). Each step runs `source` (face
+//!   velocities from the momenta, all forces, viscosity, artificial viscosity,
+//!   damping, plus the disc's force on every planet and passive particle and the CFL
+//!   measure) and `transport` (radial then azimuthal van Leer transport with FARGO
+//!   orbital advection). One host function per kernel, same name, in the module of
+//!   the same name. A kernel thread marches along φ over a run of cells of two rows,
+//!   loading each column once for both (a software adapter pays per load).
 //! - The host owns time (f64) and the planets: it writes the planets' positions for
 //!   every step of a sample interval in one upload, records the interval's steps
 //!   into one submission, and never waits inside it. The disc's forces, integrated
