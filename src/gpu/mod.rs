@@ -72,10 +72,11 @@ fn is_software(info: &wgpu::AdapterInfo) -> bool {
 
 /// lavapipe runs compute dispatches on a pool of `LP_NUM_THREADS` threads (Mesa's
 /// default: one per core). With one per core the 2-core machine this project is
-/// measured on stayed about half idle on small grids: 96×160 ran at 7.1e6 cell
-/// updates/s with 2 threads and 1.34e7 with 4 (192×320: 8.3e6 and 1.49e7; 384×640:
-/// 1.07× faster). Unless the user chose a value, ask for twice as many threads as
-/// cores. Only Mesa's software drivers read the variable; set once, before any
+/// measured on left a core idle much of the time on small grids (user time ≈ wall
+/// time): over 8-second runs at 96×160, 5.9–7.1e6 cell updates/s with 2 threads
+/// against 7.7–7.9e6 with 4; the test suite's hydro tests took 52 s instead of 32 s;
+/// 384×640 is unchanged within the noise. Unless the user chose a value, ask for
+/// twice as many threads as cores. Only Mesa's software drivers read the variable; set once, before any
 /// instance exists (later reads are Mesa's own).
 fn tune_software_threads() {
     static ONCE: std::sync::Once = std::sync::Once::new();
