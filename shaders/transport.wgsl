@@ -182,6 +182,26 @@ fn radial_row(k: RowT, j: i32, lo: Slab, mid: Slab, hi: Slab, v_in: real, v_out:
     return out;
 }
 
+// What crosses one azimuthal face in a step, per unit cell area: mass and mass × q.
+struct FaceFlux {
+    m: real,
+    mq: vec4<real>,
+}
+
+// The face between columns l and r (δv* on it: r.w, plus the orbital-advection
+// residual): van Leer's upwind value of Σ and q times the Courant number.
+fn azimuthal_face(l: RCol, r: RCol, wfrac: real, dt_rdphi: real) -> FaceFlux {
+    let cour = (r.w + wfrac) * dt_rdphi;
+    let pos = cour > real(0.0);
+    let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
+    let sf = select(r.s + frac * r.ss, l.s + frac * l.ss, pos);
+    let qf = select(r.q + frac * r.qs, l.q + frac * l.qs, vec4<bool>(pos));
+    var f: FaceFlux;
+    f.m = cour * sf;
+    f.mq = f.m * qf;
+    return f;
+}
+
 // What one row's march carries: the window of radial results, columns c−5..c−1.
 struct TRow {
     w0: RCol,
@@ -208,30 +228,14 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, radial: RCol, b: u32, j: i32
         let w1 = (*st).w1;
         let w2 = (*st).w2;
         let w3 = (*st).w3;
+        let fl = azimuthal_face(w1, w2, wfrac, rk.dt_rdphi);
+        let fr = azimuthal_face(w2, w3, wfrac, rk.dt_rdphi);
         var ma = w2.s;
         var mqa = w2.q * ma;
-        // left face: between w1 and w2
-        {
-            let cour = (w2.w + wfrac) * rk.dt_rdphi;
-            let pos = cour > real(0.0);
-            let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
-            let sf = select(w2.s + frac * w2.ss, w1.s + frac * w1.ss, pos);
-            let qf = select(w2.q + frac * w2.qs, w1.q + frac * w1.qs, vec4<bool>(pos));
-            let flux = cour * sf;
-            ma += flux;
-            mqa += flux * qf;
-        }
-        // right face: between w2 and w3
-        {
-            let cour = (w3.w + wfrac) * rk.dt_rdphi;
-            let pos = cour > real(0.0);
-            let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
-            let sf = select(w3.s + frac * w3.ss, w2.s + frac * w2.ss, pos);
-            let qf = select(w3.q + frac * w3.qs, w2.q + frac * w2.qs, vec4<bool>(pos));
-            let flux = cour * sf;
-            ma -= flux;
-            mqa -= flux * qf;
-        }
+        ma += fl.m;
+        mqa += fl.mq;
+        ma -= fr.m;
+        mqa -= fr.mq;
         if (write) {
             let dest = cell(b, u32(j), wrap(x + shift));
             cons[dest] = vec4<real>(ma, mqa.x, mqa.y, mqa.z);
