@@ -4,12 +4,13 @@
 // `(b*nr + j)*nphi + i` (PHYSICS.md); the fields a kernel reads together are packed
 // into one vec4 per cell, because a software adapter pays per load instruction
 // (lavapipe walks the lanes one by one for every non-uniform load, whatever its
-// width: a vec4 costs under twice a scalar). A thread owns a run of `seg_len` cells of one
-// row and walks along φ, keeping what it still needs in registers: each value is
-// read about once, and threads never wait for each other. A dispatch covers
-// (rows × runs, 1, members). `real` is f32, or f64 where the adapter has SHADER_F64: no
-// transcendental function is used on `real` (SPIR-V's GLSL.std.450 sin/cos/exp/pow
-// are 32-bit only), so every radial or angular profile comes from the host in `geom`.
+// width: a vec4 costs under twice a scalar). A thread owns a run of `seg_len` cells of
+// two rows (`run_of`) and walks along φ, keeping what it still needs in registers: a
+// column is read once for both rows, and threads never wait for each other. A
+// dispatch covers (row pairs × runs, 1, members). `real` is f32, or f64 where the
+// adapter has SHADER_F64: no transcendental function is used on `real` (SPIR-V's
+// GLSL.std.450 sin/cos/exp/pow are 32-bit only), so every radial profile comes from
+// the host in `geom` and the angles in `angles`.
 //
 // v_φ is stored as the residual δv = v_φ − v_φ0(r) from the initial rotation curve
 // (as GFARGO does), so f32 carries the perturbation, not the Keplerian speed.

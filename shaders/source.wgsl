@@ -19,8 +19,10 @@
 // along φ, keeping the columns it still needs in registers, so no thread waits for
 // another (no barriers: a software adapter pays dearly for them). A column is read
 // once for both rows (rows j0−2..j0+2): a software adapter pays per load
-// instruction, and the second row reuses the first's potential and centre stresses. Walls at r_min, r_max reflect (v_r = 0); ghost rows carry Σ as the
-// initial power law (fargo) or a copy (closed), and the initial rotation (δv = 0).
+// instruction, and the two rows share their face velocities and corner stresses; the
+// second reuses the first's planet potential and centre stresses. Walls at r_min,
+// r_max reflect (v_r = 0); ghost rows carry Σ as the initial power law (fargo) or a
+// copy (closed), and the initial rotation (δv = 0).
 
 // One column (φ index c) around row j: rows j−1, j, j+1 in x, y, z.
 struct Col {
