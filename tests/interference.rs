@@ -49,6 +49,21 @@ fn num(v: &Value, k: &str) -> f64 {
         .unwrap_or_else(|| panic!("summary has no number `{k}`"))
 }
 
+/// The 2:1 pair at 32×64 for one orbit, averaged over its second half: the quick
+/// case the output and linearity checks share.
+const QUICK_2TO1: [&str; 10] = [
+    "--preset",
+    "paper-2to1-small",
+    "--grid",
+    "32x64",
+    "--orbits",
+    "1",
+    "--window",
+    "0.5:1",
+    "--set",
+    "run.output_every=0.5",
+];
+
 fn run_interference(tag: &str, args: &[&str]) -> (PathBuf, Value) {
     let dir = fresh_dir(tag);
     let mut a = vec!["interference"];
@@ -74,21 +89,7 @@ fn args(preset: &str, grid: &str, orbits: f64, window: &str, every: f64) -> Conf
 #[test]
 fn interference_writes_its_outputs_and_the_passive_particle_agrees_with_pair_minus_single() {
     let _g = gpu_lock();
-    let (dir, s) = run_interference(
-        "files",
-        &[
-            "--preset",
-            "paper-2to1-small",
-            "--grid",
-            "32x64",
-            "--orbits",
-            "1",
-            "--window",
-            "0.5:1",
-            "--set",
-            "run.output_every=0.5",
-        ],
-    );
+    let (dir, s) = run_interference("files", &QUICK_2TO1);
     for k in [
         "torque_B_pair",
         "torque_B_single",
@@ -226,24 +227,11 @@ fn interference_torque_is_linear_in_the_outer_planets_mass() {
     // thermal masses) the ratio falls to 1.80: out of the linear regime.
     let _g = gpu_lock();
     let dir = fresh_dir("mass");
-    ok(&lindblad(&[
-        "scan",
-        "--preset",
-        "paper-2to1-small",
-        "--grid",
-        "32x64",
-        "--orbits",
-        "1",
-        "--window",
-        "0.5:1",
-        "--set",
-        "run.output_every=0.5",
-        "--vary",
-        "planet.A.mass=1.5e-5,3e-5",
-        "--quiet",
-        "--out",
-        dir.to_str().unwrap(),
-    ]));
+    let mut a = vec!["scan"];
+    a.extend_from_slice(&QUICK_2TO1);
+    a.extend(["--vary", "planet.A.mass=1.5e-5,3e-5", "--quiet", "--out"]);
+    a.push(dir.to_str().unwrap());
+    ok(&lindblad(&a));
     let s = summary(&dir);
     let p = s["points"].as_array().unwrap();
     assert_eq!(p.len(), 2);
