@@ -115,20 +115,29 @@ fn step_dt() -> real {
     return real(step.dt_hi) + real(step.dt_lo);
 }
 
-// The run of cells a marching thread owns: member b, row j, columns [i0, i1).
+// Rows per thread: both kernels march rows j and j + 1 together (the host sizes the
+// dispatch from the same constant; the kernels are written for two).
+const ROWS: u32 = ROWS_PER_THREAD;
+
+// The run of cells a marching thread owns: member b, rows j and j1, columns [i0, i1).
+// On an odd last row there is no second row: j1 = j, has1 = false, and the second
+// row's work repeats the first and writes nothing.
 struct Run {
     b: u32,
     j: u32,
+    j1: u32,
+    has1: bool,
     run: u32,
     i0: u32,
     i1: u32,
 }
 
-// `rows`: rows per thread (the source kernel takes two, the transport one).
-fn run_of(gid: vec3<u32>, rows: u32) -> Run {
+fn run_of(gid: vec3<u32>) -> Run {
     var r: Run;
     r.b = gid.z;
-    r.j = (gid.x / grid.nchunk) * rows;
+    r.j = (gid.x / grid.nchunk) * ROWS;
+    r.has1 = r.j + 1u < grid.nr;
+    r.j1 = select(r.j, r.j + 1u, r.has1);
     r.run = gid.x % grid.nchunk;
     r.i0 = r.run * grid.seg_len;
     r.i1 = min(r.i0 + grid.seg_len, grid.nphi);
@@ -136,8 +145,8 @@ fn run_of(gid: vec3<u32>, rows: u32) -> Run {
 }
 
 // False for the threads past the last run (the dispatch is rounded up).
-fn run_valid(gid: vec3<u32>, rows: u32) -> bool {
-    return gid.x < ((grid.nr + rows - 1u) / rows) * grid.nchunk;
+fn run_valid(gid: vec3<u32>) -> bool {
+    return gid.x < ((grid.nr + ROWS - 1u) / ROWS) * grid.nchunk;
 }
 
 // Column index i ∈ [−nφ, 2nφ) brought into [0, nφ). No integer division: SIMD has

@@ -413,22 +413,18 @@ fn flush_torques(st: RowState, b: u32, j: u32, run: u32) {
     }
 }
 
-// Rows per thread (the host sizes the dispatch from the same constant).
-const SOURCE_ROWS: u32 = SOURCE_ROWS_COUNT;
-
 @compute @workgroup_size(WG_SIZE)
 fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (!run_valid(gid, SOURCE_ROWS)) {
+    if (!run_valid(gid)) {
         return;
     }
-    let me = run_of(gid, SOURCE_ROWS);
+    let me = run_of(gid);
     let b = me.b;
     let i0 = me.i0;
     let i1 = me.i1;
     let j0 = i32(me.j);
-    // An odd last row: the thread's second row repeats the first and writes nothing.
-    let has1 = j0 + 1 < i32(grid.nr);
-    let j1 = select(j0, j0 + 1, has1);
+    let has1 = me.has1;
+    let j1 = i32(me.j1);
     let r0 = row_source(b, j0);
     let r1 = row_source(b, j1);
     let obase = step.slot * grid.nmem * MAXOBJ + b * MAXOBJ;

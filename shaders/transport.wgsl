@@ -262,22 +262,18 @@ fn wfrac_of(b: u32, j: i32) -> real {
     return real(aux[2u * (b * grid.nr + u32(j)) + 1u]);
 }
 
-// Rows per thread (the host sizes the dispatch from the same constant).
-const TRANSPORT_ROWS: u32 = TRANSPORT_ROWS_COUNT;
-
 @compute @workgroup_size(WG_SIZE)
 fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (!run_valid(gid, TRANSPORT_ROWS)) {
+    if (!run_valid(gid)) {
         return;
     }
-    let me = run_of(gid, TRANSPORT_ROWS);
+    let me = run_of(gid);
     let b = me.b;
     let j0 = i32(me.j);
     let i0 = i32(me.i0);
     let i1 = i32(me.i1);
-    // An odd last row: the thread's second row repeats the first and writes nothing.
-    let has1 = j0 + 1 < i32(grid.nr);
-    let j1 = select(j0, j0 + 1, has1);
+    let has1 = me.has1;
+    let j1 = i32(me.j1);
     let rk0 = row_t(b, j0);
     let rk1 = row_t(b, j1);
     let shift0 = shift_of(b, j0);

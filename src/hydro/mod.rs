@@ -38,6 +38,10 @@ use timestep::CflHistory;
 pub const MAXOBJ: usize = 16;
 /// Bytes per step entry in the dynamic-offset uniform buffer.
 const STEP_STRIDE: u64 = 256;
+/// Rows per kernel thread: a column is loaded once for two rows (on a software
+/// adapter the load instructions, not the arithmetic, dominate). The kernels are
+/// written for two (common.wgsl `ROWS`).
+const ROWS_PER_THREAD: usize = 2;
 /// Readback buffers in flight.
 const RING: usize = 3;
 
@@ -221,11 +225,7 @@ pub fn shader_source(kernel: &str, precision: Precision, wg: u32, nobj: usize) -
         .replace("REAL", real)
         .replace("WG_SIZE", &format!("{wg}u"))
         .replace("NOBJ_COUNT", &format!("{nobj}u"))
-        .replace("SOURCE_ROWS_COUNT", &format!("{}u", source::SOURCE_ROWS))
-        .replace(
-            "TRANSPORT_ROWS_COUNT",
-            &format!("{}u", transport::TRANSPORT_ROWS),
-        )
+        .replace("ROWS_PER_THREAD", &format!("{ROWS_PER_THREAD}u"))
 }
 
 impl Ensemble {
@@ -920,10 +920,9 @@ impl Ensemble {
         pass: &mut wgpu::ComputePass<'_>,
         pipeline: &wgpu::ComputePipeline,
         offset: u32,
-        rows: usize,
     ) {
-        // One thread per run of cells of `rows` rows: ⌈nr/rows⌉ × nchunk per member.
-        let threads = (self.radii.nr.div_ceil(rows) * self.nchunk) as u32;
+        // One thread per run of cells of two rows: ⌈nr/2⌉ × nchunk per member.
+        let threads = (self.radii.nr.div_ceil(ROWS_PER_THREAD) * self.nchunk) as u32;
         let groups = (threads.div_ceil(self.wg), 1, self.members.len() as u32);
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &self.bg0, &[]);
