@@ -172,17 +172,6 @@ fn col_pair(f: Fetch, j0: i32, prev0: Col, prev1: Col, k0: RowC, k1: RowC) -> Co
     return o;
 }
 
-// Σ and Σδℓ⁺ only (the warm-up column, which only feeds the next column's δv).
-fn partial_from(q1: vec4<real>, q0: vec4<real>, q3: vec4<real>, lpm: real, lp0: real, lpp: real,
-                j: i32, k: RowC) -> Col {
-    var col: Col;
-    let below = j >= 1;
-    let above = j + 1 < i32(grid.nr);
-    col.s = vec3<real>(select(q0.x * k.ghost.x, q1.x, below), q0.x, select(q0.x * k.ghost.y, q3.x, above));
-    col.lp = vec3<real>(select(real(0.0), lpm, below), lp0, select(real(0.0), lpp, above));
-    return col;
-}
-
 // At the centre of row j + d (d = 0: row j−1, d = 1: row j): (τ_rr, τ_φφ, q_r, q_φ) —
 // viscous stresses and the von Neumann–Richtmyer pressures — from the face
 // velocities around the cell.
@@ -434,13 +423,13 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var k = 0u; k < NOBJ; k++) {
         objs[k] = objects[obase + k];
     }
-    // Warm-up: columns i0−2 (Σ, Σδℓ⁺ only) and i0−1, and the potentials at i0−1.
-    let fw = fetch(b, j0, wrap(i32(i0) - 2));
-    let pw0 = partial_from(fw.qm1, fw.q0, fw.qp1, fw.lm1, fw.l0, fw.lp1, j0, r0.k);
-    let pw1 = partial_from(fw.q0, fw.qp1, fw.qp2, fw.l0, fw.lp1, fw.lp2, j0 + 1, r1.k);
+    // Warm-up: columns i0−2 (only its Σ and Σδℓ⁺ are used: they feed column i0−1's
+    // δv) and i0−1, and the potentials at i0−1.
+    var none: Col;
+    let pw = col_pair(fetch(b, j0, wrap(i32(i0) - 2)), j0, none, none, r0.k, r1.k);
     let fp = fetch(b, j0, wrap(i32(i0) - 1));
     let tw = angles[wrap(i32(i0) - 1)];
-    let cw = col_pair(fp, j0, pw0, pw1, r0.k, r1.k);
+    let cw = col_pair(fp, j0, pw.c0, pw.c1, r0.k, r1.k);
     var st0 = row_start(b, r0, cw.c0, objs, tw);
     var st1 = row_start(b, r1, cw.c1, objs, tw);
 
