@@ -569,6 +569,10 @@ fn torque_reduction(precision: Precision, tol_total: f64, tol_rows: f64) {
     c.grid.nphi = 128;
     c.numerics.precision = precision;
     let mut e = ensemble(vec![c.clone()]);
+    // Away from t = 0, where the grid frame (turning at Ω_f) and the inertial frame
+    // no longer coincide.
+    advance(&mut e, 7);
+    assert!(e.t > 0.3 && c.numerics.frame_rotation != 0.0);
     let g = e.radii.clone();
     let disc = e.members[0].disc.clone();
     let n = g.nr * g.nphi;
@@ -584,8 +588,9 @@ fn torque_reduction(precision: Precision, tol_total: f64, tol_rows: f64) {
     let reps = advance(&mut e, 1);
     let mut worst = (0.0f64, 0.0f64);
     for (k, o) in e.members[0].orbits.iter().enumerate() {
+        let omega_f = c.numerics.frame_rotation;
         let (tq, pw, rows) =
-            torque::cpu_reference(&sig, &g, o, |r| disc.aspect(r), reps[0].t_start);
+            torque::cpu_reference(&sig, &g, o, |r| disc.aspect(r), omega_f, reps[0].t_start);
         let b = &reps[0].bodies[0][k];
         let scale = rows.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
         let drow = b

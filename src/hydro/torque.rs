@@ -49,15 +49,17 @@ pub fn reduce(
 }
 
 /// Torque and power per unit mass of `o` at time t from the field Σ (one member,
-/// j*nphi + i), straight from the definition, with the kernels' softening.
+/// j*nphi + i, in the grid frame, which has turned by Ω_f t), straight from the
+/// definition, with the kernels' softening.
 pub fn cpu_reference(
     sigma: &[f64],
     g: &Radii,
     o: &Orbit,
     aspect: impl Fn(f64) -> f64,
+    omega_f: f64,
     t: f64,
 ) -> (f64, f64, Vec<f64>) {
-    let s = o.state(t);
+    let s = super::to_grid_frame(o.state(t), omega_f, t);
     let rp = (s.x * s.x + s.y * s.y).sqrt();
     let eps = o.softening * aspect(rp) * rp;
     let mut rows = vec![0.0; g.nr];
