@@ -46,16 +46,23 @@ struct Step {
     flags: u32,         // bit 0: first step of a sample interval (record instantaneous torques)
 }
 
-// One gravitating planet or passive particle at this step, per member.
+// One gravitating planet or passive particle in this step, per member: where the
+// disc's pull on it is measured (with the state at the step's start, so at the
+// start) and where its potential acts on the gas (mid-step: the midpoint rule for a
+// potential that moves over the grid).
 struct Object {
-    x: real,
+    x: real,            // position and velocity at the step's start
     y: real,
     vx: real,
     vy: real,
     mu: real,           // G M_p / (G M): 0 for passive particles
-    eps2: real,         // softening length squared
-    ind: real,          // μ / |r_p|³, the indirect-term coefficient
+    eps2: real,         // softening length squared at the start
     present: real,      // 1 if the slot is used
+    pad: real,
+    fx: real,           // position at mid-step
+    fy: real,
+    feps2: real,        // softening length squared at mid-step
+    ind: real,          // μ / |r_p|³ at mid-step, the indirect-term coefficient
 }
 
 // Radial profiles: NPROF planes of nr values per member.
@@ -69,10 +76,10 @@ const P_VPHI0: u32 = 6u;    // initial v_φ at r_j
 const P_A0F: u32 = 7u;      // background radial acceleration at r_{j-1/2}
 const P_VBAR0: u32 = 8u;    // ½(v_φ0(r_{j-1}) + v_φ0(r_j))
 const P_SHEAR0: u32 = 9u;   // r ∂(v_φ0/r)/∂r at r_{j-1/2}
-const P_DAMPC: u32 = 10u;   // damping rate 1/τ at r_j (0 outside the zones)
-const P_DAMPF: u32 = 11u;   // damping rate at r_{j-1/2}
-const P_DL0: u32 = 12u;     // ℓ0(r_j) − ℓ0(r_{j-1}), ℓ0 = r v_φ0
-const P_LSLOPE: u32 = 13u;  // dℓ0/dr at r_j
+const P_DAMP: u32 = 10u;    // damping rate 1/τ at r_j (0 outside the zones), every field of row j
+const P_DL0: u32 = 11u;     // ℓ0(r_j) − ℓ0(r_{j-1}), ℓ0 = r v_φ0
+const P_LSLOPE: u32 = 12u;  // dℓ0/dr at r_j
+const P_VROW0: u32 = 13u;   // v_φ0(r_j) − Ω_f r_j: the row's initial velocity over the grid
 const P_MISC: u32 = 14u;    // [0]: Σ ghost ratio inside, [1]: outside, [2]: G = 1,
                             // [3]: shear and [4]: ν at r_max, [5]: Δr, [6]: Δφ
 const NPROF: u32 = 15u;

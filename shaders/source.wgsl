@@ -209,8 +209,7 @@ struct RowS {
     rf: real,
     cs2: real,
     cs2m: real,
-    damp_c: real,           // wave-killing zones: q ← q + (q0 − q) k/(1 + k), k = Δt/τ
-    damp_r: real,
+    damp: real,             // wave-killing zones: q ← q + (q0 − q) k/(1 + k), k = Δt/τ
     sig0: real,
     vbar0: real,
     a0f: real,
@@ -233,10 +232,8 @@ fn row_source(b: u32, j: i32) -> RowS {
     r.rf = prof(b, P_RF, ju);
     r.cs2 = prof(b, P_CS2, ju);
     r.cs2m = prof(b, P_CS2, max(ju, 1u) - 1u);
-    let kc = dt * prof(b, P_DAMPC, ju);
-    let kr = dt * prof(b, P_DAMPF, ju);
-    r.damp_c = kc / (real(1.0) + kc);
-    r.damp_r = kr / (real(1.0) + kr);
+    let kc = dt * prof(b, P_DAMP, ju);
+    r.damp = kc / (real(1.0) + kc);
     r.sig0 = prof(b, P_SIG0, ju);
     r.vbar0 = prof(b, P_VBAR0, ju);
     r.a0f = prof(b, P_A0F, ju);
@@ -263,11 +260,12 @@ struct RowState {
     inv_max: f32,                   // CFL: largest squared inverse time
 }
 
-// The softened potential of body o at (x, y), rounded as `source_row` rounds it.
+// The softened potential of body o at (x, y) at mid-step, rounded as `source_row`
+// rounds it.
 fn potential(o: Object, x: real, y: real) -> real {
-    let dx = x - real(o.x);
-    let dy = y - real(o.y);
-    return -real(o.mu) * (real(1.0) / sqrt(dx * dx + dy * dy + real(o.eps2)));
+    let dx = x - real(o.fx);
+    let dy = y - real(o.fy);
+    return -real(o.mu) * (real(1.0) / sqrt(dx * dx + dy * dy + real(o.feps2)));
 }
 
 fn row_start(b: u32, rs: RowS, prev: Col, objs: array<Object, NOBJ>, t: vec4<real>) -> RowState {
@@ -313,11 +311,7 @@ fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, 
         var ap = real(0.0);
         for (var n = 0u; n < NOBJ; n++) {
             let o = objs[n];
-            let dx = xc - real(o.x);
-            let dy = yc - real(o.y);
-            let d2 = dx * dx + dy * dy + real(o.eps2);
-            let invd = real(1.0) / sqrt(d2);
-            let phi0 = -real(o.mu) * invd;
+            let phi0 = potential(o, xc, yc);
             (*st).phi_here[n] = phi0;
             if (o.mu > 0.0) {
                 if (j > 0) {
@@ -325,13 +319,17 @@ fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, 
                 }
                 ap -= (phi0 - (*st).phi_left[n]) * rs.inv_rdphi;
                 // Indirect term μ (r·r_p)/|r_p|³: a uniform acceleration −μ r_p/|r_p|³.
-                let gx = -real(o.ind) * real(o.x);
-                let gy = -real(o.ind) * real(o.y);
+                let gx = -real(o.ind) * real(o.fx);
+                let gy = -real(o.ind) * real(o.fy);
                 ar += gx * tc.x + gy * tc.y;
                 ap += -gx * tf.y + gy * tf.x;
             }
             (*st).phi_left[n] = phi0;
-            // Pull of this cell on the body, with the gas's own softening (PHYSICS.md).
+            // Pull of this cell on the body at the step's start, with the gas's own
+            // softening (PHYSICS.md).
+            let dx = xc - real(o.x);
+            let dy = yc - real(o.y);
+            let invd = real(1.0) / sqrt(dx * dx + dy * dy + real(o.eps2));
             let inv3 = invd * invd * invd * mcell * o.present;
             let fx = dx * inv3;
             let fy = dy * inv3;
@@ -351,7 +349,7 @@ fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, 
             // pressure, viscous stress and artificial pressure, per unit face density
             a += (visc - (rs.cs2 * s - rs.cs2m * s_jm + sc.z - cm.z) * k.inv_dr) * inv_rho_f;
             vr_new = cur.vr.y + dt * (a + ar);
-            vr_new = vr_new - vr_new * rs.damp_r;
+            vr_new = vr_new - vr_new * rs.damp;
         }
         let inv_rho_p = real(2.0) / (s + s_im);
         let rout = rc + real(0.5) * dr;
@@ -359,18 +357,20 @@ fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, 
         let apt = (viscp - (rs.cs2 * (s - s_im) + sc.w - c_left.w) * rs.inv_rdphi) * inv_rho_p;
         var dv_new = cur.dv.y + dt * (apt + ap);
         // Wave-killing zones, q0 = Σ0, 0, 0 (de Val-Borro et al. 2006).
-        dv_new = dv_new - dv_new * rs.damp_c;
-        let s_new = s + (rs.sig0 - s) * rs.damp_c;
+        dv_new = dv_new - dv_new * rs.damp;
+        let s_new = s + (rs.sig0 - s) * rs.damp;
         if (write) {
             star[cell(b, u32(j), i)] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
         }
 
-        // CFL inverse time (FARGO3D's cfl.c terms combined in quadrature).
-        let c2 = abs(f32(cur.dv.y)) * f32(rs.inv_rdphi);
-        let c3 = abs(f32(cur.vr.y)) * f32(k.inv_dr);
-        let dvr = f32(cur.vr.z - cur.vr.y);
-        let dvp = f32(next.dv.y - cur.dv.y);
-        let c5 = 4.0 * grid.cvnr * grid.cvnr * max(max(-dvr * f32(k.inv_dr), -dvp * f32(rs.inv_rdphi)), 0.0);
+        // CFL inverse time: FARGO3D's cfl.c terms combined in quadrature — the
+        // residual azimuthal and the radial speed on either face, and the artificial
+        // viscosity's 4 C |Δv|/Δx of either direction.
+        let c2 = max(abs(f32(cur.dv.y)), abs(f32(next.dv.y))) * f32(rs.inv_rdphi);
+        let c3 = max(abs(f32(cur.vr.y)), abs(f32(cur.vr.z))) * f32(k.inv_dr);
+        let dvr = abs(f32(cur.vr.z - cur.vr.y)) * f32(k.inv_dr);
+        let dvp = abs(f32(next.dv.y - cur.dv.y)) * f32(rs.inv_rdphi);
+        let c5 = 4.0 * grid.cvnr * max(dvr, dvp);
         (*st).inv_max = max((*st).inv_max, c2 * c2 + c3 * c3 + c5 * c5);
     }
     (*st).s_left = cur.s.y;

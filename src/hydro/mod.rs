@@ -137,8 +137,12 @@ struct StepUniform {
     flags: u32,
 }
 
-/// One body as the kernels' `Object` (8 reals: x, y, vx, vy, μ, ε², μ/|r|³, present).
-type ObjectGpu = [f64; 8];
+/// Reals per body in the kernels' `Object` (common.wgsl).
+const OBJECT_REALS: usize = 12;
+/// One body as the kernels' `Object`: where it is measured (x, y, vx, vy, μ, ε²,
+/// present, 0 at the step's start) and where it forces the gas (x, y, ε², μ/|r|³ at
+/// mid-step).
+type ObjectGpu = [f64; OBJECT_REALS];
 
 /// A submitted interval whose readback is pending.
 struct Pending {
@@ -539,14 +543,14 @@ impl Ensemble {
         let dt32 = dt as f32;
         let dt_used = dt;
         let nm = self.members.len();
-        let mut objs = vec![[0.0f64; 8]; nsteps as usize * nm * MAXOBJ];
+        let mut objs = vec![[0.0f64; OBJECT_REALS]; nsteps as usize * nm * MAXOBJ];
         let mut uniforms = vec![0u8; nsteps as usize * STEP_STRIDE as usize];
         for s in 0..nsteps as usize {
             let t = t_start + s as f64 * dt_used;
             for (b, m) in self.members.iter().enumerate() {
                 for (kk, o) in m.orbits.iter().enumerate() {
                     objs[(s * nm + b) * MAXOBJ + kk] =
-                        body_at(o, &m.disc, m.cfg.numerics.frame_rotation, t);
+                        body_at(o, &m.disc, m.cfg.numerics.frame_rotation, t, dt_used);
                 }
             }
             let u = StepUniform {
@@ -668,21 +672,36 @@ pub fn to_grid_frame(s: crate::planets::State, omega_f: f64, t: f64) -> crate::p
     }
 }
 
-/// One body at time t as the kernels see it.
-fn body_at(o: &Orbit, disc: &Disc, omega_f: f64, t: f64) -> ObjectGpu {
-    let s = to_grid_frame(o.state(t), omega_f, t);
-    let r = (s.x * s.x + s.y * s.y).sqrt();
-    // ε = softening · h(r_p) · r_p at the body's current distance (PHYSICS.md).
-    let eps = o.softening * disc.aspect(r) * r;
+/// One body in the step [t, t + dt] as the kernels see it. The disc's pull on it is
+/// measured from the state at t, so with its position at t; its potential kicks the
+/// gas over the whole step, so it acts from its position at mid-step. The source
+/// step integrates ∂v/∂t = −∇Φ_p(x, t) at fixed grid points, where a potential that
+/// moves over the grid at V has ∂Φ/∂t = −V·∇Φ: taken at t (forward Euler) it lags
+/// V dt/2 along the planet's path over the grid, an error first order in dt that
+/// vanishes only for a planet at rest in the grid (the midpoint rule removes it).
+fn body_at(o: &Orbit, disc: &Disc, omega_f: f64, t: f64, dt: f64) -> ObjectGpu {
+    let at = |t: f64| {
+        let s = to_grid_frame(o.state(t), omega_f, t);
+        let r = (s.x * s.x + s.y * s.y).sqrt();
+        // ε = softening · h(r_p) · r_p at the body's current distance (PHYSICS.md).
+        let eps = o.softening * disc.aspect(r) * r;
+        (s, r, eps * eps)
+    };
+    let (s, _, eps2) = at(t);
+    let (f, rf, feps2) = at(t + 0.5 * dt);
     [
         s.x,
         s.y,
         s.vx,
         s.vy,
         o.mu,
-        eps * eps,
-        o.mu / (r * r * r),
+        eps2,
         1.0,
+        0.0,
+        f.x,
+        f.y,
+        feps2,
+        o.mu / (rf * rf * rf),
     ]
 }
 
@@ -757,7 +776,11 @@ impl Buffers {
             cons_l: mk("cons_l", plane * rs, storage),
             star: mk("star", 4 * plane * rs, storage),
             angles: mk("angles", 4 * g.nphi as u64 * rs, storage),
-            objects: mk("objects", (capacity * nm * MAXOBJ * 8) as u64 * rs, storage),
+            objects: mk(
+                "objects",
+                (capacity * nm * MAXOBJ * OBJECT_REALS) as u64 * rs,
+                storage,
+            ),
             torque: mk("torque", torque_len, storage),
             aux: mk("aux", aux_len, storage),
             status: mk("status", status_len, storage),

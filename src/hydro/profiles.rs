@@ -15,10 +15,10 @@ pub const P_VPHI0: usize = 6;
 pub const P_A0F: usize = 7;
 pub const P_VBAR0: usize = 8;
 pub const P_SHEAR0: usize = 9;
-pub const P_DAMPC: usize = 10;
-pub const P_DAMPF: usize = 11;
-pub const P_DL0: usize = 12;
-pub const P_LSLOPE: usize = 13;
+pub const P_DAMP: usize = 10;
+pub const P_DL0: usize = 11;
+pub const P_LSLOPE: usize = 12;
+pub const P_VROW0: usize = 13;
 pub const P_MISC: usize = 14;
 pub const NPROF: usize = 15;
 
@@ -111,8 +111,11 @@ impl Radii {
     }
 }
 
-/// Damping rate 1/τ at radius r: zero outside the zones, x²Ω_K(edge)/TauDamp inside,
-/// x rising linearly from the zone's inner side to the edge (FARGO3D's Stockholm).
+/// Damping rate 1/τ at radius r: zero outside the zones, x² Ω_K(r)/TauDamp inside,
+/// x rising linearly from the zone's inner side to the edge, with the local Ω_K
+/// (de Val-Borro et al. 2006; FARGO3D's `stockholm.c`). The kernels take it at the
+/// cell centre for every field of the row, v_r of its inner face included, as
+/// FARGO3D does.
 pub fn damping_rate(cfg: &Config, r: f64) -> f64 {
     let d = &cfg.damping;
     if !d.enabled {
@@ -123,10 +126,10 @@ pub fn damping_rate(cfg: &Config, r: f64) -> f64 {
     let r_out = r_max * d.zone.powf(-2.0 / 3.0);
     if r < r_in {
         let x = (r_in - r) / (r_in - r_min);
-        x * x * Disc::omega_k(r_min) / d.tau
+        x * x * Disc::omega_k(r) / d.tau
     } else if r > r_out {
         let x = (r - r_out) / (r_max - r_out);
-        x * x * Disc::omega_k(r_max) / d.tau
+        x * x * Disc::omega_k(r) / d.tau
     } else {
         0.0
     }
@@ -155,11 +158,12 @@ pub fn member_profiles(cfg: &Config) -> Vec<f64> {
         // v̄_φ0²/r plus the star's pull as a potential difference, −(Φ_j − Φ_{j−1})/Δr.
         p[P_A0F * nr + j] = vbar * vbar / rf - 1.0 / (rcm * rc);
         p[P_SHEAR0 * nr + j] = shear0(ji);
-        p[P_DAMPC * nr + j] = damping_rate(cfg, rc);
-        p[P_DAMPF * nr + j] = damping_rate(cfg, rf);
+        p[P_DAMP * nr + j] = damping_rate(cfg, rc);
         p[P_DL0 * nr + j] = disc.ell0(rc) - disc.ell0(rcm);
         let d = 1e-4 * rc;
         p[P_LSLOPE * nr + j] = (disc.ell0(rc + d) - disc.ell0(rc - d)) / (2.0 * d);
+        // The row's initial azimuthal velocity over the grid, turning at Ω_f.
+        p[P_VROW0 * nr + j] = disc.vphi(rc) - cfg.numerics.frame_rotation * rc;
     }
     let misc = P_MISC * nr;
     let (ghost_in, ghost_out) = match cfg.numerics.boundary {
@@ -223,5 +227,22 @@ mod tests {
         assert!((edge - 0.2f64.powf(-1.5) / 0.3).abs() < 1e-9 * edge);
         let r_out = 4.0 * 1.15f64.powf(-2.0 / 3.0);
         assert!(damping_rate(&cfg, r_out + 0.5 * (4.0 - r_out)) > 0.0);
+    }
+
+    #[test]
+    fn damping_rate_uses_the_local_keplerian_frequency() {
+        // Halfway into each zone x = 1/2: 1/τ = x² Ω_K(r)/TauDamp with Ω_K at r, not at
+        // the zone's edge (stockholm.c: τ = TauDamp sqrt(r³/GM) at the cell).
+        let cfg = Config::default();
+        let r_in = 0.2 * 1.15f64.powf(2.0 / 3.0);
+        let r_out = 4.0 * 1.15f64.powf(-2.0 / 3.0);
+        for r in [0.5 * (0.2 + r_in), 0.5 * (r_out + 4.0)] {
+            let want = 0.25 * r.powf(-1.5) / 0.3;
+            let got = damping_rate(&cfg, r);
+            assert!(
+                (got - want).abs() < 1e-12 * want,
+                "r = {r}: {got} vs {want}"
+            );
+        }
     }
 }
