@@ -31,7 +31,7 @@ struct Grid {
     nobj: u32,
     nchunk: u32,        // runs per row
     seg_len: u32,       // cells per run
-    boundary: u32,      // 0 = fargo, 1 = closed
+    terms: u32,         // the terms applied (reference.rs `Terms`): all but in tests
     flags: u32,         // bit 0: orbital advection
     dr: f32,
     dphi: f32,
@@ -46,23 +46,18 @@ struct Step {
     flags: u32,         // bit 0: first step of a sample interval (record instantaneous torques)
 }
 
-// One gravitating planet or passive particle in this step, per member: where the
-// disc's pull on it is measured (with the state at the step's start, so at the
-// start) and where its potential acts on the gas (mid-step: the midpoint rule for a
-// potential that moves over the grid).
+// One gravitating planet or passive particle at this step, per member, in the grid's
+// frame at the step's start (where its potential kicks the gas and where the disc's
+// pull on it is measured).
 struct Object {
-    x: real,            // position and velocity at the step's start
+    x: real,
     y: real,
     vx: real,
     vy: real,
     mu: real,           // G M_p / (G M): 0 for passive particles
-    eps2: real,         // softening length squared at the start
+    eps2: real,         // softening length squared
+    ind: real,          // μ / |r_p|³, the indirect-term coefficient
     present: real,      // 1 if the slot is used
-    pad: real,
-    fx: real,           // position at mid-step
-    fy: real,
-    feps2: real,        // softening length squared at mid-step
-    ind: real,          // μ / |r_p|³ at mid-step, the indirect-term coefficient
 }
 
 // Radial profiles: NPROF planes of nr values per member.
@@ -81,7 +76,8 @@ const P_DL0: u32 = 11u;     // ℓ0(r_j) − ℓ0(r_{j-1}), ℓ0 = r v_φ0
 const P_LSLOPE: u32 = 12u;  // dℓ0/dr at r_j
 const P_VROW0: u32 = 13u;   // v_φ0(r_j) − Ω_f r_j: the row's initial velocity over the grid
 const P_MISC: u32 = 14u;    // [0]: Σ ghost ratio inside, [1]: outside, [2]: G = 1,
-                            // [3]: shear and [4]: ν at r_max, [5]: Δr, [6]: Δφ
+                            // [3]: shear and [4]: ν at r_max, [5]: Δr, [6]: Δφ,
+                            // [7]: von Neumann–Richtmyer C
 const NPROF: u32 = 15u;
 
 @group(0) @binding(0) var<uniform> grid: Grid;
@@ -93,7 +89,8 @@ const NPROF: u32 = 15u;
 @group(0) @binding(4) var<storage, read_write> star: array<vec4<real>>;
 @group(0) @binding(5) var<storage, read> objects: array<Object>;
 @group(0) @binding(6) var<storage, read_write> torque: array<real>; // see torque layout below
-@group(0) @binding(7) var<storage, read_write> aux: array<f32>;     // per-row orbital-advection shifts
+// Σ of δv* over each run of each row [member][row][run], for the row means.
+@group(0) @binding(7) var<storage, read_write> rowsum: array<real>;
 // status: [0] first bad step (complement), [1 + b] CFL inverse time of member b (bits),
 // [1 + nmem + s] first bad cell of step s (complement); cleared every interval.
 @group(0) @binding(8) var<storage, read_write> status: array<atomic<u32>>;
@@ -116,6 +113,21 @@ fn grid_dr() -> real {
 
 fn grid_dphi() -> real {
     return geom[P_MISC * grid.nr + 6u];
+}
+
+// The terms of a step, as `Terms` in reference.rs.
+const T_PRESSURE: u32 = 1u;
+const T_PLANETS: u32 = 2u;
+const T_ROTATION: u32 = 4u;
+const T_VISCOSITY: u32 = 8u;
+const T_ARTIFICIAL: u32 = 16u;
+const T_DAMPING: u32 = 32u;
+const T_RADIAL: u32 = 64u;
+const T_AZIMUTHAL: u32 = 128u;
+
+// 1 if term t is on, else 0 (uniform: the same for every thread).
+fn term(t: u32) -> real {
+    return select(real(0.0), real(1.0), (grid.terms & t) != 0u);
 }
 
 fn step_dt() -> real {

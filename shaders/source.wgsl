@@ -47,12 +47,14 @@ struct RowC {
     inv_rfdphi: vec2<real>, // 1/(r_f Δφ) of faces j, j+1
     inv_dr: real,
     inv_dphi: real,
+    cvnr2: real,            // C² of the artificial viscosity (0 if that term is off)
 }
 
 fn row_consts(b: u32, j: i32) -> RowC {
     var k: RowC;
     k.rc = vec3<real>(rc_of(b, j - 1), rc_of(b, j), rc_of(b, j + 1));
-    k.nu_c = vec2<real>(prof(b, P_NUC, u32(max(j - 1, 0))), prof(b, P_NUC, u32(j)));
+    let visc = term(T_VISCOSITY);
+    k.nu_c = visc * vec2<real>(prof(b, P_NUC, u32(max(j - 1, 0))), prof(b, P_NUC, u32(j)));
     let dr = grid_dr();
     let last = grid.nr - 1u;
     k.rf.x = prof(b, P_RF, u32(j));
@@ -67,11 +69,14 @@ fn row_consts(b: u32, j: i32) -> RowC {
         k.nu_f.y = prof(b, P_NUF, u32(j + 1));
         k.shear0.y = prof(b, P_SHEAR0, u32(j + 1));
     }
+    k.nu_f *= visc;
     k.ghost = vec2<real>(prof(b, P_MISC, 0u), prof(b, P_MISC, 1u));
     k.inv_rc = real(1.0) / k.rc;
     k.inv_rfdphi = real(1.0) / (k.rf * grid_dphi());
     k.inv_dr = real(1.0) / dr;
     k.inv_dphi = real(1.0) / grid_dphi();
+    let cvnr = prof(b, P_MISC, 7u);
+    k.cvnr2 = cvnr * cvnr * term(T_ARTIFICIAL);
     return k;
 }
 
@@ -188,7 +193,7 @@ fn centre_stress(k: RowC, d: u32, s: real, vin: real, vout: real, dvi: real, dvo
     let div = (rout * vout - rin * vin) * inv_rc * k.inv_dr + dvp_r;
     let trr = real(2.0) * s * nu * (dvr * k.inv_dr - div * real(1.0 / 3.0));
     let tpp = real(2.0) * s * nu * (dvp_r + real(0.5) * (vin + vout) * inv_rc - div * real(1.0 / 3.0));
-    let c2 = real(grid.cvnr * grid.cvnr);
+    let c2 = k.cvnr2;
     let qr = c2 * s * min(dvr, real(0.0)) * min(dvr, real(0.0));
     let qp = c2 * s * min(dvp, real(0.0)) * min(dvp, real(0.0));
     return vec4<real>(trr, tpp, qr, qp);
@@ -213,6 +218,8 @@ struct RowS {
     sig0: real,
     vbar0: real,
     a0f: real,
+    rotation: real,         // 1, or 0 if curvature and the star's pull are off
+    planets: real,          // 1, or 0 if the planets' forces are off
     inv_rf: real,
     inv_rdphi: real,
     inv_rfdr: real,
@@ -230,13 +237,15 @@ fn row_source(b: u32, j: i32) -> RowS {
     r.j = j;
     r.rc = prof(b, P_RC, ju);
     r.rf = prof(b, P_RF, ju);
-    r.cs2 = prof(b, P_CS2, ju);
-    r.cs2m = prof(b, P_CS2, max(ju, 1u) - 1u);
-    let kc = dt * prof(b, P_DAMP, ju);
+    r.cs2 = prof(b, P_CS2, ju) * term(T_PRESSURE);
+    r.cs2m = prof(b, P_CS2, max(ju, 1u) - 1u) * term(T_PRESSURE);
+    r.planets = term(T_PLANETS);
+    let kc = dt * prof(b, P_DAMP, ju) * term(T_DAMPING);
     r.damp = kc / (real(1.0) + kc);
     r.sig0 = prof(b, P_SIG0, ju);
     r.vbar0 = prof(b, P_VBAR0, ju);
-    r.a0f = prof(b, P_A0F, ju);
+    r.a0f = prof(b, P_A0F, ju) * term(T_ROTATION);
+    r.rotation = term(T_ROTATION);
     r.inv_rf = real(1.0) / r.rf;
     r.inv_rdphi = r.k.inv_rc.y * r.k.inv_dphi;
     r.inv_rfdr = r.inv_rf * r.k.inv_dr;
@@ -257,15 +266,15 @@ struct RowState {
     phi_here: array<real, NOBJ>,    // ... and at the cell just updated (row j0 + 1 reuses it)
     acc_t: array<real, NOBJ>,       // Σ over the run: torque on each body
     acc_p: array<real, NOBJ>,       // ... and power
+    dv_sum: real,                   // Σ over the run of the new δv*, for the row mean
     inv_max: f32,                   // CFL: largest squared inverse time
 }
 
-// The softened potential of body o at (x, y) at mid-step, rounded as `source_row`
-// rounds it.
+// The softened potential of body o at (x, y), rounded as `source_row` rounds it.
 fn potential(o: Object, x: real, y: real) -> real {
-    let dx = x - real(o.fx);
-    let dy = y - real(o.fy);
-    return -real(o.mu) * (real(1.0) / sqrt(dx * dx + dy * dy + real(o.feps2)));
+    let dx = x - real(o.x);
+    let dy = y - real(o.y);
+    return -real(o.mu) * (real(1.0) / sqrt(dx * dx + dy * dy + real(o.eps2)));
 }
 
 fn row_start(b: u32, rs: RowS, prev: Col, objs: array<Object, NOBJ>, t: vec4<real>) -> RowState {
@@ -278,6 +287,7 @@ fn row_start(b: u32, rs: RowS, prev: Col, objs: array<Object, NOBJ>, t: vec4<rea
         st.acc_t[k] = real(0.0);
         st.acc_p[k] = real(0.0);
     }
+    st.dv_sum = real(0.0);
     st.inv_max = 0.0;
     return st;
 }
@@ -311,7 +321,11 @@ fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, 
         var ap = real(0.0);
         for (var n = 0u; n < NOBJ; n++) {
             let o = objs[n];
-            let phi0 = potential(o, xc, yc);
+            let dx = xc - real(o.x);
+            let dy = yc - real(o.y);
+            let d2 = dx * dx + dy * dy + real(o.eps2);
+            let invd = real(1.0) / sqrt(d2);
+            let phi0 = -real(o.mu) * invd;
             (*st).phi_here[n] = phi0;
             if (o.mu > 0.0) {
                 if (j > 0) {
@@ -319,17 +333,13 @@ fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, 
                 }
                 ap -= (phi0 - (*st).phi_left[n]) * rs.inv_rdphi;
                 // Indirect term μ (r·r_p)/|r_p|³: a uniform acceleration −μ r_p/|r_p|³.
-                let gx = -real(o.ind) * real(o.fx);
-                let gy = -real(o.ind) * real(o.fy);
+                let gx = -real(o.ind) * real(o.x);
+                let gy = -real(o.ind) * real(o.y);
                 ar += gx * tc.x + gy * tc.y;
                 ap += -gx * tf.y + gy * tf.x;
             }
             (*st).phi_left[n] = phi0;
-            // Pull of this cell on the body at the step's start, with the gas's own
-            // softening (PHYSICS.md).
-            let dx = xc - real(o.x);
-            let dy = yc - real(o.y);
-            let invd = real(1.0) / sqrt(dx * dx + dy * dy + real(o.eps2));
+            // Pull of this cell on the body, with the gas's own softening (PHYSICS.md).
             let inv3 = invd * invd * invd * mcell * o.present;
             let fx = dx * inv3;
             let fy = dy * inv3;
@@ -342,23 +352,24 @@ fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, 
         if (j > 0) {
             let inv_rho_f = real(2.0) / (s + s_jm);
             let dbar = real(0.25) * (cur.dv.y + next.dv.y + cur.dv.x + next.dv.x);
-            var a = rs.a0f + (real(2.0) * rs.vbar0 * dbar + dbar * dbar) * rs.inv_rf;
+            var a = rs.a0f + rs.rotation * (real(2.0) * rs.vbar0 * dbar + dbar * dbar) * rs.inv_rf;
             let visc = (rc * sc.x - k.rc.x * cm.x) * rs.inv_rfdr
                 + (next.k.x - cur.k.x) * k.inv_rfdphi.x
                 - real(0.5) * (sc.y + cm.y) * rs.inv_rf;
             // pressure, viscous stress and artificial pressure, per unit face density
             a += (visc - (rs.cs2 * s - rs.cs2m * s_jm + sc.z - cm.z) * k.inv_dr) * inv_rho_f;
-            vr_new = cur.vr.y + dt * (a + ar);
+            vr_new = cur.vr.y + dt * (a + ar * rs.planets);
             vr_new = vr_new - vr_new * rs.damp;
         }
         let inv_rho_p = real(2.0) / (s + s_im);
         let rout = rc + real(0.5) * dr;
         let viscp = (rout * rout * cur.k.y - rf * rf * cur.k.x) * rs.inv_rc2dr + (sc.y - c_left.y) * rs.inv_rdphi;
         let apt = (viscp - (rs.cs2 * (s - s_im) + sc.w - c_left.w) * rs.inv_rdphi) * inv_rho_p;
-        var dv_new = cur.dv.y + dt * (apt + ap);
+        var dv_new = cur.dv.y + dt * (apt + ap * rs.planets);
         // Wave-killing zones, q0 = Σ0, 0, 0 (de Val-Borro et al. 2006).
         dv_new = dv_new - dv_new * rs.damp;
         let s_new = s + (rs.sig0 - s) * rs.damp;
+        (*st).dv_sum += dv_new;
         if (write) {
             star[cell(b, u32(j), i)] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
         }
@@ -454,9 +465,11 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 
     flush_torques(st0, b, u32(j0), me.run);
+    rowsum[(b * grid.nr + u32(j0)) * grid.nchunk + me.run] = st0.dv_sum;
     var inv = sqrt(r0.cfl_static + st0.inv_max);
     if (has1) {
         flush_torques(st1, b, u32(j1), me.run);
+        rowsum[(b * grid.nr + u32(j1)) * grid.nchunk + me.run] = st1.dv_sum;
         inv = max(inv, sqrt(r1.cfl_static + st1.inv_max));
     }
     // Positive floats order like their bits: atomicMax gives the exact maximum.

@@ -8,17 +8,24 @@
 // own angular momentum ℓ0(r) = r v_φ0 is interpolated exactly (host profiles), so only
 // the residual δℓ is stored.
 //
-// Orbital advection (Masset 2000): row j moves by n_j = round(v_φ0 dt / (r Δφ)) whole
-// cells, a pure re-indexing done on write; the rest, w = δv + (v_φ0 − n_j rΔφ/dt),
-// is transported with van Leer (|w dt/(rΔφ)| ≤ 1/2 + the CFL residual term < 1), so
-// a shift of any size is exact and dt does not feel the Keplerian speed.
+// Azimuthal transport in three stages, as FARGO3D's (Masset 2000): row j moves with
+// its current mean velocity over the grid u_j = v_φ0 − Ω_f r + ⟨δv*⟩_j (`row_motion`),
+// split into n_j = round(u_j dt/(rΔφ)) whole cells and a row-uniform fraction
+// c_j ∈ [−1/2, 1/2]; what is left on each face, δv* − ⟨δv*⟩_j, is the residual.
+//   1. the residual, with van Leer (`residual_face`), as the radial step;
+//   2. the uniform fraction, with the piecewise parabolic method (`ppm_mean`), as
+//      FARGO3D's PPA: van Leer's upwinding of the same sub-cell shift smears and
+//      displaces a planet's wake whenever the planet moves over the grid;
+//   3. the whole-cell shift, a re-indexing on write.
+// A shift of any size is exact, so dt does not feel the Keplerian speed.
 //
 // Marching: a thread owns a run of cells of rows j0 and j0 + 1 and walks along φ: it
 // loads one column (rows j0−2..j0+3, seven loads for both rows: a software adapter
 // pays per load instruction) per cell, finishes that column's radial update one cell
-// later (it needs the right neighbour's δv), and the azimuthal update two cells
-// after that (it needs the radial results of two neighbours on each side). Bad
-// cells (Σ ≤ 0 or NaN) are recorded in `status`.
+// later (it needs the right neighbour's δv), its residual stage two cells after that
+// (the radial results of two neighbours on each side) and its uniform stage three
+// more cells later (the parabolas of the cells on either side of each face). Bad cells (Σ ≤ 0 or
+// NaN) are recorded in `status`.
 
 // Radial result of one column: Σ', the four specific quantities, δv*(j) on its left
 // face, and (once both neighbours are known) the azimuthal van Leer slopes of Σ', q.
@@ -98,9 +105,10 @@ fn row_t(b: u32, j: i32) -> RowT {
     let dt = step_dt();
     let dr = grid_dr();
     let dphi = grid_dphi();
-    k.dt_dr = dt / dr;
-    k.flux = k.rf * dphi * dt / (k.rc.z * dr * dphi);
-    k.dt_rdphi = dt / (k.rc.z * dphi);
+    let radial = term(T_RADIAL);
+    k.dt_dr = radial * dt / dr;
+    k.flux = radial * k.rf * dphi * dt / (k.rc.z * dr * dphi);
+    k.dt_rdphi = term(T_AZIMUTHAL) * dt / (k.rc.z * dphi);
     return k;
 }
 
@@ -182,40 +190,154 @@ fn radial_row(k: RowT, j: i32, lo: Slab, mid: Slab, hi: Slab, v_in: real, v_out:
     return out;
 }
 
-// What crosses one azimuthal face in a step, per unit cell area: mass and mass × q.
-struct FaceFlux {
+// Mass and mass × q per unit cell area: what crosses a face in a step, or what a
+// cell holds after the residual stage (Σ, Σq).
+struct MassQ {
     m: real,
     mq: vec4<real>,
 }
 
-// The face between columns l and r (δv* on it: r.w, plus the orbital-advection
-// residual): van Leer's upwind value of Σ and q times the Courant number.
-fn azimuthal_face(l: RCol, r: RCol, wfrac: real, dt_rdphi: real) -> FaceFlux {
-    let cour = (r.w + wfrac) * dt_rdphi;
+// Stage 1: the face between columns l and r, δv* on it (r.w) less the row's uniform
+// part (`vres`): van Leer's upwind value of Σ and q times the Courant number.
+fn residual_face(l: RCol, r: RCol, vres: real, dt_rdphi: real) -> MassQ {
+    let cour = (r.w + vres) * dt_rdphi;
     let pos = cour > real(0.0);
     let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
     let sf = select(r.s + frac * r.ss, l.s + frac * l.ss, pos);
     let qf = select(r.q + frac * r.qs, l.q + frac * l.qs, vec4<bool>(pos));
-    var f: FaceFlux;
+    var f: MassQ;
     f.m = cour * sf;
     f.mq = f.m * qf;
     return f;
 }
 
-// What one row's march carries: the window of radial results, columns c−5..c−1.
+// The row-uniform part of row j's azimuthal motion in this step.
+struct RowMotion {
+    shift: i32,             // whole cells, brought into [0, nφ)
+    vres: real,             // added to δv* on a face: its residual over the grid
+    c: real,                // the fraction of a cell moved by the uniform stage, |c| ≤ 1/2
+}
+
+fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
+    // ⟨δv*⟩_j from the source step's per-run sums, added in run order (the same bits
+    // in every thread of the row).
+    let base = (b * grid.nr + u32(j)) * grid.nchunk;
+    var sum = real(0.0);
+    for (var r = 0u; r < grid.nchunk; r++) {
+        sum += rowsum[base + r];
+    }
+    let v0 = prof(b, P_VROW0, u32(j));
+    // Without orbital advection nothing is uniform: the residual is the whole velocity.
+    let oa = (grid.flags & 1u) != 0u;
+    let u = select(real(0.0), v0 + sum * (real(1.0) / real(f32(grid.nphi))), oa);
+    let nt = u * k.dt_rdphi;
+    let n = floor(nt + real(0.5));
+    var m: RowMotion;
+    let np = i32(grid.nphi);
+    m.shift = ((i32(n) % np) + np) % np;
+    m.vres = v0 - u;
+    m.c = nt - n;
+    return m;
+}
+
+// Stage 2, the piecewise parabolic method (Colella & Woodward 1984) for a
+// row-uniform Courant number c: per cell, the monotonised slope (their Eq. 1.8),
+// the interface value between two cells (Eq. 1.6), and the limited parabola's mean
+// over the part of the cell that crosses its downstream face in the step (Eqs. 1.10,
+// 1.12). Σ and the specific q are reconstructed alike (consistent transport, as
+// FARGO3D's `VanLeerX_PPA`); one copy of each formula for the scalar, one for vec4.
+fn ppm_slope(qm: real, q0: real, qp: real) -> real {
+    let dl = q0 - qm;
+    let dr = qp - q0;
+    let d = min(min(abs(real(0.5) * (qp - qm)), real(2.0) * abs(dl)), real(2.0) * abs(dr));
+    return select(real(0.0), sign(qp - qm) * d, dl * dr > real(0.0));
+}
+
+fn ppm_slope4(qm: vec4<real>, q0: vec4<real>, qp: vec4<real>) -> vec4<real> {
+    let dl = q0 - qm;
+    let dr = qp - q0;
+    let d = min(min(abs(real(0.5) * (qp - qm)), real(2.0) * abs(dl)), real(2.0) * abs(dr));
+    return select(vec4<real>(0.0), sign(qp - qm) * d, dl * dr > vec4<real>(0.0));
+}
+
+fn ppm_face(ql: real, qr: real, dl: real, dr: real) -> real {
+    return real(0.5) * (ql + qr) - (dr - dl) * real(1.0 / 6.0);
+}
+
+fn ppm_face4(ql: vec4<real>, qr: vec4<real>, dl: vec4<real>, dr: vec4<real>) -> vec4<real> {
+    return real(0.5) * (ql + qr) - (dr - dl) * real(1.0 / 6.0);
+}
+
+// Mean of the parabola of a cell (mean q, edges al, ar) over the fraction |c| at its
+// right edge (c > 0) or its left edge (c < 0).
+fn ppm_mean(q: real, al0: real, ar0: real, c: real) -> real {
+    let flat = (ar0 - q) * (q - al0) <= real(0.0);
+    let da0 = ar0 - al0;
+    let mid = da0 * (q - real(0.5) * (al0 + ar0));
+    let d2 = da0 * da0 * real(1.0 / 6.0);
+    let al = select(select(al0, real(3.0) * q - real(2.0) * ar0, mid > d2), q, flat);
+    let ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -d2 > mid), q, flat);
+    let da = ar - al;
+    let a6 = real(6.0) * (q - real(0.5) * (al + ar));
+    let y = abs(c);
+    let k = real(1.0) - real(2.0 / 3.0) * y;
+    return select(al + real(0.5) * y * (da + k * a6), ar - real(0.5) * y * (da - k * a6), c > real(0.0));
+}
+
+fn ppm_mean4(q: vec4<real>, al0: vec4<real>, ar0: vec4<real>, c: real) -> vec4<real> {
+    let flat = (ar0 - q) * (q - al0) <= vec4<real>(0.0);
+    let da0 = ar0 - al0;
+    let mid = da0 * (q - real(0.5) * (al0 + ar0));
+    let d2 = da0 * da0 * real(1.0 / 6.0);
+    let al = select(select(al0, real(3.0) * q - real(2.0) * ar0, mid > d2), q, flat);
+    let ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -d2 > mid), q, flat);
+    let da = ar - al;
+    let a6 = real(6.0) * (q - real(0.5) * (al + ar));
+    let y = abs(c);
+    let k = real(1.0) - real(2.0 / 3.0) * y;
+    return select(al + real(0.5) * y * (da + k * a6), ar - real(0.5) * y * (da - k * a6),
+        vec4<bool>(c > real(0.0)));
+}
+
+// One cell after stage 1: its Σ and Σq, and q.
+struct PCell {
+    m: real,
+    mq: vec4<real>,
+    q: vec4<real>,
+}
+
+// Σ and q of one reconstruction quantity pair (slope, interface value or mean).
+struct SQ {
+    s: real,
+    q: vec4<real>,
+}
+
+// What one row's march carries: the radial results of columns c−5..c−1; the stage-1
+// results of columns c−6..c−3; the slope of column c−5, the interface value on the
+// left face of column c−5, the upwind mean of column c−6, and stage 2's flux through
+// the left face of column c−6.
 struct TRow {
     w0: RCol,
     w1: RCol,
     w2: RCol,
     w3: RCol,
     w4: RCol,
+    e0: PCell,
+    e1: PCell,
+    e2: PCell,
+    e3: PCell,
+    d_prev: SQ,
+    a_prev: SQ,
+    u_prev: SQ,
+    f_left: MassQ,
 }
 
-// One column step of row j: the radial result of column c − 1 joins the window,
-// then, if x = c − 3 is in the run, the azimuthal update of column x and its write,
-// shifted by `shift` whole cells (if `write`).
-fn transport_row(st: ptr<function, TRow>, rk: RowT, radial: RCol, b: u32, j: i32, x: i32,
-                 in_run: bool, shift: i32, wfrac: real, write: bool) {
+// One column step of row j: the radial result of column c − 1 joins the window; stage
+// 1 on column x = c − 3; stage 2's reconstruction of column x − 2 and its flux through
+// the right face of m = x − 3; and, if m is in the run [i0, i1), m's update and write,
+// shifted by whole cells (stage 3, if `write`).
+fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol, b: u32, j: i32, c: i32,
+                 i0: i32, i1: i32, write: bool) {
     (*st).w0 = (*st).w1;
     (*st).w1 = (*st).w2;
     (*st).w2 = (*st).w3;
@@ -224,42 +346,55 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, radial: RCol, b: u32, j: i32
     // w3 now has both neighbours: its azimuthal slopes, computed once per column
     (*st).w3.ss = van_leer((*st).w2.s, (*st).w3.s, (*st).w4.s);
     (*st).w3.qs = van_leer4((*st).w2.q, (*st).w3.q, (*st).w4.q);
-    if (in_run) {
-        let w1 = (*st).w1;
-        let w2 = (*st).w2;
-        let w3 = (*st).w3;
-        let fl = azimuthal_face(w1, w2, wfrac, rk.dt_rdphi);
-        let fr = azimuthal_face(w2, w3, wfrac, rk.dt_rdphi);
-        var ma = w2.s;
-        var mqa = w2.q * ma;
-        ma += fl.m;
-        mqa += fl.mq;
-        ma -= fr.m;
-        mqa -= fr.mq;
-        if (write) {
-            let dest = cell(b, u32(j), wrap(x + shift));
-            cons[dest] = vec4<real>(ma, mqa.x, mqa.y, mqa.z);
-            cons_l[dest] = mqa.w;
-            let bits = bitcast<u32>(f32(ma));
-            if (!(ma > real(0.0)) || (bits & 0x7f800000u) == 0x7f800000u) {
-                // atomicMax of the complement = the first step, then the first cell (cleared to 0).
-                atomicMax(&status[0], 0xffffffffu - step.slot);
-                atomicMax(&status[1u + grid.nmem + step.slot],
-                    0xffffffffu - ((b * grid.nr + u32(j)) * grid.nphi + u32(x)));
-            }
+    // Stage 1 on column x (w2).
+    let w2 = (*st).w2;
+    let fl = residual_face((*st).w1, w2, mo.vres, rk.dt_rdphi);
+    let fr = residual_face(w2, (*st).w3, mo.vres, rk.dt_rdphi);
+    var e: PCell;
+    e.m = w2.s + fl.m - fr.m;
+    e.mq = w2.q * w2.s + fl.mq - fr.mq;
+    e.q = e.mq * (real(1.0) / e.m);
+    (*st).e0 = (*st).e1;
+    (*st).e1 = (*st).e2;
+    (*st).e2 = (*st).e3;
+    (*st).e3 = e;
+    // Stage 2: slope of x − 1, interface value between x − 2 and x − 1, the parabola of
+    // x − 2, and the flux through the face between m = x − 3 and x − 2, from upwind.
+    let e1 = (*st).e1;
+    let e2 = (*st).e2;
+    var d: SQ;
+    d.s = ppm_slope(e1.m, e2.m, e.m);
+    d.q = ppm_slope4(e1.q, e2.q, e.q);
+    var a: SQ;
+    a.s = ppm_face(e1.m, e2.m, (*st).d_prev.s, d.s);
+    a.q = ppm_face4(e1.q, e2.q, (*st).d_prev.q, d.q);
+    var u: SQ;
+    u.s = ppm_mean(e1.m, (*st).a_prev.s, a.s, mo.c);
+    u.q = ppm_mean4(e1.q, (*st).a_prev.q, a.q, mo.c);
+    let pos = mo.c > real(0.0);
+    var fu: MassQ;
+    fu.m = mo.c * select(u.s, (*st).u_prev.s, pos);
+    fu.mq = fu.m * select(u.q, (*st).u_prev.q, vec4<bool>(pos));
+    let m = c - 6;
+    if (write && m >= i0 && m < i1) {
+        let e0 = (*st).e0;
+        let ma = e0.m - fu.m + (*st).f_left.m;
+        let mqa = e0.mq - fu.mq + (*st).f_left.mq;
+        let dest = cell(b, u32(j), wrap(m + mo.shift));
+        cons[dest] = vec4<real>(ma, mqa.x, mqa.y, mqa.z);
+        cons_l[dest] = mqa.w;
+        let bits = bitcast<u32>(f32(ma));
+        if (!(ma > real(0.0)) || (bits & 0x7f800000u) == 0x7f800000u) {
+            // atomicMax of the complement = the first step, then the first cell (cleared to 0).
+            atomicMax(&status[0], 0xffffffffu - step.slot);
+            atomicMax(&status[1u + grid.nmem + step.slot],
+                0xffffffffu - ((b * grid.nr + u32(j)) * grid.nphi + u32(m)));
         }
     }
-}
-
-// The whole-cell shift of row j, brought into [0, nφ) once (it may be any size),
-// and the residual velocity.
-fn shift_of(b: u32, j: i32) -> i32 {
-    let n = i32(grid.nphi);
-    return ((i32(aux[2u * (b * grid.nr + u32(j))]) % n) + n) % n;
-}
-
-fn wfrac_of(b: u32, j: i32) -> real {
-    return real(aux[2u * (b * grid.nr + u32(j)) + 1u]);
+    (*st).f_left = fu;
+    (*st).u_prev = u;
+    (*st).a_prev = a;
+    (*st).d_prev = d;
 }
 
 @compute @workgroup_size(WG_SIZE)
@@ -276,10 +411,8 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     let j1 = i32(me.j1);
     let rk0 = row_t(b, j0);
     let rk1 = row_t(b, j1);
-    let shift0 = shift_of(b, j0);
-    let shift1 = shift_of(b, j1);
-    let wfrac0 = wfrac_of(b, j0);
-    let wfrac1 = wfrac_of(b, j1);
+    let mo0 = row_motion(b, j0, rk0);
+    let mo1 = row_motion(b, j1, rk1);
 
     // Radii of rows j0−2..j0+3.
     let rc0 = rk0.rc.x;
@@ -288,10 +421,12 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     let rc3 = rk0.rc.w;
     let rc4 = rk0.rc4;
     let rc5 = rk1.rc4;
-    var pf = fetch_t(b, j0, wrap(i0 - 2));
+    // The first column written, i0, needs the residual stage of i0−3..i0+3, hence the
+    // radial results from i0−5.
+    var pf = fetch_t(b, j0, wrap(i0 - 5));
     var st0: TRow;
     var st1: TRow;
-    for (var c = i0 - 1; c <= i1 + 2; c++) {
+    for (var c = i0 - 4; c <= i1 + 5; c++) {
         let f = fetch_t(b, j0, wrap(c));
         // Radial step of column c − 1 (`pf`), which needs δv* of column c on its right.
         let q0 = q_of(pf.q0, pf.q1.y, rc0, f.q0.z);
@@ -307,9 +442,7 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
         let r0 = radial_row(rk0, j0, s1, s2, s3, pf.q2.y, pf.q3.y, pf.q2.z);
         let r1 = radial_row(rk1, j0 + 1, s2, s3, s4, pf.q3.y, pf.q4.y, pf.q3.z);
         pf = f;
-        let x = c - 3;
-        let in_run = x >= i0 && x < i1;
-        transport_row(&st0, rk0, r0, b, j0, x, in_run, shift0, wfrac0, true);
-        transport_row(&st1, rk1, r1, b, j1, x, in_run, shift1, wfrac1, has1);
+        transport_row(&st0, rk0, mo0, r0, b, j0, c, i0, i1, true);
+        transport_row(&st1, rk1, mo1, r1, b, j1, c, i0, i1, has1);
     }
 }

@@ -21,6 +21,7 @@
 
 pub mod profile;
 pub mod profiles;
+pub mod reference;
 mod source;
 pub mod timestep;
 pub mod torque;
@@ -98,7 +99,8 @@ struct Buffers {
     angles: wgpu::Buffer,
     objects: wgpu::Buffer,
     torque: wgpu::Buffer,
-    aux: wgpu::Buffer,
+    /// Σ of δv* per run of each row: the source step's share of the row means.
+    rowsum: wgpu::Buffer,
     status: wgpu::Buffer,
     steps: wgpu::Buffer,
     ring: Vec<wgpu::Buffer>,
@@ -120,7 +122,7 @@ struct GridUniform {
     nobj: u32,
     nchunk: u32,
     seg_len: u32,
-    boundary: u32,
+    terms: u32,
     flags: u32,
     dr: f32,
     dphi: f32,
@@ -138,11 +140,32 @@ struct StepUniform {
 }
 
 /// Reals per body in the kernels' `Object` (common.wgsl).
-const OBJECT_REALS: usize = 12;
-/// One body as the kernels' `Object`: where it is measured (x, y, vx, vy, μ, ε²,
-/// present, 0 at the step's start) and where it forces the gas (x, y, ε², μ/|r|³ at
-/// mid-step).
-type ObjectGpu = [f64; OBJECT_REALS];
+const OBJECT_REALS: usize = 8;
+
+/// One body at the start of a step as the kernels see it, in the grid's frame: where
+/// its potential kicks the gas and where the disc's pull on it is measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyStep {
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+    /// μ = M_p / M: 0 for passive particles.
+    pub mu: f64,
+    /// Softening length squared.
+    pub eps2: f64,
+    /// μ / |r_p|³, the indirect term's coefficient.
+    pub ind: f64,
+}
+
+impl BodyStep {
+    /// The kernels' `Object` (common.wgsl).
+    fn gpu(&self) -> [f64; OBJECT_REALS] {
+        [
+            self.x, self.y, self.vx, self.vy, self.mu, self.eps2, self.ind, 1.0,
+        ]
+    }
+}
 
 /// A submitted interval whose readback is pending.
 struct Pending {
@@ -175,6 +198,8 @@ pub struct Ensemble {
     /// Length of a sample interval in code time.
     pub interval_len: f64,
     pub cfl: CflHistory,
+    /// The terms every step applies (all but in tests of single terms).
+    pub terms: reference::Terms,
     bufs: Buffers,
     pipes: Pipelines,
     bg0: wgpu::BindGroup,
@@ -299,6 +324,7 @@ impl Ensemble {
             interval: 0,
             interval_len,
             cfl,
+            terms: reference::Terms::ALL,
             bufs,
             pipes,
             bg0,
@@ -322,10 +348,7 @@ impl Ensemble {
             nobj: self.nobj as u32,
             nchunk: self.nchunk as u32,
             seg_len: self.seg_len as u32,
-            boundary: match self.members[0].cfg.numerics.boundary {
-                crate::config::Boundary::Fargo => 0,
-                crate::config::Boundary::Closed => 1,
-            },
+            terms: self.terms.0,
             flags: self.members[0].cfg.numerics.orbital_advection as u32,
             dr: g.dr as f32,
             dphi: g.dphi as f32,
@@ -344,6 +367,13 @@ impl Ensemble {
             0,
             &real_bytes(&angle_tables(g), self.precision),
         );
+    }
+
+    /// Apply only `terms` from the next interval on (tests of one term against
+    /// `reference::step`).
+    pub fn set_terms(&mut self, terms: reference::Terms) {
+        self.terms = terms;
+        self.upload_static();
     }
 
     /// Cells of one field plane (all members).
@@ -550,7 +580,7 @@ impl Ensemble {
             for (b, m) in self.members.iter().enumerate() {
                 for (kk, o) in m.orbits.iter().enumerate() {
                     objs[(s * nm + b) * MAXOBJ + kk] =
-                        body_at(o, &m.disc, m.cfg.numerics.frame_rotation, t, dt_used);
+                        body_at(o, &m.disc, m.cfg.numerics.frame_rotation, t).gpu();
                 }
             }
             let u = StepUniform {
@@ -569,8 +599,6 @@ impl Ensemble {
             &real_bytes(objs.as_flattened(), self.precision),
         );
         q.write_buffer(&self.bufs.steps, 0, &uniforms);
-        let shifts = timestep::row_shifts(&self.members, &self.radii, dt_used);
-        q.write_buffer(&self.bufs.aux, 0, bytemuck::cast_slice(&shifts));
         Ok(())
     }
 
@@ -672,37 +700,25 @@ pub fn to_grid_frame(s: crate::planets::State, omega_f: f64, t: f64) -> crate::p
     }
 }
 
-/// One body in the step [t, t + dt] as the kernels see it. The disc's pull on it is
-/// measured from the state at t, so with its position at t; its potential kicks the
-/// gas over the whole step, so it acts from its position at mid-step. The source
-/// step integrates ∂v/∂t = −∇Φ_p(x, t) at fixed grid points, where a potential that
-/// moves over the grid at V has ∂Φ/∂t = −V·∇Φ: taken at t (forward Euler) it lags
-/// V dt/2 along the planet's path over the grid, an error first order in dt that
-/// vanishes only for a planet at rest in the grid (the midpoint rule removes it).
-fn body_at(o: &Orbit, disc: &Disc, omega_f: f64, t: f64, dt: f64) -> ObjectGpu {
-    let at = |t: f64| {
-        let s = to_grid_frame(o.state(t), omega_f, t);
-        let r = (s.x * s.x + s.y * s.y).sqrt();
-        // ε = softening · h(r_p) · r_p at the body's current distance (PHYSICS.md).
-        let eps = o.softening * disc.aspect(r) * r;
-        (s, r, eps * eps)
-    };
-    let (s, _, eps2) = at(t);
-    let (f, rf, feps2) = at(t + 0.5 * dt);
-    [
-        s.x,
-        s.y,
-        s.vx,
-        s.vy,
-        o.mu,
-        eps2,
-        1.0,
-        0.0,
-        f.x,
-        f.y,
-        feps2,
-        o.mu / (rf * rf * rf),
-    ]
+/// One body at time t, the start of a step. Its potential kicks the gas from where it
+/// is then: the kick is followed by the transport, which carries it with the gas, so
+/// the split step's error depends only on the gas's motion relative to the planet,
+/// not on how the planet moves over the grid (a kick from mid-step would lag the gas
+/// by its own motion over the grid instead).
+pub fn body_at(o: &Orbit, disc: &Disc, omega_f: f64, t: f64) -> BodyStep {
+    let s = to_grid_frame(o.state(t), omega_f, t);
+    let r = (s.x * s.x + s.y * s.y).sqrt();
+    // ε = softening · h(r_p) · r_p at the body's current distance (PHYSICS.md).
+    let eps = o.softening * disc.aspect(r) * r;
+    BodyStep {
+        x: s.x,
+        y: s.y,
+        vx: s.vx,
+        vy: s.vy,
+        mu: o.mu,
+        eps2: eps * eps,
+        ind: o.mu / (r * r * r),
+    }
 }
 
 /// Σ, v_r, v_φ from the conservative state (the face velocities the `source` kernel
@@ -759,8 +775,7 @@ impl Buffers {
             })
         };
         let torque_len = 6 * (nm * nobj * g.nr * nchunk) as u64 * rs;
-        // aux: per-row shifts; status: see common.wgsl (bad step, CFL per member, bad cells).
-        let aux_len = (2 * nm * g.nr) as u64 * 4;
+        // status: see common.wgsl (bad step, CFL per member, bad cells).
         let status_len = ((1 + nm + capacity) as u64 * 4).next_multiple_of(16);
         let ring_len = torque_len.next_multiple_of(16) + status_len;
         Buffers {
@@ -782,7 +797,7 @@ impl Buffers {
                 storage,
             ),
             torque: mk("torque", torque_len, storage),
-            aux: mk("aux", aux_len, storage),
+            rowsum: mk("rowsum", (nm * g.nr * nchunk) as u64 * rs, storage),
             status: mk("status", status_len, storage),
             steps: mk(
                 "steps",
@@ -917,7 +932,7 @@ fn bind_groups(gpu: &Gpu, p: &Pipelines, b: &Buffers) -> (wgpu::BindGroup, wgpu:
             entry(4, &b.star),
             entry(5, &b.objects),
             entry(6, &b.torque),
-            entry(7, &b.aux),
+            entry(7, &b.rowsum),
             entry(8, &b.status),
             entry(9, &b.angles),
         ],

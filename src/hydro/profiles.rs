@@ -76,6 +76,12 @@ impl Disc {
     }
 }
 
+/// dℓ0/dr, by a centred difference (ℓ0 is smooth: the difference is exact to 1e-9).
+pub fn ell0_slope(disc: &Disc, r: f64) -> f64 {
+    let d = 1e-4 * r;
+    (disc.ell0(r + d) - disc.ell0(r - d)) / (2.0 * d)
+}
+
 /// Radii of the grid: cell centres and inner faces.
 #[derive(Debug, Clone)]
 pub struct Radii {
@@ -160,8 +166,7 @@ pub fn member_profiles(cfg: &Config) -> Vec<f64> {
         p[P_SHEAR0 * nr + j] = shear0(ji);
         p[P_DAMP * nr + j] = damping_rate(cfg, rc);
         p[P_DL0 * nr + j] = disc.ell0(rc) - disc.ell0(rcm);
-        let d = 1e-4 * rc;
-        p[P_LSLOPE * nr + j] = (disc.ell0(rc + d) - disc.ell0(rc - d)) / (2.0 * d);
+        p[P_LSLOPE * nr + j] = ell0_slope(&disc, rc);
         // The row's initial azimuthal velocity over the grid, turning at Ω_f.
         p[P_VROW0 * nr + j] = disc.vphi(rc) - cfg.numerics.frame_rotation * rc;
     }
@@ -173,16 +178,16 @@ pub fn member_profiles(cfg: &Config) -> Vec<f64> {
         ),
         Boundary::Closed => (1.0, 1.0),
     };
+    // The configuration allows nr ≥ 8: room for the eight values.
     p[misc] = ghost_in;
-    if nr > 1 {
+    if nr > 7 {
         p[misc + 1] = ghost_out;
-    }
-    if nr > 6 {
         p[misc + 2] = 1.0;
         p[misc + 3] = shear0(nr as i64);
         p[misc + 4] = disc.nu(g.face(nr as i64));
         p[misc + 5] = g.dr;
         p[misc + 6] = g.dphi;
+        p[misc + 7] = cfg.numerics.artificial_viscosity;
     }
     p
 }

@@ -123,24 +123,3 @@ pub fn initial_inverse(m: &Member, g: &Radii) -> f64 {
         })
         .fold(0.0, f64::max)
 }
-
-/// Per member and row: (whole-cell shift n_j, remaining velocity v0 − n_j rΔφ/dt)
-/// of the orbital advection (Masset 2000), as the `transport` kernel reads them;
-/// v0 = v_φ0 − Ω_f r is the rotation curve seen from the grid.
-pub fn row_shifts(members: &[Member], g: &Radii, dt: f64) -> Vec<f32> {
-    let mut out = Vec::with_capacity(2 * members.len() * g.nr);
-    for m in members {
-        for j in 0..g.nr {
-            let r = g.centre(j as i64);
-            let v0 = m.disc.vphi(r) - m.cfg.numerics.frame_rotation * r;
-            let n = if m.cfg.numerics.orbital_advection {
-                (v0 * dt / (r * g.dphi)).round()
-            } else {
-                0.0
-            };
-            out.push(n as f32);
-            out.push((v0 - n * r * g.dphi / dt) as f32);
-        }
-    }
-    out
-}

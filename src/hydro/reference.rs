@@ -1,0 +1,632 @@
+//! One whole hydro step as the textbook per-cell loops, in f64: the specification of
+//! the `source` and `transport` kernels (`shaders/source.wgsl`,
+//! `shaders/transport.wgsl`), written to be read, not to be fast — no marching, no
+//! packing, no rows sharing work. Each physical term is one function, switched on or
+//! off by [`Terms`] as the kernels' are, so that a test comparing one GPU step with
+//! this one names the term that differs.
+//!
+//! Layout (PHYSICS.md): one member, cell `j*nphi + i`; Σ at cell centres, v_r on the
+//! inner radial face of its cell, δv = v_φ − v_φ0(r_j) on the left azimuthal face; the
+//! state between steps is conservative, five planes Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻, Σδℓ⁺ (the
+//! momenta at a cell's two faces, δℓ = r δv), as FARGO3D's.
+
+use super::profiles::{damping_rate, ell0_slope, Disc, Radii};
+use super::BodyStep;
+use crate::config::{Boundary, Config};
+
+/// The terms of one step, as bits (the kernels' `grid.terms`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Terms(pub u32);
+
+impl Terms {
+    /// −∇(c_s² Σ)/Σ.
+    pub const PRESSURE: Terms = Terms(1);
+    /// The planets' softened potential and their indirect term.
+    pub const PLANETS: Terms = Terms(2);
+    /// The rotation balance on v_r: curvature v̄_φ²/r and the star's pull.
+    pub const ROTATION: Terms = Terms(4);
+    /// The full viscous stress tensor.
+    pub const VISCOSITY: Terms = Terms(8);
+    /// von Neumann–Richtmyer artificial pressure on compressive zones.
+    pub const ARTIFICIAL: Terms = Terms(16);
+    /// de Val-Borro et al. (2006) wave-killing zones.
+    pub const DAMPING: Terms = Terms(32);
+    /// Radial van Leer transport.
+    pub const RADIAL: Terms = Terms(64);
+    /// Azimuthal transport: residual (van Leer), uniform fraction (PPM), shift.
+    pub const AZIMUTHAL: Terms = Terms(128);
+    pub const ALL: Terms = Terms(255);
+    /// Each term with its name, in the order of the step.
+    pub const EACH: [(Terms, &'static str); 8] = [
+        (Terms::PRESSURE, "pressure"),
+        (Terms::PLANETS, "planets"),
+        (Terms::ROTATION, "rotation"),
+        (Terms::VISCOSITY, "viscosity"),
+        (Terms::ARTIFICIAL, "artificial viscosity"),
+        (Terms::DAMPING, "damping"),
+        (Terms::RADIAL, "radial transport"),
+        (Terms::AZIMUTHAL, "azimuthal transport"),
+    ];
+
+    pub fn has(self, t: Terms) -> bool {
+        self.0 & t.0 != 0
+    }
+
+    fn on(self, t: Terms) -> f64 {
+        if self.has(t) {
+            1.0
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The fields after the source step: Σ*, v_r* (inner faces), δv* (left faces).
+#[derive(Debug, Clone)]
+pub struct Star {
+    pub sigma: Vec<f64>,
+    pub vr: Vec<f64>,
+    pub dv: Vec<f64>,
+}
+
+/// The grid and disc of one member, and the ghost rows' rules.
+struct Mesh<'a> {
+    cfg: &'a Config,
+    g: Radii,
+    disc: Disc,
+    /// Σ of the ghost row inside r_min over Σ of row 0, and outside r_max over row nr − 1.
+    ghost: (f64, f64),
+}
+
+impl<'a> Mesh<'a> {
+    fn new(cfg: &'a Config) -> Mesh<'a> {
+        let g = Radii::of(cfg);
+        let disc = Disc::of(cfg);
+        let nr = g.nr as i64;
+        let ghost = match cfg.numerics.boundary {
+            // the initial power law, extrapolated (FARGO3D's fargo setup)
+            Boundary::Fargo => (
+                disc.sigma(g.centre(-1)) / disc.sigma(g.centre(0)),
+                disc.sigma(g.centre(nr)) / disc.sigma(g.centre(nr - 1)),
+            ),
+            Boundary::Closed => (1.0, 1.0),
+        };
+        Mesh {
+            cfg,
+            g,
+            disc,
+            ghost,
+        }
+    }
+    fn nr(&self) -> i64 {
+        self.g.nr as i64
+    }
+    fn at(&self, j: i64, i: i64) -> usize {
+        let n = self.g.nphi as i64;
+        (j * n + i.rem_euclid(n)) as usize
+    }
+    fn rc(&self, j: i64) -> f64 {
+        self.g.centre(j)
+    }
+    fn rf(&self, j: i64) -> f64 {
+        self.g.face(j)
+    }
+    fn omega0(&self, r: f64) -> f64 {
+        self.disc.vphi(r) / r
+    }
+}
+
+/// The primitive fields at the start of the step, with the ghost rows' values.
+struct Prim<'m, 'a> {
+    m: &'m Mesh<'a>,
+    sigma: Vec<f64>,
+    vr: Vec<f64>,
+    dv: Vec<f64>,
+}
+
+impl Prim<'_, '_> {
+    /// Σ, with the ghost rows j = −1 and j = nr.
+    fn s(&self, j: i64, i: i64) -> f64 {
+        let nr = self.m.nr();
+        if j < 0 {
+            self.sigma[self.m.at(0, i)] * self.m.ghost.0
+        } else if j >= nr {
+            self.sigma[self.m.at(nr - 1, i)] * self.m.ghost.1
+        } else {
+            self.sigma[self.m.at(j, i)]
+        }
+    }
+    /// v_r on the inner face of row j: 0 on the walls (reflecting).
+    fn vr(&self, j: i64, i: i64) -> f64 {
+        if j <= 0 || j >= self.m.nr() {
+            0.0
+        } else {
+            self.vr[self.m.at(j, i)]
+        }
+    }
+    /// δv on the left face of cell (j, i): 0 in the ghost rows (the initial rotation).
+    fn dv(&self, j: i64, i: i64) -> f64 {
+        if j < 0 || j >= self.m.nr() {
+            0.0
+        } else {
+            self.dv[self.m.at(j, i)]
+        }
+    }
+}
+
+/// Face velocities from the momenta: the mass-weighted mean of the two cells that
+/// share a face (Benítez-Llambay & Masset 2016 §3.4).
+fn face_velocities<'m, 'a>(m: &'m Mesh<'a>, cons: &[f64]) -> Prim<'m, 'a> {
+    let n = m.g.nr * m.g.nphi;
+    let (s, vrm, vrp, lm, lp) = (
+        &cons[..n],
+        &cons[n..2 * n],
+        &cons[2 * n..3 * n],
+        &cons[3 * n..4 * n],
+        &cons[4 * n..],
+    );
+    let mut vr = vec![0.0; n];
+    let mut dv = vec![0.0; n];
+    for j in 0..m.nr() {
+        for i in 0..m.g.nphi as i64 {
+            let c = m.at(j, i);
+            if j > 0 {
+                let b = m.at(j - 1, i);
+                vr[c] = (vrp[b] + vrm[c]) / (s[b] + s[c]);
+            }
+            let l = m.at(j, i - 1);
+            dv[c] = (lp[l] + lm[c]) / (m.rc(j) * (s[l] + s[c]));
+        }
+    }
+    Prim {
+        m,
+        sigma: s.to_vec(),
+        vr,
+        dv,
+    }
+}
+
+/// Centre stresses of cell (j, i): (τ_rr, τ_φφ) of the viscous stress tensor
+/// (FARGO3D's visctensor_cyl) and the artificial pressures (q_r, q_φ) of von
+/// Neumann–Richtmyer, q = C² Σ (Δv)² where the flow converges.
+fn centre_stress(p: &Prim, j: i64, i: i64) -> [f64; 4] {
+    let m = p.m;
+    let (dr, dphi) = (m.g.dr, m.g.dphi);
+    let rc = m.rc(j);
+    let (rin, rout) = (rc - 0.5 * dr, rc + 0.5 * dr);
+    let s = p.s(j, i);
+    let nu = m.disc.nu(rc);
+    let (vin, vout) = (p.vr(j, i), p.vr(j + 1, i));
+    let (dvi, dvo) = (p.dv(j, i), p.dv(j, i + 1));
+    let dvr = vout - vin;
+    let dvp = dvo - dvi;
+    let div = (rout * vout - rin * vin) / (rc * dr) + dvp / (rc * dphi);
+    let trr = 2.0 * s * nu * (dvr / dr - div / 3.0);
+    let tpp = 2.0 * s * nu * (dvp / (rc * dphi) + 0.5 * (vin + vout) / rc - div / 3.0);
+    let c2 = m.cfg.numerics.artificial_viscosity.powi(2);
+    let qr = c2 * s * dvr.min(0.0).powi(2);
+    let qp = c2 * s * dvp.min(0.0).powi(2);
+    [trr, tpp, qr, qp]
+}
+
+/// τ_rφ at the corner (r_{J−1/2}, φ_{i−1/2}): ν Σ̄ (r ∂(v_φ/r)/∂r + ∂v_r/(r ∂φ)), Σ̄
+/// the mean of the four cells around it.
+fn corner_stress(p: &Prim, jf: i64, i: i64) -> f64 {
+    let m = p.m;
+    let (dr, dphi) = (m.g.dr, m.g.dphi);
+    let rf = m.rf(jf);
+    let (rup, rdn) = (m.rc(jf), m.rc(jf - 1));
+    let s4 = p.s(jf, i) + p.s(jf - 1, i) + p.s(jf, i - 1) + p.s(jf - 1, i - 1);
+    let shear0 = rf * (m.omega0(rup) - m.omega0(rdn)) / dr;
+    let shear = shear0 + rf * (p.dv(jf, i) / rup - p.dv(jf - 1, i) / rdn) / dr;
+    m.disc.nu(rf) * 0.25 * s4 * (shear + (p.vr(jf, i) - p.vr(jf, i - 1)) / (rf * dphi))
+}
+
+/// The planets' acceleration on the v_r face and on the δv face of cell (j, i):
+/// finite differences of their softened potentials at cell centres (as FARGO3D), with
+/// each body where it is at the step's start, plus the indirect term μ (r·r_p)/|r_p|³.
+fn planets(p: &Prim, bodies: &[BodyStep], j: i64, i: i64) -> (f64, f64) {
+    let m = p.m;
+    let (dr, dphi) = (m.g.dr, m.g.dphi);
+    let phi_c = m.g.phi(i.rem_euclid(m.g.nphi as i64) as usize);
+    let phi_f = phi_c - 0.5 * dphi;
+    let pot = |b: &BodyStep, jj: i64, ii: i64| {
+        let (r, f) = (m.rc(jj), (ii as f64 + 0.5) * dphi);
+        let (dx, dy) = (r * f.cos() - b.x, r * f.sin() - b.y);
+        -b.mu / (dx * dx + dy * dy + b.eps2).sqrt()
+    };
+    let (mut ar, mut ap) = (0.0, 0.0);
+    for b in bodies.iter().filter(|b| b.mu > 0.0) {
+        let here = pot(b, j, i);
+        if j > 0 {
+            ar -= (here - pot(b, j - 1, i)) / dr;
+        }
+        ap -= (here - pot(b, j, i - 1)) / (m.rc(j) * dphi);
+        let (gx, gy) = (-b.ind * b.x, -b.ind * b.y);
+        ar += gx * phi_c.cos() + gy * phi_c.sin();
+        ap += -gx * phi_f.sin() + gy * phi_f.cos();
+    }
+    (ar, ap)
+}
+
+/// Curvature and the star's pull on the v_r face of cell (j, i): (v̄_φ0 + δv̄)²/r_f
+/// − (Φ_*(r_j) − Φ_*(r_{j−1}))/Δr, δv̄ the mean of the four δv around the face.
+fn rotation(p: &Prim, j: i64, i: i64) -> f64 {
+    let m = p.m;
+    let (rf, r, rm) = (m.rf(j), m.rc(j), m.rc(j - 1));
+    let vbar0 = 0.5 * (m.disc.vphi(rm) + m.disc.vphi(r));
+    let dbar = 0.25 * (p.dv(j, i) + p.dv(j, i + 1) + p.dv(j - 1, i) + p.dv(j - 1, i + 1));
+    let star = -1.0 / (rm * r);
+    vbar0 * vbar0 / rf + star + (2.0 * vbar0 * dbar + dbar * dbar) / rf
+}
+
+/// −∂P/∂r / Σ_f and −∂P/(r ∂φ) / Σ_f on the two faces of cell (j, i), P = c_s² Σ.
+fn pressure(p: &Prim, j: i64, i: i64) -> (f64, f64) {
+    let m = p.m;
+    let (r, rm) = (m.rc(j), m.rc(j - 1));
+    let (s, sjm, sim) = (p.s(j, i), p.s(j - 1, i), p.s(j, i - 1));
+    let ar = -(m.disc.cs2(r) * s - m.disc.cs2(rm) * sjm) / m.g.dr * 2.0 / (s + sjm);
+    let ap = -m.disc.cs2(r) * (s - sim) / (r * m.g.dphi) * 2.0 / (s + sim);
+    (ar, ap)
+}
+
+/// The viscous stress's divergence on the two faces of cell (j, i), per unit face
+/// density.
+fn viscosity(p: &Prim, j: i64, i: i64) -> (f64, f64) {
+    let m = p.m;
+    let (dr, dphi) = (m.g.dr, m.g.dphi);
+    let (rf, r, rm) = (m.rf(j), m.rc(j), m.rc(j - 1));
+    let rout = r + 0.5 * dr;
+    let (c, cm, cl) = (
+        centre_stress(p, j, i),
+        centre_stress(p, j - 1, i),
+        centre_stress(p, j, i - 1),
+    );
+    let (s, sjm, sim) = (p.s(j, i), p.s(j - 1, i), p.s(j, i - 1));
+    let ar = ((r * c[0] - rm * cm[0]) / (rf * dr)
+        + (corner_stress(p, j, i + 1) - corner_stress(p, j, i)) / (rf * dphi)
+        - 0.5 * (c[1] + cm[1]) / rf)
+        * 2.0
+        / (s + sjm);
+    let ap = ((rout * rout * corner_stress(p, j + 1, i) - rf * rf * corner_stress(p, j, i))
+        / (r * r * dr)
+        + (c[1] - cl[1]) / (r * dphi))
+        * 2.0
+        / (s + sim);
+    (ar, ap)
+}
+
+/// The artificial pressure's gradient on the two faces of cell (j, i).
+fn artificial(p: &Prim, j: i64, i: i64) -> (f64, f64) {
+    let m = p.m;
+    let (c, cm, cl) = (
+        centre_stress(p, j, i),
+        centre_stress(p, j - 1, i),
+        centre_stress(p, j, i - 1),
+    );
+    let (s, sjm, sim) = (p.s(j, i), p.s(j - 1, i), p.s(j, i - 1));
+    let ar = -(c[2] - cm[2]) / m.g.dr * 2.0 / (s + sjm);
+    let ap = -(c[3] - cl[3]) / (m.rc(j) * m.g.dphi) * 2.0 / (s + sim);
+    (ar, ap)
+}
+
+/// The source step: every force on the velocities from the state at the start of the
+/// step (unsplit), then the wave-killing zones' relaxation of Σ, v_r, δv toward
+/// Σ0, 0, 0 with q ← q + (q0 − q) k/(1 + k), k = Δt/τ (de Val-Borro et al. 2006).
+pub fn source(cfg: &Config, cons: &[f64], bodies: &[BodyStep], dt: f64, terms: Terms) -> Star {
+    let m = Mesh::new(cfg);
+    let p = face_velocities(&m, cons);
+    let n = m.g.nr * m.g.nphi;
+    let mut out = Star {
+        sigma: vec![0.0; n],
+        vr: vec![0.0; n],
+        dv: vec![0.0; n],
+    };
+    for j in 0..m.nr() {
+        let r = m.rc(j);
+        let kd = dt * damping_rate(cfg, r) * terms.on(Terms::DAMPING);
+        let damp = kd / (1.0 + kd);
+        for i in 0..m.g.nphi as i64 {
+            let c = m.at(j, i);
+            let (pr, pp) = pressure(&p, j, i);
+            let (gr, gp) = planets(&p, bodies, j, i);
+            let (vr_, vp_) = viscosity(&p, j, i);
+            let (qr, qp) = artificial(&p, j, i);
+            let t = |x: Terms| terms.on(x);
+            if j > 0 {
+                let a = t(Terms::ROTATION) * rotation(&p, j, i)
+                    + t(Terms::PRESSURE) * pr
+                    + t(Terms::VISCOSITY) * vr_
+                    + t(Terms::ARTIFICIAL) * qr
+                    + t(Terms::PLANETS) * gr;
+                let v = p.vr(j, i) + dt * a;
+                out.vr[c] = v - v * damp;
+            }
+            let a = t(Terms::PRESSURE) * pp
+                + t(Terms::VISCOSITY) * vp_
+                + t(Terms::ARTIFICIAL) * qp
+                + t(Terms::PLANETS) * gp;
+            let v = p.dv(j, i) + dt * a;
+            out.dv[c] = v - v * damp;
+            let s = p.s(j, i);
+            out.sigma[c] = s + (m.disc.sigma(r) - s) * damp;
+        }
+    }
+    out
+}
+
+/// van Leer's harmonic slope from the three values around a cell.
+fn van_leer(qm: f64, q: f64, qp: f64) -> f64 {
+    let (a, b) = (q - qm, qp - q);
+    if a * b <= 0.0 {
+        0.0
+    } else {
+        2.0 * a * b / (a + b)
+    }
+}
+
+/// Σ and the four specific quantities carried with it: v_r at the inner and outer
+/// face, δℓ = r δv at the left and right face.
+#[derive(Debug, Clone, Copy, Default)]
+struct Cell {
+    s: f64,
+    q: [f64; 4],
+}
+
+impl Cell {
+    fn momenta(&self) -> [f64; 4] {
+        self.q.map(|q| q * self.s)
+    }
+}
+
+/// The radial step: Σ and Σq through the inner and outer faces with van Leer's
+/// upwind, time-centred face values (zero slopes next to the walls); ℓ0 = r v_φ0 is
+/// interpolated exactly, so only δℓ is reconstructed.
+fn radial(m: &Mesh, star: &Star, dt: f64) -> Vec<Cell> {
+    let (nr, nphi) = (m.nr(), m.g.nphi as i64);
+    let dr = m.g.dr;
+    let vr = |j: i64, i: i64| {
+        if j <= 0 || j >= nr {
+            0.0
+        } else {
+            star.vr[m.at(j, i)]
+        }
+    };
+    let cell = |j: i64, i: i64| Cell {
+        s: star.sigma[m.at(j, i)],
+        q: [
+            vr(j, i),
+            vr(j + 1, i),
+            m.rc(j) * star.dv[m.at(j, i)],
+            m.rc(j) * star.dv[m.at(j, i + 1)],
+        ],
+    };
+    let slopes = |j: i64, i: i64| -> Cell {
+        if j <= 0 || j >= nr - 1 {
+            return Cell::default();
+        }
+        let (a, b, c) = (cell(j - 1, i), cell(j, i), cell(j + 1, i));
+        Cell {
+            s: van_leer(a.s, b.s, c.s),
+            q: [0, 1, 2, 3].map(|k| van_leer(a.q[k], b.q[k], c.q[k])),
+        }
+    };
+    let ell0 = |j: i64| m.disc.ell0(m.rc(j));
+    let mut out = Vec::with_capacity((nr * nphi) as usize);
+    for j in 0..nr {
+        let r = m.rc(j);
+        for i in 0..nphi {
+            let here = cell(j, i);
+            let mut mass = here.s;
+            let mut mq = here.momenta();
+            // face jf between rows jf − 1 and jf, carrying `sign` × its flux into row j
+            let mut face = |jf: i64, sign: f64| {
+                let v = vr(jf, i);
+                let pos = v > 0.0;
+                let up = if pos { jf - 1 } else { jf };
+                let frac = if pos {
+                    0.5 * (1.0 - v * dt / dr)
+                } else {
+                    -0.5 * (1.0 + v * dt / dr)
+                };
+                let (cu, su) = (cell(up, i), slopes(up, i));
+                // ℓ0 at the face relative to ℓ0 of row j
+                let l0 = frac * dr * ell0_slope(&m.disc, m.rc(up)) + ell0(up) - ell0(j);
+                let sf = cu.s + frac * su.s;
+                let mut qf = [0, 1, 2, 3].map(|k| cu.q[k] + frac * su.q[k]);
+                qf[2] += l0;
+                qf[3] += l0;
+                let flux = sign * v * sf * dt * m.rf(jf) / (r * dr);
+                mass += flux;
+                for k in 0..4 {
+                    mq[k] += flux * qf[k];
+                }
+            };
+            if j > 0 {
+                face(j, 1.0);
+            }
+            if j + 1 < nr {
+                face(j + 1, -1.0);
+            }
+            out.push(Cell {
+                s: mass,
+                q: mq.map(|x| x / mass),
+            });
+        }
+    }
+    out
+}
+
+/// The row-uniform part of row j's azimuthal motion (Masset 2000, FARGO3D's
+/// ComputeResidual): u_j = v_φ0 − Ω_f r + ⟨δv*⟩_j as n_j whole cells and a fraction c_j,
+/// and the residual offset vres added to δv* on each face.
+fn row_motion(m: &Mesh, star: &Star, j: i64, dt: f64) -> (i64, f64, f64) {
+    let nphi = m.g.nphi;
+    let r = m.rc(j);
+    let v0 = m.disc.vphi(r) - m.cfg.numerics.frame_rotation * r;
+    let mean = (0..nphi as i64).map(|i| star.dv[m.at(j, i)]).sum::<f64>() / nphi as f64;
+    let u = if m.cfg.numerics.orbital_advection {
+        v0 + mean
+    } else {
+        0.0
+    };
+    let nt = u * dt / (r * m.g.dphi);
+    let n = (nt + 0.5).floor();
+    (n as i64, nt - n, v0 - u)
+}
+
+/// Stage 1 of the azimuthal step on one row: the residual velocity (δv* on each face
+/// plus `vres`) with van Leer, as the radial step. Returns (Σ, Σq) per cell.
+fn residual(cells: &[Cell], w: &[f64], vres: f64, dt_rdphi: f64) -> Vec<Cell> {
+    let n = cells.len() as i64;
+    let at = |i: i64| cells[i.rem_euclid(n) as usize];
+    let slope = |i: i64| {
+        let (a, b, c) = (at(i - 1), at(i), at(i + 1));
+        Cell {
+            s: van_leer(a.s, b.s, c.s),
+            q: [0, 1, 2, 3].map(|k| van_leer(a.q[k], b.q[k], c.q[k])),
+        }
+    };
+    // flux through the left face of cell i
+    let flux = |i: i64| -> (f64, [f64; 4]) {
+        let cour = (w[i.rem_euclid(n) as usize] + vres) * dt_rdphi;
+        let pos = cour > 0.0;
+        let up = if pos { i - 1 } else { i };
+        let frac = if pos {
+            0.5 * (1.0 - cour)
+        } else {
+            -0.5 * (1.0 + cour)
+        };
+        let (c, s) = (at(up), slope(up));
+        let fm = cour * (c.s + frac * s.s);
+        (fm, [0, 1, 2, 3].map(|k| fm * (c.q[k] + frac * s.q[k])))
+    };
+    (0..n)
+        .map(|i| {
+            let (fl, gl) = flux(i);
+            let (fr, gr) = flux(i + 1);
+            let c = at(i);
+            let mq = c.momenta();
+            Cell {
+                s: c.s + fl - fr,
+                q: [0, 1, 2, 3].map(|k| mq[k] + gl[k] - gr[k]),
+            }
+        })
+        .collect()
+}
+
+/// Colella & Woodward (1984): the monotonised slope (Eq. 1.8).
+fn ppm_slope(qm: f64, q: f64, qp: f64) -> f64 {
+    let (dl, dr) = (q - qm, qp - q);
+    if dl * dr <= 0.0 {
+        return 0.0;
+    }
+    let d = (0.5 * (qp - qm))
+        .abs()
+        .min(2.0 * dl.abs())
+        .min(2.0 * dr.abs());
+    d * (qp - qm).signum()
+}
+
+/// The limited parabola of a cell (mean q, interface values al, ar; Eq. 1.10) averaged
+/// over the fraction |c| of the cell at its right edge (c > 0) or left edge (c < 0).
+fn ppm_mean(q: f64, mut al: f64, mut ar: f64, c: f64) -> f64 {
+    if (ar - q) * (q - al) <= 0.0 {
+        al = q;
+        ar = q;
+    } else {
+        let (da, mid) = (ar - al, q - 0.5 * (al + ar));
+        if da * mid > da * da / 6.0 {
+            al = 3.0 * q - 2.0 * ar;
+        } else if -da * da / 6.0 > da * mid {
+            ar = 3.0 * q - 2.0 * al;
+        }
+    }
+    let (da, a6) = (ar - al, 6.0 * (q - 0.5 * (al + ar)));
+    let y = c.abs();
+    let k = 1.0 - 2.0 * y / 3.0;
+    if c > 0.0 {
+        ar - 0.5 * y * (da - k * a6)
+    } else {
+        al + 0.5 * y * (da + k * a6)
+    }
+}
+
+/// Stage 2 on one row: the row-uniform fraction c with PPM, Σ and the specific q
+/// reconstructed alike and the momenta carried by the mass flux. Input and output
+/// are (Σ, Σq) per cell.
+fn uniform(cons: &[Cell], c: f64) -> Vec<Cell> {
+    let n = cons.len() as i64;
+    // component k = 0 is Σ, 1..=4 the specific q
+    let val = |i: i64, k: usize| {
+        let e = cons[i.rem_euclid(n) as usize];
+        if k == 0 {
+            e.s
+        } else {
+            e.q[k - 1] / e.s
+        }
+    };
+    let slope = |i: i64, k: usize| ppm_slope(val(i - 1, k), val(i, k), val(i + 1, k));
+    let iface = |i: i64, k: usize| {
+        0.5 * (val(i, k) + val(i + 1, k)) - (slope(i + 1, k) - slope(i, k)) / 6.0
+    };
+    let mean = |i: i64, k: usize| ppm_mean(val(i, k), iface(i - 1, k), iface(i, k), c);
+    // through the right face of cell i, from the upwind cell
+    let flux = |i: i64| -> (f64, [f64; 4]) {
+        let up = if c > 0.0 { i } else { i + 1 };
+        let fm = c * mean(up, 0);
+        (fm, [1, 2, 3, 4].map(|k| fm * mean(up, k)))
+    };
+    (0..n)
+        .map(|i| {
+            let (fl, gl) = flux(i - 1);
+            let (fr, gr) = flux(i);
+            let e = cons[i as usize];
+            Cell {
+                s: e.s - fr + fl,
+                q: [0, 1, 2, 3].map(|k| e.q[k] - gr[k] + gl[k]),
+            }
+        })
+        .collect()
+}
+
+/// The transport step: radial, then azimuthal in three stages (residual with van
+/// Leer, uniform fraction with PPM, whole-cell shift). Returns the five conservative
+/// planes.
+pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
+    let m = Mesh::new(cfg);
+    let (nr, nphi) = (m.g.nr, m.g.nphi);
+    let cells = if terms.has(Terms::RADIAL) {
+        radial(&m, star, dt)
+    } else {
+        radial(&m, star, 0.0)
+    };
+    let n = nr * nphi;
+    let mut out = vec![0.0; 5 * n];
+    for j in 0..nr {
+        let row = &cells[j * nphi..(j + 1) * nphi];
+        let w = &star.dv[j * nphi..(j + 1) * nphi];
+        let (shift, c, vres) = if terms.has(Terms::AZIMUTHAL) {
+            row_motion(&m, star, j as i64, dt)
+        } else {
+            (0, 0.0, 0.0)
+        };
+        let dt_az = if terms.has(Terms::AZIMUTHAL) { dt } else { 0.0 };
+        let stage1 = residual(row, w, vres, dt_az / (m.rc(j as i64) * m.g.dphi));
+        let stage2 = uniform(&stage1, c);
+        for (i, e) in stage2.iter().enumerate() {
+            let dest = j * nphi + (i as i64 + shift).rem_euclid(nphi as i64) as usize;
+            out[dest] = e.s;
+            for k in 0..4 {
+                out[dest + (k + 1) * n] = e.q[k];
+            }
+        }
+    }
+    out
+}
+
+/// One whole step: source, then transport.
+pub fn step(cfg: &Config, cons: &[f64], bodies: &[BodyStep], dt: f64, terms: Terms) -> Vec<f64> {
+    let star = source(cfg, cons, bodies, dt, terms);
+    transport(cfg, &star, dt, terms)
+}

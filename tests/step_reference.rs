@@ -1,0 +1,205 @@
+//! One GPU step against `hydro::reference::step`, the plain per-cell loops in f64 that
+//! specify the kernels, from a random perturbed state with two eccentric planets, in
+//! a grid turned away from the inertial frame. Every field of the conservative state
+//! is compared, for each term alone (so a failure names the term) and for all terms
+//! together. `cargo test --release --test step_reference -- --nocapture` prints the
+//! measured differences.
+//!
+//! Tolerances, as max |GPU − CPU| over max |field| per plane:
+//! - f64: 1e-12. Both evaluate the same formulas in f64; they differ by the order of
+//!   operations (the kernels multiply by reciprocals, take profiles from tables and
+//!   dt as an f32 pair good to 4e-15): a few ulps of the largest terms of a step.
+//! - f32: 2e-6. Each stored value is the sum of at most about ten terms, none larger
+//!   than the plane's maximum, each rounded to f32 (half an ulp, 6e-8), on inputs
+//!   that are themselves f32: at most ~10 × 6e-8 = 6e-7; 2e-6 leaves a factor 3.
+//!   The cancellations inside a term (curvature against the star's pull) act on the
+//!   change a step makes, dt·a, which is ~1e-3 of the stored momenta, so they stay
+//!   below that.
+//!
+//! A term is compared only if it changed the state by more than 20 tolerances.
+
+use lindblad::config::{Config, Planet, Precision, ORBIT};
+use lindblad::gpu::Gpu;
+use lindblad::hydro::reference::{self, Terms};
+use lindblad::hydro::{body_at, Ensemble};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+static GPU_LOCK: Mutex<()> = Mutex::new(());
+
+fn gpu_lock() -> MutexGuard<'static, ()> {
+    GPU_LOCK.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn gpu() -> Arc<Gpu> {
+    Gpu::shared().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
+}
+
+/// A small grid of the paper's disc with two eccentric planets, a fixed step, one
+/// step per sample interval.
+fn config(precision: Precision) -> Config {
+    let mut c = Config::default();
+    c.grid.nr = 24;
+    c.grid.nphi = 48;
+    c.grid.r_min = 0.4;
+    c.grid.r_max = 2.2;
+    c.numerics.precision = precision;
+    c.numerics.frame_rotation = 0.7;
+    c.run.torque_samples_per_orbit = 1000;
+    c.numerics.fixed_dt = Some(ORBIT / 1000.0);
+    c.planets = vec![
+        Planet {
+            name: "B".into(),
+            mass: 1e-4,
+            a: Some(1.0),
+            e: 0.1,
+            varpi: 0.4,
+            lambda0: 1.0,
+            ..Default::default()
+        },
+        Planet {
+            name: "A".into(),
+            mass: 3e-5,
+            a: Some(1.6),
+            e: 0.05,
+            varpi: -1.0,
+            lambda0: 3.0,
+            ..Default::default()
+        },
+    ];
+    c.validate().unwrap_or_else(|e| panic!("{e}"));
+    c
+}
+
+/// A deterministic pseudo-random number in [−1, 1) (xorshift).
+struct Noise(u64);
+
+impl Noise {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// The initial disc with Σ perturbed by ±20 %, v_r and δv by ±2 % of v_K per face.
+fn perturbed_state(e: &Ensemble) -> Vec<f64> {
+    let g = &e.radii;
+    let disc = &e.members[0].disc;
+    let n = g.nr * g.nphi;
+    let mut rng = Noise(0x2545_f491_4f6c_dd1d);
+    let mut cons = vec![0.0; 5 * n];
+    for j in 0..g.nr {
+        let r = g.centre(j as i64);
+        let vk = r.powf(-0.5);
+        for i in 0..g.nphi {
+            let c = j * g.nphi + i;
+            let s = disc.sigma(r) * (1.0 + 0.2 * rng.next());
+            cons[c] = s;
+            for plane in 1..5 {
+                // v_r on the cell's two faces, then r δv on them
+                let scale = if plane < 3 { vk } else { r * vk };
+                cons[c + plane * n] = s * 0.02 * scale * rng.next();
+            }
+        }
+    }
+    cons
+}
+
+/// max |a − b| / max |b| over each of the five planes.
+fn plane_errors(gpu: &[f64], cpu: &[f64]) -> [f64; 5] {
+    let n = cpu.len() / 5;
+    let mut out = [0.0; 5];
+    for (p, o) in out.iter_mut().enumerate() {
+        let (a, b) = (&gpu[p * n..(p + 1) * n], &cpu[p * n..(p + 1) * n]);
+        let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let d = a
+            .iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        *o = d / scale;
+    }
+    out
+}
+
+const PLANES: [&str; 5] = ["Σ", "Σv_r⁻", "Σv_r⁺", "Σδℓ⁻", "Σδℓ⁺"];
+
+fn compare(precision: Precision, tol: f64) {
+    let _g = gpu_lock();
+    let gpu = gpu();
+    if precision == Precision::F64 {
+        assert!(gpu.has_f64(), "adapter has no SHADER_F64");
+    }
+    let cfg = config(precision);
+    let mut e = Ensemble::new(gpu, vec![cfg.clone()]).unwrap_or_else(|err| panic!("{err}"));
+    // Away from t = 0: the grid has turned by Ω_f t and the planets have moved.
+    e.advance(37, &mut |_| Ok(())).unwrap();
+    let state = perturbed_state(&e);
+    // The state as the kernels hold it (rounded to f32 in an f32 build).
+    e.upload_cons(&state);
+    let start = e.download_cons();
+    let mut cases: Vec<(Terms, &str)> = Terms::EACH.to_vec();
+    cases.push((Terms::ALL, "all terms"));
+    let mut failures = Vec::new();
+    for (terms, name) in cases {
+        e.set_terms(terms);
+        e.upload_cons(&start);
+        let mut step = None;
+        e.advance(1, &mut |r| {
+            step = Some((r.t_start, r.dt, r.steps));
+            Ok(())
+        })
+        .unwrap();
+        let (t, dt, steps) = step.unwrap();
+        assert_eq!(steps, 1, "one step per interval");
+        let m = &e.members[0];
+        let bodies: Vec<_> = m
+            .orbits
+            .iter()
+            .map(|o| body_at(o, &m.disc, cfg.numerics.frame_rotation, t))
+            .collect();
+        let want = reference::step(&cfg, &start, &bodies, dt, terms);
+        let none = reference::step(&cfg, &start, &bodies, dt, Terms(0));
+        let got = e.download_cons();
+        let err = plane_errors(&got, &want);
+        let worst = err.iter().fold(0.0f64, |a, &b| a.max(b));
+        // What the term did in this step (against a step with no term, which only
+        // re-forms each face's momenta from the two cells sharing it), on the same
+        // scale: agreement below the tolerance means something only if the term
+        // changed the state well above it.
+        let change = plane_errors(&none, &want)
+            .iter()
+            .fold(0.0f64, |a, &b| a.max(b));
+        assert!(
+            change > 20.0 * tol,
+            "{name}: the step changed the state by only {change:.1e} (tolerance {tol:.0e})"
+        );
+        println!(
+            "{precision:?} {name:>22} (changed {change:.1e}): {}",
+            PLANES
+                .iter()
+                .zip(err)
+                .map(|(p, x)| format!("{p} {x:.1e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        if worst.is_nan() || worst >= tol {
+            failures.push(format!("{name} ({worst:.2e})"));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{precision:?}: GPU step differs from the reference beyond {tol:.0e} in: {}",
+        failures.join(", ")
+    );
+}
+
+#[test]
+fn gpu_step_matches_the_reference_f64() {
+    compare(Precision::F64, 1e-12);
+}
+
+#[test]
+fn gpu_step_matches_the_reference_f32() {
+    compare(Precision::F32, 2e-6);
+}
