@@ -480,6 +480,12 @@ fn validation_rules() {
         ("paper-2to1", &["numerics.cfl=1.5"], "numerics.cfl", "1.5"),
         (
             "paper-2to1",
+            &["numerics.disc_indirect_term=true"],
+            "numerics.disc_indirect_term",
+            "true",
+        ),
+        (
+            "paper-2to1",
             &["numerics.artificial_viscosity=-1"],
             "numerics.artificial_viscosity",
             "-1",

@@ -49,13 +49,15 @@ fn num(v: &Value, k: &str) -> f64 {
         .unwrap_or_else(|| panic!("summary has no number `{k}`"))
 }
 
-/// The 2:1 pair at 32×64 for one orbit, averaged over its second half: the quick
-/// case the output and linearity checks share.
+/// The 2:1 pair at 96×160 (the `-small` presets' grid) for one orbit, averaged over
+/// its second half: the quick case the output and linearity checks share. At 32×64,
+/// where the softening is a quarter of a cell, the limiters of the transport make
+/// the two wakes' sum depart from superposition by 40% and more.
 const QUICK_2TO1: [&str; 10] = [
     "--preset",
     "paper-2to1-small",
     "--grid",
-    "32x64",
+    "96x160",
     "--orbits",
     "1",
     "--window",
@@ -111,7 +113,7 @@ fn interference_writes_its_outputs_and_the_passive_particle_agrees_with_pair_min
     ] {
         num(&s, k);
     }
-    assert_eq!(s["grid"], serde_json::json!([32, 64]));
+    assert_eq!(s["grid"], serde_json::json!([96, 160]));
     assert_eq!(s["members"].as_array().unwrap().len(), 4);
     assert_eq!(s["m"], 2);
     assert!(num(&s, "resonant_angle_Q").abs() < 1e-12);
@@ -127,9 +129,9 @@ fn interference_writes_its_outputs_and_the_passive_particle_agrees_with_pair_min
     );
     // Superposition: A's waves on B's orbit (passive in A alone − empty disc) carry
     // τ_int up to the disc's nonlinear response (B: μ/h³ = 0.08) and up to how the
-    // grid's diffusion differs between one wake and two at 32×64, where the softening
-    // is a quarter of a cell: measured 16% over [0.5, 1] orbit with the grid corotating
-    // with B (10.6% over [0.25, 0.5]), so the same sign and within 25%.
+    // transport's limiters treat one wake and two on a coarse grid: measured over
+    // [0.5, 1] orbit with the grid corotating with B, −7.5% at 96×160 (+7.9% at
+    // 128×256, +24% at 64×128), so the same sign and within 25%.
     let (ti, tp) = (num(&s, "interference_B"), num(&s, "passive_B"));
     assert!(
         ti != 0.0 && (tp / ti - 1.0).abs() < 0.25,
@@ -222,9 +224,9 @@ fn off_resonance_the_passive_torque_averages_to_zero_while_its_instantaneous_val
 fn interference_torque_is_linear_in_the_outer_planets_mass() {
     // scan --vary planet.A.mass=1.5e-5,3e-5: both pairs and both B-alone runs in one
     // ensemble. τ_int ∝ μ_A in linear theory; the corrections are the disc's
-    // nonlinear response, of order μ_A/h³ (0.12 and 0.24 thermal masses). Measured at
-    // 32×64: ratio 1.95 (f32), 1.93 (f64); 10% allowed. With 3e-5 and 6e-5 (0.48
-    // thermal masses) the ratio falls to 1.80: out of the linear regime.
+    // nonlinear response, of order μ_A/h³ (0.12 and 0.24 thermal masses). Measured
+    // (f32): ratio 2.04 at 96×160, 2.03 at 64×128; 10% allowed. At 32×64 it is 1.67:
+    // there the limiters, not the disc, decide.
     let _g = gpu_lock();
     let dir = fresh_dir("mass");
     let mut a = vec!["scan"];

@@ -151,6 +151,12 @@ pub struct Numerics {
     pub boundary: Boundary,
     /// Fixed timestep in code time (tests); `None` = CFL timestep.
     pub fixed_dt: Option<f64>,
+    /// The star's acceleration by the disc as an indirect term in the gas's potential
+    /// (FARGO3D's GASINDIRECTTERM build option). Off, as in FARGO3D's fargo setup,
+    /// which the paper ran; only `false` is implemented. The planets' share of the
+    /// indirect term (the star's reflex to the planets, FARGO3D's INDIRECTTERM) is
+    /// always in the potential.
+    pub disc_indirect_term: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -260,6 +266,7 @@ impl Default for Numerics {
             precision: Precision::F32,
             boundary: Boundary::Fargo,
             fixed_dt: None,
+            disc_indirect_term: false,
         }
     }
 }

@@ -65,6 +65,7 @@ pub(super) const SCHEMA: &[(&str, &[(&str, Kind)])] = &[
             ("precision", Str),
             ("boundary", Str),
             ("fixed_dt", Float),
+            ("disc_indirect_term", Bool),
         ],
     ),
     (

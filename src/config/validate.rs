@@ -152,6 +152,14 @@ impl Config {
         if let Some(dt) = n.fixed_dt {
             positive("numerics.fixed_dt", dt)?;
         }
+        check(
+            !n.disc_indirect_term,
+            "numerics.disc_indirect_term",
+            n.disc_indirect_term,
+            "false (the disc's pull on the star is left out of the gas's potential, as in \
+             FARGO3D's fargo setup, built without GASINDIRECTTERM; the planets' indirect \
+             term is always in)",
+        )?;
         Ok(())
     }
 

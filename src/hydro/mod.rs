@@ -6,9 +6,12 @@
 //!   (`cons`, packed as one vec4 per cell plus Σδℓ⁺). Each step runs `source` (face
 //!   velocities from the momenta, all forces, viscosity, artificial viscosity,
 //!   damping, plus the disc's force on every planet and passive particle and the CFL
-//!   measure) and `transport` (radial then azimuthal van Leer transport with FARGO
-//!   orbital advection). One host function per kernel, same name, in the module of
-//!   the same name. A kernel thread marches along φ over a run of cells of two rows,
+//!   measure, and each row's sum of the new δv) and `transport` (radial van Leer
+//!   transport, then azimuthal in FARGO3D's three stages: the residual from the row's
+//!   mean with van Leer, the row-uniform fraction of a cell with PPM, the whole-cell
+//!   shift). One host function per kernel, same name, in the module of the same
+//!   name; `reference` is the same step as plain per-cell loops, the kernels'
+//!   specification. A kernel thread marches along φ over a run of cells of two rows,
 //!   loading each column once for both (a software adapter pays per load).
 //! - The host owns time (f64) and the planets: it writes the planets' positions for
 //!   every step of a sample interval in one upload, records the interval's steps

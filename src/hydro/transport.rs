@@ -1,5 +1,6 @@
-//! Host side of `shaders/transport.wgsl`: radial and azimuthal van Leer transport
-//! with FARGO orbital advection.
+//! Host side of `shaders/transport.wgsl`: radial van Leer transport, then azimuthal
+//! transport with FARGO orbital advection (residual with van Leer, row-uniform
+//! fraction with PPM, whole-cell shift).
 
 use super::Ensemble;
 

@@ -1,0 +1,146 @@
+//! The torque on a planet does not depend on how the grid turns, nor (where FARGO3D's
+//! own torque does not either) on the timestep: the planets and disc of
+//! `../shared/reference/fargo3d-moving-planets.md` (192×320, paper's disc, one planet
+//! on a fixed circular orbit, mean torque over orbits [3, 6] of a 6-orbit run), each
+//! compared with FARGO3D's values from that file.
+//!
+//! - A: μ = 3e-5 at a = 1.5874 (Ω_p = 0.5), the paper's outer planet;
+//! - P: μ = 1e-5 at a = 1 (Ω_p = 1), the `circular-planet` preset.
+//!
+//! Runs take 20 s (CFL 0.44) to 80 s (CFL 0.11) each on lavapipe with two cores.
+//! `cargo test --release --test torque_frames -- --nocapture` prints the torques.
+
+use lindblad::config::{preset_text, Config, ORBIT};
+use lindblad::gpu::Gpu;
+use lindblad::hydro::Ensemble;
+use std::collections::HashMap;
+use std::sync::{Mutex, MutexGuard};
+
+static GPU_LOCK: Mutex<()> = Mutex::new(());
+
+fn gpu_lock() -> MutexGuard<'static, ()> {
+    GPU_LOCK.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Body {
+    A,
+    P,
+}
+
+fn config(body: Body, omega_f: f64, cfl: f64) -> Config {
+    let mut c = Config::from_toml_str(preset_text("circular-planet").unwrap(), "circular-planet")
+        .unwrap_or_else(|e| panic!("{e}"));
+    if let Body::A = body {
+        c.planets[0].mass = 3e-5;
+        c.planets[0].a = Some(1.5874116344655045);
+    }
+    c.numerics.frame_rotation = omega_f;
+    c.numerics.cfl = cfl;
+    c.validate().unwrap_or_else(|e| panic!("{e}"));
+    c
+}
+
+/// Runs already made by another test of this file (the tests share cases).
+static DONE: Mutex<Option<HashMap<(Body, u64, u64), f64>>> = Mutex::new(None);
+
+/// Mean torque per unit planet mass over orbits [3, 6] of a 6-orbit run.
+fn torque(body: Body, omega_f: f64, cfl: f64) -> f64 {
+    let _g = gpu_lock();
+    let key = (body, omega_f.to_bits(), cfl.to_bits());
+    if let Some(t) = DONE
+        .lock()
+        .unwrap()
+        .get_or_insert_with(HashMap::new)
+        .get(&key)
+    {
+        return *t;
+    }
+    let c = config(body, omega_f, cfl);
+    let gpu = Gpu::shared().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
+    let mut e = Ensemble::new(gpu, vec![c.clone()]).unwrap_or_else(|err| panic!("{err}"));
+    let per_orbit = c.run.torque_samples_per_orbit as u64;
+    let (mut sum, mut time) = (0.0, 0.0);
+    e.advance(6 * per_orbit, &mut |r| {
+        if r.t_start >= 3.0 * ORBIT - 1e-9 {
+            sum += r.bodies[0][0].torque_dt;
+            time += r.t_end - r.t_start;
+        }
+        Ok(())
+    })
+    .unwrap_or_else(|err| panic!("{err}"));
+    let t = sum / time;
+    println!("{body:?} Ω_f = {omega_f} CFL {cfl}: torque {t:.4e}");
+    DONE.lock()
+        .unwrap()
+        .get_or_insert_with(HashMap::new)
+        .insert(key, t);
+    t
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// FARGO3D at CFL 0.44 with the planet corotating with its grid (the reference file):
+/// A −8.053e-7, P −2.555e-7. Tolerance 5%, as the two codes differ in their f32/f64
+/// arithmetic and small details of the boundary rows; measured 0.1% and 0.2%.
+#[test]
+fn corotating_torques_match_fargo3d() {
+    let a = torque(Body::A, 0.5, 0.44);
+    let p = torque(Body::P, 1.0, 0.44);
+    println!(
+        "corotating: A {:.2}% and P {:.2}% from FARGO3D",
+        100.0 * rel(a, -8.053e-7),
+        100.0 * rel(p, -2.555e-7)
+    );
+    assert!(rel(a, -8.053e-7) < 0.05, "A corotating: {a:.4e}");
+    assert!(rel(p, -2.555e-7) < 0.05, "P corotating: {p:.4e}");
+}
+
+/// The same planet in two frames at CFL 0.44, and against FARGO3D in the drifting
+/// frame (−7.486e-7 for A at Ω_f = 1, −2.178e-7 for P at Ω_f = 0). The two frames'
+/// torques differ through the sub-cell part of the orbital advection only (a structure
+/// H = 2.5 cells wide carried a fraction of a cell per step); FARGO3D's differ by 7%
+/// (A) and 15% (P). Tolerance: 15% between frames (measured 6.6% and 14%), 5% against
+/// FARGO3D in the same frame (measured 0.6% and 1.1%).
+#[test]
+fn torque_is_the_same_in_two_frames() {
+    let (a1, a05) = (torque(Body::A, 1.0, 0.44), torque(Body::A, 0.5, 0.44));
+    let (p0, p1) = (torque(Body::P, 0.0, 0.44), torque(Body::P, 1.0, 0.44));
+    println!(
+        "frames: A {:.1}% apart, P {:.1}% apart; drifting vs FARGO3D: A {:.1}%, P {:.1}%",
+        100.0 * rel(a1, a05),
+        100.0 * rel(p0, p1),
+        100.0 * rel(a1, -7.486e-7),
+        100.0 * rel(p0, -2.178e-7)
+    );
+    assert!(
+        rel(a1, a05) < 0.15,
+        "A: Ω_f = 1 {a1:.4e}, Ω_f = 0.5 {a05:.4e}"
+    );
+    assert!(rel(p0, p1) < 0.15, "P: Ω_f = 0 {p0:.4e}, Ω_f = 1 {p1:.4e}");
+    assert!(rel(a1, -7.486e-7) < 0.05, "A drifting: {a1:.4e}");
+    assert!(rel(p0, -2.178e-7) < 0.05, "P drifting: {p0:.4e}");
+}
+
+/// CFL 0.44 against 0.11. Corotating, the step has nothing frame-dependent: within 3%
+/// (measured 1.8%). P drifting forwards: within 5% (measured 3.2%). A drifting
+/// backwards at Ω_f = 1 keeps FARGO3D's own dependence (its torque moves 13% between
+/// these CFL numbers; lindblad's 13.7%): the bound 16% guards that level, which the
+/// sub-cell shift's error sets.
+#[test]
+fn torque_converges_with_the_timestep() {
+    let a05 = (torque(Body::A, 0.5, 0.44), torque(Body::A, 0.5, 0.11));
+    let p0 = (torque(Body::P, 0.0, 0.44), torque(Body::P, 0.0, 0.11));
+    let a1 = (torque(Body::A, 1.0, 0.44), torque(Body::A, 1.0, 0.11));
+    println!(
+        "CFL 0.44 vs 0.11: A corotating {:.1}%, P drifting {:.1}%, A drifting {:.1}%",
+        100.0 * rel(a05.0, a05.1),
+        100.0 * rel(p0.0, p0.1),
+        100.0 * rel(a1.0, a1.1)
+    );
+    assert!(rel(a05.0, a05.1) < 0.03, "A corotating: {a05:?}");
+    assert!(rel(p0.0, p0.1) < 0.05, "P drifting: {p0:?}");
+    assert!(rel(a1.0, a1.1) < 0.16, "A drifting: {a1:?}");
+}
