@@ -41,8 +41,11 @@ fn config(body: Body, omega_f: f64, cfl: f64) -> Config {
     c
 }
 
+/// A run: the planet, and the bits of Ω_f and of the CFL number.
+type Case = (Body, u64, u64);
+
 /// Runs already made by another test of this file (the tests share cases).
-static DONE: Mutex<Option<HashMap<(Body, u64, u64), f64>>> = Mutex::new(None);
+static DONE: Mutex<Option<HashMap<Case, f64>>> = Mutex::new(None);
 
 /// Mean torque per unit planet mass over orbits [3, 6] of a 6-orbit run.
 fn torque(body: Body, omega_f: f64, cfl: f64) -> f64 {
