@@ -441,3 +441,38 @@ fn bench_prints_json_with_a_positive_rate() {
         other => panic!("kernel_fraction {other}"),
     }
 }
+
+/// On a headless machine (no XDG_RUNTIME_DIR) Mesa's device-select layer made
+/// libwayland print an error for every Vulkan instance; no command may print it. A
+/// real adapter problem is still reported: a backend that this platform lacks exits 2
+/// with the message that says how to get an adapter.
+#[test]
+fn headless_commands_print_no_display_server_noise() {
+    let _g = gpu_lock();
+    let out = bin()
+        .args(["adapters"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("NODEVICE_SELECT")
+        .output()
+        .unwrap();
+    ok(&out);
+    let err = text(&out.stderr);
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "stderr: {err}");
+    assert!(
+        text(&out.stdout).contains("Vulkan"),
+        "{}",
+        text(&out.stdout)
+    );
+
+    let missing = bin()
+        .args(["adapters", "--backend", "metal"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .unwrap();
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(
+        text(&missing.stderr).contains("mesa-vulkan-drivers"),
+        "{}",
+        text(&missing.stderr)
+    );
+}

@@ -88,8 +88,44 @@ fn tune_software_threads() {
     });
 }
 
+/// Mesa's implicit Vulkan layer `VK_LAYER_MESA_device_select` puts the GPU that drives
+/// the screen first by asking the display server: for every Vulkan instance it calls
+/// libwayland's `wl_display_connect`, which prints "error: XDG_RUNTIME_DIR is invalid or
+/// not set in the environment." when that variable is missing, as on any headless
+/// server or batch node. Nothing fails; the message is noise, and the order the layer
+/// finds is not what picks lindblad's adapter (`Gpu::new` ranks them itself). Where
+/// the probe can only fail that way (no usable XDG_RUNTIME_DIR) and the user has not
+/// configured the layer, switch it off through its own documented variable
+/// (`NODEVICE_SELECT=1`, its manifest's `disable_environment`). With a runtime dir, or
+/// with any of the layer's variables set, nothing changes.
+pub fn should_disable_device_select(var: impl Fn(&str) -> Option<std::ffi::OsString>) -> bool {
+    const USER_CHOICES: &[&str] = &[
+        "NODEVICE_SELECT",
+        "MESA_VK_DEVICE_SELECT",
+        "MESA_VK_DEVICE_SELECT_FORCE_DEFAULT_DEVICE",
+        "DRI_PRIME",
+    ];
+    if USER_CHOICES.iter().any(|k| var(k).is_some()) {
+        return false;
+    }
+    match var("XDG_RUNTIME_DIR") {
+        None => true,
+        Some(d) => d.is_empty() || !std::path::Path::new(&d).is_dir(),
+    }
+}
+
+fn quiet_headless_device_select() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        if should_disable_device_select(|k| std::env::var_os(k)) {
+            std::env::set_var("NODEVICE_SELECT", "1");
+        }
+    });
+}
+
 fn instance(backend: BackendChoice) -> wgpu::Instance {
     tune_software_threads();
+    quiet_headless_device_select();
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
     desc.backends = backend.backends();
     wgpu::Instance::new(desc)
@@ -257,4 +293,46 @@ pub fn map_read(gpu: &Gpu, staging: &wgpu::Buffer, size: u64) -> Vec<u8> {
         .to_vec();
     staging.unmap();
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::should_disable_device_select;
+    use std::ffi::OsString;
+
+    fn env<'a>(pairs: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<OsString> + 'a {
+        move |k| {
+            pairs
+                .iter()
+                .find(|(n, _)| *n == k)
+                .map(|(_, v)| OsString::from(v))
+        }
+    }
+
+    #[test]
+    fn device_select_is_switched_off_only_where_its_probe_can_only_fail() {
+        assert!(should_disable_device_select(env(&[])));
+        assert!(should_disable_device_select(env(&[(
+            "XDG_RUNTIME_DIR",
+            ""
+        )])));
+        assert!(should_disable_device_select(env(&[(
+            "XDG_RUNTIME_DIR",
+            "/nonexistent/lindblad-runtime-dir"
+        )])));
+        let tmp = std::env::temp_dir();
+        let tmp = tmp.to_str().unwrap();
+        assert!(!should_disable_device_select(env(&[(
+            "XDG_RUNTIME_DIR",
+            tmp
+        )])));
+        for k in [
+            "NODEVICE_SELECT",
+            "MESA_VK_DEVICE_SELECT",
+            "MESA_VK_DEVICE_SELECT_FORCE_DEFAULT_DEVICE",
+            "DRI_PRIME",
+        ] {
+            assert!(!should_disable_device_select(env(&[(k, "1")])), "{k}");
+        }
+    }
 }
