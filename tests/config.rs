@@ -267,13 +267,70 @@ fn override_nu_instead_of_alpha() {
     let c = args("demo", &["disc.nu=1e-5"]).resolve().unwrap();
     assert_eq!(c.viscosity(), Viscosity::Constant(1e-5));
     assert_eq!(c.disc.alpha, None);
-    // Both given: an error naming both; removing alpha with `key=` fixes it.
-    let e = err("demo", &["disc.alpha=0.01", "disc.nu=1e-5"]);
-    assert!(e.contains("`disc.nu`") && e.contains("disc.alpha"), "{e}");
-    let c = args("demo", &["disc.alpha=0.01", "disc.nu=1e-5", "disc.alpha="])
+    // Setting one replaces the other, in the order given.
+    let c = args("paper-2to1", &["disc.alpha=0.02", "disc.nu=1e-5"])
         .resolve()
         .unwrap();
-    assert_eq!(c.viscosity(), Viscosity::Constant(1e-5));
+    assert_eq!((c.disc.alpha, c.disc.nu), (None, Some(1e-5)));
+    let c = args("demo", &["disc.nu=1e-5", "disc.alpha=0.003"])
+        .resolve()
+        .unwrap();
+    assert_eq!((c.disc.alpha, c.disc.nu), (Some(0.003), None));
+    // A file that gives both is an error naming both.
+    let e = Config::from_toml_str("[disc]\nalpha = 0.01\nnu = 1e-5\n", "file").unwrap_err();
+    let e = e.to_string();
+    assert!(e.contains("`disc.nu`") && e.contains("disc.alpha"), "{e}");
+}
+
+#[test]
+fn override_a_replaces_period_ratio_and_back() {
+    // paper-2to1 places A by period_ratio = 2 relative to B.
+    let c = args("paper-2to1", &["planet.A.a=1.3104"])
+        .resolve()
+        .unwrap();
+    let a = &c.planets[1];
+    assert_eq!(
+        (a.a, a.period_ratio, a.relative_to.as_deref()),
+        (Some(1.3104), None, None)
+    );
+    assert_eq!(c.planet_semi_major_axes().unwrap()[1], 1.3104);
+    // And back: a period ratio replaces a given `a`.
+    let c = args(
+        "paper-2to1",
+        &[
+            "planet.A.a=1.3104",
+            "planet.A.period_ratio=1.5",
+            "planet.A.relative_to=B",
+        ],
+    )
+    .resolve()
+    .unwrap();
+    assert_eq!(c.planets[1].a, None);
+    let want = 1.5f64.powf(2.0 / 3.0) * ((1.0 + 3e-5) / (1.0 + 1e-5f64)).cbrt();
+    assert!((c.planet_semi_major_axes().unwrap()[1] - want).abs() < 1e-15);
+    // B is placed by `a`: a period ratio relative to A replaces it.
+    let c = args(
+        "paper-2to1",
+        &[
+            "planet.B.period_ratio=0.5",
+            "planet.A.a=1.6",
+            "planet.B.relative_to=A",
+        ],
+    )
+    .resolve()
+    .unwrap();
+    assert_eq!(c.planets[0].a, None);
+    let want = 1.6 * 0.5f64.powf(2.0 / 3.0) * ((1.0 + 1e-5) / (1.0 + 3e-5f64)).cbrt();
+    assert!((c.planet_semi_major_axes().unwrap()[0] - want).abs() < 1e-15);
+    // A file that gives both is still an error.
+    let text = preset_text("paper-2to1")
+        .unwrap()
+        .replace("period_ratio = 2.0", "period_ratio = 2.0\na = 1.6");
+    assert!(text.contains("a = 1.6"));
+    let e = Config::from_toml_str(&text, "file")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("planet.A") && e.contains("not both"), "{e}");
 }
 
 #[test]
@@ -527,12 +584,6 @@ fn validation_rules() {
         ("paper-2to1", &["planet.B.a="], "planet.B.a", "unset"),
         (
             "paper-2to1",
-            &["planet.A.a=1.6"],
-            "planet.A.period_ratio",
-            "2",
-        ),
-        (
-            "paper-2to1",
             &["planet.A.period_ratio="],
             "planet.A.period_ratio",
             "unset",
@@ -755,4 +806,61 @@ fn chained_period_ratios_resolve() {
     let c = Config::from_toml_str(text, "t").unwrap();
     let axes = c.planet_semi_major_axes().unwrap();
     assert!((axes[0] - 3f64.powf(2.0 / 3.0)).abs() < 1e-12);
+}
+
+fn orbits(preset: &str, n: f64, window: Option<&str>, set: &[&str]) -> (Config, Vec<String>) {
+    ConfigArgs {
+        preset: Some(preset.into()),
+        orbits: Some(n),
+        window: window.map(str::to_string),
+        set: set.iter().map(|s| s.to_string()).collect(),
+        ..ConfigArgs::default()
+    }
+    .resolve_with_notes()
+    .unwrap()
+}
+
+#[test]
+fn orbits_alone_keeps_a_window_that_fits_else_takes_the_last_half() {
+    // demo: 20 orbits, window [10, 20], an output every 2 orbits.
+    let (c, notes) = orbits("demo", 30.0, None, &[]);
+    assert_eq!(
+        (c.run.window, c.run.output_every),
+        (Some([10.0, 20.0]), 2.0)
+    );
+    assert!(notes.is_empty(), "{notes:?}");
+
+    let (c, notes) = orbits("demo", 15.0, None, &[]);
+    assert_eq!(c.run.window, None);
+    assert_eq!(c.window_orbits(), [7.5, 15.0]);
+    assert_eq!(c.run.output_every, 2.0);
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(
+        notes[0].contains("[10, 20]") && notes[0].contains("[7.5, 15]"),
+        "{notes:?}"
+    );
+
+    // Shorter than the cadence too: one output at the end, said on the same line.
+    let (c, notes) = orbits("paper-2to1", 1.0, None, &[]);
+    assert_eq!(c.window_orbits(), [0.5, 1.0]);
+    assert_eq!(c.run.output_every, 1.0);
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(notes[0].contains("output_every 10"), "{notes:?}");
+
+    // What the user gave is never changed: --window, --set run.window, run.output_every.
+    let (c, notes) = orbits("demo", 2.0, Some("0.5:2"), &["run.output_every=0.5"]);
+    assert_eq!((c.run.window, c.run.output_every), (Some([0.5, 2.0]), 0.5));
+    assert!(notes.is_empty(), "{notes:?}");
+    let r = ConfigArgs {
+        preset: Some("demo".into()),
+        orbits: Some(2.0),
+        set: vec!["run.window=[10, 20]".into()],
+        ..ConfigArgs::default()
+    }
+    .resolve();
+    assert!(r.unwrap_err().to_string().contains("run.window"));
+
+    // `--set run.orbits=N` is the same request as `--orbits N`.
+    let c = args("demo", &["run.orbits=1"]).resolve().unwrap();
+    assert_eq!((c.window_orbits(), c.run.output_every), ([0.5, 1.0], 1.0));
 }

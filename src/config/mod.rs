@@ -460,7 +460,23 @@ impl ConfigArgs {
     }
 
     /// Resolve to a validated configuration: base, then shorthands, then `--set` in order.
+    /// What `--orbits` changed on its own (see [`ConfigArgs::resolve_with_notes`]) is
+    /// said in one line on stderr.
     pub fn resolve(&self) -> Result<Config> {
+        let (cfg, notes) = self.resolve_with_notes()?;
+        for n in notes {
+            eprintln!("lindblad: {n}");
+        }
+        Ok(cfg)
+    }
+
+    /// As [`ConfigArgs::resolve`], and the lines that say what `--orbits N` adjusted:
+    /// a run shortened (or lengthened) by `--orbits` alone keeps the base's window if it
+    /// fits in [0, N] and otherwise averages over the last half of the run; an output
+    /// cadence longer than the run becomes one output at its end. Neither happens
+    /// where the user gave the key (`--window`, `--set run.window=…`,
+    /// `--set run.output_every=…`): what the user typed is checked, never changed.
+    pub fn resolve_with_notes(&self) -> Result<(Config, Vec<String>)> {
         let (mut value, origin) = self.base_value()?;
         apply_shorthands(
             &mut value,
@@ -473,6 +489,16 @@ impl ConfigArgs {
         for s in &self.set {
             apply_override(&mut value, s)?;
         }
+        let orbits = self.orbits.or_else(|| {
+            self.set.iter().rev().find_map(|s| {
+                let (k, v) = s.split_once('=')?;
+                (k.trim() == "run.orbits").then(|| v.trim().parse::<f64>().ok())?
+            })
+        });
+        let notes = match orbits {
+            Some(n) => fit_to_orbits(&mut value, n, self.window.is_some(), &self.set),
+            None => Vec::new(),
+        };
         let edited = !self.set.is_empty()
             || self.grid.is_some()
             || self.orbits.is_some()
@@ -482,6 +508,57 @@ impl ConfigArgs {
         } else {
             origin
         };
-        Config::from_value(value, &origin)
+        Ok((Config::from_value(value, &origin)?, notes))
+    }
+}
+
+/// The `--orbits N` (or `--set run.orbits=N`) adjustments of
+/// [`ConfigArgs::resolve_with_notes`] on the TOML tree.
+fn fit_to_orbits(
+    value: &mut toml::Value,
+    n: f64,
+    window_flag: bool,
+    set: &[String],
+) -> Vec<String> {
+    let user_set = |key: &str| {
+        set.iter()
+            .any(|s| s.split_once('=').map(|(k, _)| k.trim()) == Some(key))
+    };
+    let Some(run) = value.get_mut("run").and_then(toml::Value::as_table_mut) else {
+        return Vec::new();
+    };
+    let as_f64 = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    let mut parts = Vec::new();
+    if !window_flag && !user_set("run.window") && n.is_finite() && n > 0.0 {
+        let window = run
+            .get("window")
+            .and_then(toml::Value::as_array)
+            .and_then(|w| Some([as_f64(w.first()?)?, as_f64(w.get(1)?)?]));
+        if let Some([t0, t1]) = window {
+            if t1 > n {
+                run.remove("window");
+                parts.push(format!(
+                    "the window [{t0}, {t1}] does not fit, averaging over the last half [{}, {n}]",
+                    0.5 * n
+                ));
+            }
+        }
+    }
+    if !user_set("run.output_every") && n.is_finite() && n > 0.0 {
+        let every = run
+            .get("output_every")
+            .and_then(as_f64)
+            .unwrap_or(Run::default().output_every);
+        if every > n {
+            run.insert("output_every".into(), toml::Value::Float(n));
+            parts.push(format!(
+                "output_every {every} is longer than the run, one output at its end (output_every = {n})"
+            ));
+        }
+    }
+    if parts.is_empty() {
+        Vec::new()
+    } else {
+        vec![format!("--orbits {n}: {}", parts.join("; "))]
     }
 }

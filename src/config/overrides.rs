@@ -294,8 +294,36 @@ pub fn apply_override(value: &mut Value, kv: &str) -> Result<()> {
         return Ok(());
     }
     let kind = field_kind(section, field, key)?;
+    for other in replaced_by(section, field) {
+        table.remove(*other);
+    }
     table.insert(field.to_string(), coerce(parse_value(text, kind), kind));
     Ok(())
+}
+
+/// Fields that are alternatives to each other: a file must give one side only, and a
+/// `--set` of one side replaces the other, so that what the user typed wins over what
+/// a preset or file had (`--set planet.A.a=1.31` on a preset that places A by
+/// `period_ratio`).
+const ALTERNATIVES: &[(&str, &[&str], &[&str])] = &[
+    ("planet", &["a"], &["period_ratio", "relative_to"]),
+    ("disc", &["alpha"], &["nu"]),
+];
+
+/// The fields that setting `section.field` removes.
+fn replaced_by(section: &str, field: &str) -> &'static [&'static str] {
+    for (s, one, other) in ALTERNATIVES {
+        if *s != section {
+            continue;
+        }
+        if one.contains(&field) {
+            return other;
+        }
+        if other.contains(&field) {
+            return one;
+        }
+    }
+    &[]
 }
 
 fn set(value: &mut Value, section: &str, field: &str, v: Value) -> Result<()> {
