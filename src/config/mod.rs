@@ -362,6 +362,19 @@ impl Config {
             .unwrap_or([0.5 * self.run.orbits, self.run.orbits])
     }
 
+    /// The radii `[zone_in, zone_out]` where the wave-killing zones begin (FARGO3D's
+    /// DampingZone as a period ratio: r_min·zone^(2/3), r_max·zone^(−2/3)); `None`
+    /// when damping is off.
+    pub fn damping_zone_edges(&self) -> Option<[f64; 2]> {
+        let d = &self.damping;
+        d.enabled.then(|| {
+            [
+                self.grid.r_min * d.zone.powf(2.0 / 3.0),
+                self.grid.r_max * d.zone.powf(-2.0 / 3.0),
+            ]
+        })
+    }
+
     /// The kinematic-viscosity prescription.
     pub fn viscosity(&self) -> Viscosity {
         match (self.disc.nu, self.disc.alpha) {

@@ -5,7 +5,7 @@ use super::*;
 use crate::config::ConfigArgs;
 use crate::gpu::GpuArgs;
 use crate::output::atomic::{write_atomic, write_json_atomic};
-use crate::output::frames::{auto_range, write_frames, Frame, Marker};
+use crate::output::frames::{auto_range_rows, rows_outside_zones, write_frames, Frame, Marker};
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::outputs::perturbation_of;
 use serde_json::{json, Value};
@@ -530,8 +530,8 @@ fn passive_plot(
     save_panels(path, &panels, 1, (900, 420))
 }
 
-/// Face-on images at the end of the run, all on the pair's colour scale:
-/// pair, A alone, B alone, and pair − (A alone + B alone), each relative to Σ_init.
+/// Face-on images at the end of the run, each relative to Σ_init: pair, A alone and
+/// B alone on the pair's colour scale, and pair − (A alone + B alone) on its own.
 fn interference_frames(dir: &Path, ens: &Ensemble, cfg: &Config, r: &Roles) -> Result<()> {
     mkdir(dir)?;
     let (sig, _, _) = ens.primitive_fields();
@@ -543,7 +543,14 @@ fn interference_frames(dir: &Path, ens: &Ensemble, cfg: &Config, r: &Roles) -> R
     let a_alone = perturbation_of(ens, A_ALONE, member(A_ALONE));
     // (Σ_p − Σ_A − Σ_B + Σ0)/Σ0 = δ_p − δ_A − δ_B.
     let diff: Vec<f32> = (0..n).map(|c| pair[c] - a_alone[c] - b_alone[c]).collect();
-    let range = cfg.output.frame_range.unwrap_or_else(|| auto_range(&pair));
+    // Colour scales from the cells outside the damping zones: the pair's for the three
+    // runs, and the difference its own (it is 10–100× weaker than the waves).
+    let rows = rows_outside_zones(g.nr, g.r_min, g.r_max, cfg.damping_zone_edges());
+    let range = cfg
+        .output
+        .frame_range
+        .unwrap_or_else(|| auto_range_rows(&pair, g.nphi, rows.clone()));
+    let diff_range = auto_range_rows(&diff, g.nphi, rows);
     let size = cfg.output.frame_size.max(200);
     let markers = |b: usize| -> Vec<Marker> {
         ens.body_positions(b)
@@ -551,15 +558,28 @@ fn interference_frames(dir: &Path, ens: &Ensemble, cfg: &Config, r: &Roles) -> R
             .map(|(name, x, y)| Marker { name, x, y })
             .collect()
     };
-    for (stem, field, b, title) in [
-        ("pair", &pair, PAIR, "pair".to_string()),
-        ("A_alone", &a_alone, A_ALONE, format!("{} alone", r.a)),
-        ("B_alone", &b_alone, B_ALONE, format!("{} alone", r.b)),
+    for (stem, field, b, title, range) in [
+        ("pair", &pair, PAIR, "pair".to_string(), range),
+        (
+            "A_alone",
+            &a_alone,
+            A_ALONE,
+            format!("{} alone", r.a),
+            range,
+        ),
+        (
+            "B_alone",
+            &b_alone,
+            B_ALONE,
+            format!("{} alone", r.b),
+            range,
+        ),
         (
             "pair_minus_singles",
             &diff,
             PAIR,
-            format!("pair − ({} alone + {} alone)", r.a, r.b),
+            format!("pair − ({} alone + {} alone), own scale", r.a, r.b),
+            diff_range,
         ),
     ] {
         let mk = markers(b);

@@ -104,6 +104,41 @@ pub fn auto_range(field: &[f32]) -> f64 {
     }
 }
 
+/// The radial rows `[j0, j1)` whose cell centres lie outside the wave-killing zones
+/// `[r_min, zone_in)` and `(zone_out, r_max]` (`None`: no zones, every row). The
+/// damping zones relax the gas to its initial state and the inner boundary ring is
+/// where the largest |Σ/Σ_init − 1| of a run sits; a colour scale set there hides
+/// the waves the run is about. All rows where the zones leave none.
+pub fn rows_outside_zones(
+    nr: usize,
+    r_min: f64,
+    r_max: f64,
+    zones: Option<[f64; 2]>,
+) -> std::ops::Range<usize> {
+    let Some([zone_in, zone_out]) = zones else {
+        return 0..nr;
+    };
+    let dr = (r_max - r_min) / nr as f64;
+    let centre = |j: usize| r_min + (j as f64 + 0.5) * dr;
+    let j0 = (0..nr).find(|&j| centre(j) >= zone_in).unwrap_or(nr);
+    let j1 = (0..nr)
+        .rev()
+        .find(|&j| centre(j) <= zone_out)
+        .map_or(0, |j| j + 1);
+    if j0 < j1 {
+        j0..j1
+    } else {
+        0..nr
+    }
+}
+
+/// [`auto_range`] over the rows `rows` of a field of `nphi` cells per row.
+pub fn auto_range_rows(field: &[f32], nphi: usize, rows: std::ops::Range<usize>) -> f64 {
+    let lo = (rows.start * nphi).min(field.len());
+    let hi = (rows.end * nphi).min(field.len());
+    auto_range(&field[lo..hi])
+}
+
 fn check(frame: &Frame) -> Result<f64> {
     let bad = |m: String| Err(Error::Run(format!("frame `{}`: {m}", frame.title)));
     if frame.nr == 0 || frame.nphi == 0 {
@@ -487,6 +522,30 @@ mod tests {
         let mut sparse = vec![0.0_f32; 1000];
         sparse[3] = -0.25;
         assert_eq!(auto_range(&sparse), 0.25);
+    }
+
+    #[test]
+    fn colour_range_comes_from_the_rows_outside_the_damping_zones() {
+        // 10 rows on [0.2, 4.0] (Δr = 0.38, centres 0.39, 0.77, …, 3.81); zones end at
+        // 0.5 and start at 3.5: rows 1..9 are outside.
+        assert_eq!(rows_outside_zones(10, 0.2, 4.0, Some([0.5, 3.5])), 1..9);
+        assert_eq!(rows_outside_zones(10, 0.2, 4.0, None), 0..10);
+        // Zones that cover everything leave every row.
+        assert_eq!(rows_outside_zones(10, 0.2, 4.0, Some([3.9, 0.3])), 0..10);
+        // A ring of 0.8 in the inner zone, waves of ±0.02 elsewhere.
+        let nphi = 16;
+        let mut f = vec![0.0_f32; 10 * nphi];
+        for (c, v) in f.iter_mut().enumerate() {
+            *v = if c < nphi {
+                0.8
+            } else {
+                0.02 * ((c % 4) as f32 - 1.5) / 1.5
+            };
+        }
+        let rows = rows_outside_zones(10, 0.2, 4.0, Some([0.5, 3.5]));
+        let r = auto_range_rows(&f, nphi, rows);
+        assert!((r - 0.02).abs() < 1e-7, "{r}");
+        assert!(auto_range(&f) > 0.5, "the whole field is set by the ring");
     }
 
     fn spiral(nr: usize, nphi: usize, r0: f64, r1: f64) -> Vec<f32> {

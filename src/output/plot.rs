@@ -144,8 +144,8 @@ where
         .x_desc(p.x_label.as_str())
         .y_desc(p.y_label.as_str())
         .label_style(("sans-serif", 13))
-        .y_label_formatter(&|v| format_tick(*v))
-        .x_label_formatter(&|v| format_tick(*v))
+        .y_label_formatter(&|v| format_axis_tick(*v, y_range.1 - y_range.0))
+        .x_label_formatter(&|v| format_axis_tick(*v, x_range.1 - x_range.0))
         .draw()
         .map_err(|e| e.to_string())?;
     for (k, (x, label)) in p.vlines.iter().enumerate() {
@@ -216,6 +216,16 @@ where
     Ok(())
 }
 
+/// A tick on an axis spanning `span`: the axis places ticks at lo + k·step, so the
+/// tick meant as 0 arrives as round-off (−2.78e-17 on an axis of span 1); anything
+/// below a millionth of the span is that zero.
+pub(crate) fn format_axis_tick(v: f64, span: f64) -> String {
+    if span.is_finite() && v.abs() <= 1e-6 * span.abs() {
+        return "0".into();
+    }
+    format_tick(v)
+}
+
 pub(crate) fn format_tick(v: f64) -> String {
     let a = v.abs();
     if a == 0.0 {
@@ -259,6 +269,16 @@ pub fn save_panel(path: &Path, panel: &Panel) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_zero_tick_reads_0_not_round_off() {
+        assert_eq!(format_axis_tick(-2.78e-17, 1.0), "0");
+        assert_eq!(format_axis_tick(3.3e-25, 4e-8), "0");
+        // Small values on an axis of small span keep their value.
+        assert_eq!(format_axis_tick(-2.5e-9, 1e-8), "-2.50e-9");
+        assert_eq!(format_axis_tick(0.25, 1.0), "0.25");
+        assert_eq!(format_axis_tick(0.0, 0.0), "0");
+    }
 
     #[test]
     fn writes_a_png_with_the_expected_size() {

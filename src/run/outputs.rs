@@ -5,7 +5,7 @@ use crate::config::ORBIT;
 use crate::error::{Error, Result};
 use crate::hydro::{Ensemble, IntervalReport};
 use crate::output::atomic::write_atomic;
-use crate::output::frames::{auto_range, write_frames, Frame, Marker};
+use crate::output::frames::{auto_range_rows, rows_outside_zones, write_frames, Frame, Marker};
 use crate::output::npy::write_npy_f32;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -306,7 +306,8 @@ pub fn write_times(dir: &Path, times: &[f64]) -> Result<()> {
 }
 
 /// frames/frame_NNNN_{polar,disc}.png of Σ/Σ_init − 1 with every body marked.
-/// `range`: the run's fixed colour range; set from the first frame when `None`.
+/// `range`: the run's fixed colour range; set from the first frame's cells outside the
+/// damping zones when `None`.
 pub fn write_frame(
     dir: &Path,
     index: usize,
@@ -316,13 +317,20 @@ pub fn write_frame(
     size: u32,
 ) -> Result<()> {
     let field = perturbation(ens, sigma);
-    let r = *range.get_or_insert_with(|| auto_range(&field));
+    let g = &ens.radii;
+    let r = *range.get_or_insert_with(|| {
+        let zones = ens.members[0].cfg.damping_zone_edges();
+        auto_range_rows(
+            &field,
+            g.nphi,
+            rows_outside_zones(g.nr, g.r_min, g.r_max, zones),
+        )
+    });
     let markers: Vec<Marker> = ens
         .body_positions(0)
         .into_iter()
         .map(|(name, x, y)| Marker { name, x, y })
         .collect();
-    let g = &ens.radii;
     let frame = Frame {
         nr: g.nr,
         nphi: g.nphi,
