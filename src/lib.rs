@@ -4,11 +4,13 @@
 //!
 //! Rooms: `config` (the TOML schema), `gpu` (adapter and device), `hydro` (the
 //! WGSL time loop, one host function per shader), `planets` (orbits), `output`
-//! (CSV, JSON, snapshots, frames, plots), `theory` (Sec. 2), `dynamics` (Secs. 4–5).
+//! (CSV, JSON, snapshots, frames, plots), `theory` (Sec. 2), `dynamics` (Secs. 4–5),
+//! `fargo3d` (export to FARGO3D's output format, import of its parameter files).
 
 pub mod config;
 pub mod dynamics;
 pub mod error;
+pub mod fargo3d;
 pub mod gpu;
 pub mod hydro;
 pub mod interference;

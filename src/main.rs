@@ -31,8 +31,12 @@ enum Command {
     Interference(lindblad::interference::cli::InterferenceArgs),
     /// τ_int over a scan (--vary KEY=… or --q-points N), as batched ensembles.
     Scan(lindblad::interference::cli::ScanArgs),
-    /// Linear-theory predictions of the interference torque (paper Sec. 2).
+    /// Linear-theory predictions of the interference torque (paper Sec. 2) (docs/theory.md).
     Theory(lindblad::theory::cli::TheoryArgs),
+    /// A run folder in another code's format: FARGO3D's output folder (docs/fargo3d.md).
+    Export(lindblad::fargo3d::cli::ExportArgs),
+    /// A FARGO3D parameter file (+ planet .cfg) as a lindblad configuration (docs/fargo3d.md).
+    ImportFargo3d(lindblad::fargo3d::cli::ImportArgs),
 }
 
 fn main() {
@@ -55,6 +59,8 @@ fn main() {
         Command::Interference(a) => lindblad::interference::cli::run_interference(&a),
         Command::Scan(a) => lindblad::interference::cli::run_scan(&a),
         Command::Theory(args) => lindblad::theory::cli::run(&args),
+        Command::Export(a) => lindblad::fargo3d::cli::run_export(&a),
+        Command::ImportFargo3d(a) => lindblad::fargo3d::cli::run_import(&a),
     };
     if let Err(e) = result {
         eprintln!("lindblad: {e}");
