@@ -182,8 +182,7 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
     assert!(fromfile(&out.join("gasvy0.dat"), nx, ny)
         .iter()
         .all(|&v| v == 0.0));
-    for j in 0..ny {
-        let r: f64 = ymed[j];
+    for (j, &r) in ymed.iter().enumerate() {
         let sigma = 3e-5 * r.powf(-0.5);
         let vphi = r.powf(-0.5) * (1.0 - 0.05f64.powi(2) * 1.5).sqrt();
         assert!((dens0[j * nx] / sigma - 1.0).abs() < 1e-12);

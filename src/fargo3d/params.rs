@@ -269,7 +269,7 @@ pub fn config_from_fargo3d(
         ));
     }
     let int = |name: &str, x: f64| -> std::result::Result<u32, String> {
-        if x.fract() == 0.0 && x >= 1.0 && x < 4.0e9 {
+        if x.fract() == 0.0 && (1.0..4.0e9).contains(&x) {
             Ok(x as u32)
         } else {
             Err(format!("{name} = {x}: a whole number ≥ 1"))
