@@ -5,7 +5,7 @@ use super::*;
 use crate::config::ConfigArgs;
 use crate::gpu::GpuArgs;
 use crate::output::atomic::{write_atomic, write_json_atomic};
-use crate::output::frames::{auto_range_rows, rows_outside_zones, write_frames, Frame, Marker};
+use crate::output::frames::{frame_range, write_frames, Frame, Marker};
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::outputs::perturbation_of;
 use serde_json::{json, Value};
@@ -545,12 +545,10 @@ fn interference_frames(dir: &Path, ens: &Ensemble, cfg: &Config, r: &Roles) -> R
     let diff: Vec<f32> = (0..n).map(|c| pair[c] - a_alone[c] - b_alone[c]).collect();
     // Colour scales from the cells outside the damping zones: the pair's for the three
     // runs, and the difference its own (it is 10–100× weaker than the waves).
-    let rows = rows_outside_zones(g.nr, g.r_min, g.r_max, cfg.damping_zone_edges());
-    let range = cfg
-        .output
-        .frame_range
-        .unwrap_or_else(|| auto_range_rows(&pair, g.nphi, rows.clone()));
-    let diff_range = auto_range_rows(&diff, g.nphi, rows);
+    let zones = cfg.damping_zone_edges();
+    let range_of = |f: &[f32]| frame_range(f, g.nr, g.nphi, g.r_min, g.r_max, zones);
+    let range = cfg.output.frame_range.unwrap_or_else(|| range_of(&pair));
+    let diff_range = range_of(&diff);
     let size = cfg.output.frame_size.max(200);
     let markers = |b: usize| -> Vec<Marker> {
         ens.body_positions(b)

@@ -132,11 +132,55 @@ pub fn rows_outside_zones(
     }
 }
 
-/// [`auto_range`] over the rows `rows` of a field of `nphi` cells per row.
-pub fn auto_range_rows(field: &[f32], nphi: usize, rows: std::ops::Range<usize>) -> f64 {
-    let lo = (rows.start * nphi).min(field.len());
-    let hi = (rows.end * nphi).min(field.len());
-    auto_range(&field[lo..hi])
+/// Colour limit of a frame: the level that 99% of the disc's area outside the
+/// damping zones stays within, i.e. the 99th percentile of |field| over the rows
+/// [`rows_outside_zones`] with each cell weighted by its area (∝ r on a uniform
+/// grid), so that 1% of the face-on image saturates. Counted by cells instead, the
+/// narrow rings near the inner edge (many cells, little area; where the waves
+/// steepen on a coarse grid) would set the scale and hide the waves elsewhere.
+/// Never 0: falls back to the largest |value|, then 1.
+pub fn frame_range(
+    field: &[f32],
+    nr: usize,
+    nphi: usize,
+    r_min: f64,
+    r_max: f64,
+    zones: Option<[f64; 2]>,
+) -> f64 {
+    let rows = rows_outside_zones(nr, r_min, r_max, zones);
+    let dr = (r_max - r_min) / nr as f64;
+    let mut cells: Vec<(f32, f64)> = Vec::with_capacity(rows.len() * nphi);
+    for j in rows {
+        let r = r_min + (j as f64 + 0.5) * dr;
+        for v in field.iter().skip(j * nphi).take(nphi) {
+            if v.is_finite() {
+                cells.push((v.abs(), r));
+            }
+        }
+    }
+    if cells.is_empty() {
+        return 1.0;
+    }
+    cells.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f64 = cells.iter().map(|c| c.1).sum();
+    let mut acc = 0.0;
+    let mut level = cells[cells.len() - 1].0;
+    for (v, w) in &cells {
+        acc += w;
+        if acc >= 0.99 * total {
+            level = *v;
+            break;
+        }
+    }
+    if level > 0.0 {
+        return level as f64;
+    }
+    let m = cells[cells.len() - 1].0 as f64;
+    if m > 0.0 {
+        m
+    } else {
+        1.0
+    }
 }
 
 fn check(frame: &Frame) -> Result<f64> {
@@ -542,10 +586,27 @@ mod tests {
                 0.02 * ((c % 4) as f32 - 1.5) / 1.5
             };
         }
-        let rows = rows_outside_zones(10, 0.2, 4.0, Some([0.5, 3.5]));
-        let r = auto_range_rows(&f, nphi, rows);
+        let zones = Some([0.5, 3.5]);
+        let r = frame_range(&f, 10, nphi, 0.2, 4.0, zones);
         assert!((r - 0.02).abs() < 1e-7, "{r}");
         assert!(auto_range(&f) > 0.5, "the whole field is set by the ring");
+        // Weighted by area: a strong inner ring of 2 rows just outside the zone (2.1%
+        // of the outside cells by count, 0.4% by area) does not set the scale.
+        let (nr, nphi) = (100, 8);
+        let mut f = vec![0.01_f32; nr * nphi];
+        for v in f.iter_mut().skip(6 * nphi).take(2 * nphi) {
+            *v = -0.5;
+        }
+        let zones = Some([0.2 + 6.0 * 0.038, 4.0]);
+        assert_eq!(rows_outside_zones(nr, 0.2, 4.0, zones), 6..100);
+        assert_eq!(frame_range(&f, nr, nphi, 0.2, 4.0, zones), 0.01f32 as f64);
+        let counted: Vec<f32> = f[6 * nphi..].to_vec();
+        assert_eq!(
+            auto_range(&counted),
+            0.5,
+            "counted by cells, the ring would win"
+        );
+        assert_eq!(frame_range(&[0.0; 16], 2, 8, 0.2, 4.0, None), 1.0);
     }
 
     fn spiral(nr: usize, nphi: usize, r0: f64, r1: f64) -> Vec<f32> {

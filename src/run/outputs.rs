@@ -5,7 +5,7 @@ use crate::config::ORBIT;
 use crate::error::{Error, Result};
 use crate::hydro::{Ensemble, IntervalReport};
 use crate::output::atomic::write_atomic;
-use crate::output::frames::{auto_range_rows, rows_outside_zones, write_frames, Frame, Marker};
+use crate::output::frames::{frame_range, write_frames, Frame, Marker};
 use crate::output::npy::write_npy_f32;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -320,11 +320,7 @@ pub fn write_frame(
     let g = &ens.radii;
     let r = *range.get_or_insert_with(|| {
         let zones = ens.members[0].cfg.damping_zone_edges();
-        auto_range_rows(
-            &field,
-            g.nphi,
-            rows_outside_zones(g.nr, g.r_min, g.r_max, zones),
-        )
+        frame_range(&field, g.nr, g.nphi, g.r_min, g.r_max, zones)
     });
     let markers: Vec<Marker> = ens
         .body_positions(0)
