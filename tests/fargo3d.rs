@@ -439,3 +439,72 @@ fn import_lists_every_unsupported_parameter_and_writes_nothing() {
     assert!(!toml.exists());
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// An `interference` member is a run folder of its own (config, torques, the final
+/// state) and exports like a run; the folder itself is refused with the members named.
+#[test]
+fn an_interference_member_exports_like_a_run() {
+    let _g = gpu_lock();
+    let dir = fresh("interference");
+    ok(&lindblad(&[
+        "interference",
+        "--preset",
+        "paper-2to1-small",
+        "--grid",
+        "16x32",
+        "--orbits",
+        "0.2",
+        "--quiet",
+        "--out",
+        s(&dir),
+    ]));
+    let e = refused(&lindblad(&[
+        "export",
+        s(&dir),
+        "--format",
+        "fargo3d",
+        "--out",
+        s(&fresh("xi")),
+    ]));
+    assert!(
+        e.contains("interference") && e.contains("members/pair"),
+        "{e}"
+    );
+    let out = fresh("member-export");
+    let member = dir.join("members/A_alone");
+    ok(&lindblad(&[
+        "export",
+        s(&member),
+        "--format",
+        "fargo3d",
+        "--out",
+        s(&out),
+    ]));
+    let par = variables(&out);
+    let (nx, ny): (usize, usize) = (par["NX"].parse().unwrap(), par["NY"].parse().unwrap());
+    assert_eq!((nx, ny), (32, 16));
+    // A alone: the planet A and the passive particle on B's orbit.
+    let (_, snap) = read_npy_f32(&member.join("snapshots/snap_0000.npy")).unwrap();
+    let dens = fromfile(&out.join("gasdens1.dat"), nx, ny);
+    assert_eq!(dens[3 * nx + (7 + nx / 2) % nx], snap[3 * nx + 7] as f64);
+    assert!(out.join("planet1.dat").is_file() && !out.join("planet2.dat").exists());
+    // The torque monitor is the interference folder's own column for that member.
+    let all = std::fs::read_to_string(dir.join("torques.csv")).unwrap();
+    let mut rows = all.lines();
+    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "A_alone_B_passive_torque")
+        .unwrap();
+    let want: Vec<f64> = rows
+        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+        .collect();
+    let mon: Vec<f64> = loadtxt(&out.join("monitor/gas/torq_planet_1.dat"))
+        .iter()
+        .map(|r| r[1])
+        .collect();
+    assert_eq!(mon, want);
+    assert!(!want.is_empty());
+    std::fs::remove_dir_all(dir).ok();
+    std::fs::remove_dir_all(out).ok();
+}

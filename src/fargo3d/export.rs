@@ -50,17 +50,29 @@ fn input(dir: &Path, m: impl std::fmt::Display) -> Error {
 
 impl RunFolder {
     pub fn read(dir: &Path) -> Result<RunFolder> {
-        if !dir.join("config.toml").is_file() {
-            let hint = if dir.join("members").is_dir() {
-                "; an `interference` folder keeps no fields: run a member on its own \
-                 (`lindblad run --config DIR/members/NAME.toml --out RUN`) and export RUN"
-            } else {
-                ""
-            };
+        let members = dir.join("members");
+        if members.is_dir() && !dir.join("snapshots").is_dir() {
+            let mut names: Vec<String> = std::fs::read_dir(&members)?
+                .flatten()
+                .filter(|e| e.path().is_dir())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect();
+            names.sort();
             return Err(input(
                 dir,
-                format!("holds no lindblad run (no config.toml){hint}"),
+                format!(
+                    "is an `interference` folder; export one of its members, which are run \
+                     folders: {}",
+                    names
+                        .iter()
+                        .map(|n| members.join(n).display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
             ));
+        }
+        if !dir.join("config.toml").is_file() {
+            return Err(input(dir, "holds no lindblad run (no config.toml)"));
         }
         let cfg = Config::from_file(&dir.join("config.toml"))?;
         let (nr, nphi) = (cfg.grid.nr as usize, cfg.grid.nphi as usize);

@@ -12,9 +12,11 @@
 //! - Every member's window sums use `run`'s `WindowSums` (intervals whose midpoint
 //!   lies in the window); all members share the clock, so their windows coincide
 //!   and the difference pair − single holds no time-discretisation noise.
-//! - `lindblad interference` and `lindblad scan` are in `cli`.
+//! - `lindblad interference` and `lindblad scan` are in `cli`; `members` writes each
+//!   member as a run folder of its own.
 
 pub mod cli;
+pub mod members;
 
 use crate::config::{Config, Passive, Planet, ORBIT};
 use crate::error::{Error, Result};

@@ -1,0 +1,54 @@
+//! Each member of an ensemble run written as a run folder of its own —
+//! `config.toml`, `torques.csv`, `snapshots/` with the state at the end — in the
+//! layout `lindblad run` writes, so that the tools that read a run (`lindblad
+//! export`, users' scripts) read a member of `lindblad interference` the same way.
+
+use super::EnsembleRun;
+use crate::config::{Config, ORBIT};
+use crate::error::{Error, Result};
+use crate::output::atomic::write_atomic;
+use crate::output::npy::write_npy_f32;
+use crate::run::outputs::{torques_header, write_times};
+use std::path::Path;
+
+/// `dir/<name>/` for every member: its configuration, its torques.csv (columns as
+/// `run`'s) and `snapshots/snap_0000.npy` (Σ, v_r, v_φ at the end of the run).
+pub fn write_member_runs(
+    dir: &Path,
+    run: &EnsembleRun,
+    names: &[String],
+    configs: &[Config],
+) -> Result<()> {
+    let ens = &run.ens;
+    let g = &ens.radii;
+    let n = g.nr * g.nphi;
+    let (sig, vr, vphi) = ens.primitive_fields();
+    for (b, (name, cfg)) in names.iter().zip(configs).enumerate() {
+        let d = dir.join(name);
+        let snaps = d.join("snapshots");
+        std::fs::create_dir_all(&snaps)
+            .map_err(|e| Error::Run(format!("create {}: {e}", snaps.display())))?;
+        write_atomic(&d.join("config.toml"), cfg.to_toml_string().as_bytes())?;
+        let bodies: Vec<String> = ens.members[b]
+            .orbits
+            .iter()
+            .map(|o| o.name.clone())
+            .collect();
+        let mut s = torques_header(&bodies);
+        for x in &run.samples {
+            s.push_str(&format!("{},{}", x.t_start, x.t_start / ORBIT));
+            for v in &x.bodies[b] {
+                s.push_str(&format!(",{:e},{:e},{:e},{:e}", v[0], v[1], v[2], v[3]));
+            }
+            s.push('\n');
+        }
+        write_atomic(&d.join("torques.csv"), s.as_bytes())?;
+        let mut data = Vec::with_capacity(3 * n);
+        for f in [&sig, &vr, &vphi] {
+            data.extend(f[b * n..(b + 1) * n].iter().map(|&x| x as f32));
+        }
+        write_npy_f32(&snaps.join("snap_0000.npy"), &[3, g.nr, g.nphi], &data)?;
+        write_times(&snaps, &[ens.t])?;
+    }
+    Ok(())
+}
