@@ -154,9 +154,18 @@ fn interference_writes_its_outputs_and_the_passive_particle_agrees_with_pair_min
         "frames/A_alone_disc.png",
         "frames/B_alone_disc.png",
         "frames/pair_minus_singles_disc.png",
+        "frames/overview_disc.png",
+        "members/pair/config.toml",
+        "members/pair/torques.csv",
+        "members/pair/snapshots/snap_0000.npy",
+        "members/disc_alone/snapshots/times.csv",
     ] {
         assert!(dir.join(f).is_file(), "missing {f}");
     }
+    // The overview is the four face-on images side by side.
+    let one = image::image_dimensions(dir.join("frames/pair_disc.png")).unwrap();
+    let all = image::image_dimensions(dir.join("frames/overview_disc.png")).unwrap();
+    assert_eq!(all, (4 * one.0, one.1));
     // The profile's cumulative interference column ends at the window mean.
     let prof = std::fs::read_to_string(dir.join("torque_profile.csv")).unwrap();
     let head: Vec<&str> = prof.lines().next().unwrap().split(',').collect();

@@ -476,3 +476,38 @@ fn headless_commands_print_no_display_server_noise() {
         text(&missing.stderr)
     );
 }
+
+/// `--orbits N` alone on a preset whose window and cadence do not fit: the run goes
+/// ahead over the last half, with one output at the end, said in one line.
+#[test]
+fn orbits_alone_fits_the_window_and_says_so_in_one_line() {
+    let _g = gpu_lock();
+    let dir = fresh_dir("orbits-alone");
+    let out = lindblad(&[
+        "run",
+        "--preset",
+        "demo",
+        "--grid",
+        "16x32",
+        "--orbits",
+        "0.2",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    ok(&out);
+    let err = text(&out.stderr);
+    let notes: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("lindblad: --orbits 0.2:"))
+        .collect();
+    assert_eq!(notes.len(), 1, "stderr: {err}");
+    assert!(
+        notes[0].contains("[0.1, 0.2]") && notes[0].contains("output_every"),
+        "{err}"
+    );
+    let s = summary(&dir);
+    assert_eq!(s["window_requested"], serde_json::json!([0.1, 0.2]));
+    assert_eq!(s["outputs"], 1);
+    std::fs::remove_dir_all(&dir).ok();
+}

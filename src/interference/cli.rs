@@ -5,7 +5,7 @@ use super::*;
 use crate::config::ConfigArgs;
 use crate::gpu::GpuArgs;
 use crate::output::atomic::{write_atomic, write_json_atomic};
-use crate::output::frames::{frame_range, write_frames, Frame, Marker};
+use crate::output::frames::{frame_range, side_by_side, write_frames, Frame, Marker};
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::outputs::perturbation_of;
 use serde_json::{json, Value};
@@ -557,6 +557,7 @@ fn interference_frames(dir: &Path, ens: &Ensemble, cfg: &Config, r: &Roles) -> R
             .map(|(name, x, y)| Marker { name, x, y })
             .collect()
     };
+    let mut discs = Vec::new();
     for (stem, field, b, title, range) in [
         ("pair", &pair, PAIR, "pair".to_string(), range),
         (
@@ -592,9 +593,10 @@ fn interference_frames(dir: &Path, ens: &Ensemble, cfg: &Config, r: &Roles) -> R
             title: format!("{title}, orbit {:.2}, Σ/Σ_init − 1", ens.t / ORBIT),
             range: Some(range),
         };
-        write_frames(dir, stem, &frame, size)?;
+        let [_, disc] = write_frames(dir, stem, &frame, size)?;
+        discs.push(disc);
     }
-    Ok(())
+    side_by_side(&discs, &dir.join("overview_disc.png"))
 }
 
 // ---------------------------------------------------------------- scan

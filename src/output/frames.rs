@@ -477,6 +477,36 @@ fn disc_png(path: &Path, f: &Frame, range: f64, size: u32) -> Result<()> {
     c.save(path)
 }
 
+/// One PNG of `images` (RGB PNG files of one height) side by side, left to right,
+/// written atomically to `out`: panels drawn on different colour scales, each with
+/// its own bar, seen next to each other.
+pub fn side_by_side(images: &[PathBuf], out: &Path) -> Result<()> {
+    let mut panels = Vec::with_capacity(images.len());
+    for p in images {
+        let img = image::open(p)
+            .map_err(|e| Error::Run(format!("read {}: {e}", p.display())))?
+            .to_rgb8();
+        panels.push(img);
+    }
+    let h = panels.iter().map(|i| i.height()).max().unwrap_or(0);
+    let w: u32 = panels.iter().map(|i| i.width()).sum();
+    if w == 0 || h == 0 {
+        return Err(Error::Run(format!(
+            "{}: no images to put side by side",
+            out.display()
+        )));
+    }
+    let mut c = Canvas::new(w, h);
+    let mut x0 = 0;
+    for img in &panels {
+        for (x, y, px) in img.enumerate_pixels() {
+            c.set(x0 + x, y, px.0);
+        }
+        x0 += img.width();
+    }
+    c.save(out)
+}
+
 /// Writes `{dir}/{stem}_polar.png` (the (φ, r) rectangle, one pixel block per cell,
 /// at least ~800 px wide) and `{dir}/{stem}_disc.png` (face-on, `size`×`size`,
 /// markers circled and named); both with the title and a colour bar. Each file is
@@ -607,6 +637,28 @@ mod tests {
             "counted by cells, the ring would win"
         );
         assert_eq!(frame_range(&[0.0; 16], 2, 8, 0.2, 4.0, None), 1.0);
+    }
+
+    #[test]
+    fn side_by_side_keeps_every_panel_in_order() {
+        let dir = crate::output::atomic::test_dir("side-by-side");
+        let mk = |name: &str, w: u32, rgb: [u8; 3]| {
+            let p = dir.join(name);
+            image::RgbImage::from_pixel(w, 20, image::Rgb(rgb))
+                .save(&p)
+                .unwrap();
+            p
+        };
+        let a = mk("a.png", 30, [255, 0, 0]);
+        let b = mk("b.png", 10, [0, 0, 255]);
+        let out = dir.join("ab.png");
+        side_by_side(&[a, b], &out).unwrap();
+        let img = image::open(&out).unwrap().to_rgb8();
+        assert_eq!((img.width(), img.height()), (40, 20));
+        assert_eq!(img.get_pixel(29, 5).0, [255, 0, 0]);
+        assert_eq!(img.get_pixel(30, 5).0, [0, 0, 255]);
+        assert!(side_by_side(&[], &out).is_err());
+        std::fs::remove_dir_all(dir).ok();
     }
 
     fn spiral(nr: usize, nphi: usize, r0: f64, r1: f64) -> Vec<f32> {
