@@ -157,7 +157,7 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
         let dens = fromfile(&out.join(format!("gasdens{n}.dat")), nx, ny);
         let vx = fromfile(&out.join(format!("gasvx{n}.dat")), nx, ny);
         let vy = fromfile(&out.join(format!("gasvy{n}.dat")), nx, ny);
-        for j in 0..ny {
+        for (j, &r) in ymed.iter().enumerate() {
             for i in 0..nx {
                 let lb = j * nx + i;
                 // FARGO3D's cell i' has its centre at −π + (i' + ½)Δφ = φ_i.
@@ -172,7 +172,7 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
                 assert_eq!(dens[f3], snap[lb] as f64);
                 assert_eq!(vy[f3], snap[ny * nx + lb] as f64);
                 let vphi = snap[2 * ny * nx + lb] as f64;
-                assert!((vx[f3] + omega_f * ymed[j] - vphi).abs() < 1e-12, "{j} {i}");
+                assert!((vx[f3] + omega_f * r - vphi).abs() < 1e-12, "{j} {i}");
             }
         }
     }
