@@ -235,6 +235,32 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
             [0.0, 0.0, 0.0, 1.0, 1.0, 1.0]
         );
     }
+    // summary{N}.dat per output, in FARGO3D's sections: the output's time, MSTAR,
+    // and each planet's state (`#### Planet k out of n`, then x y z vx vy vz mass).
+    assert!(!out.join("summary3.dat").exists());
+    for n in 0..3 {
+        let text = std::fs::read_to_string(out.join(format!("summary{n}.dat"))).unwrap();
+        let t = if n == 0 { 0.0 } else { times[n - 1] };
+        assert!(
+            text.contains(&format!("OUTPUT {n} at simulation time {t}\n")),
+            "{text}"
+        );
+        assert!(text.contains("PREPROCESSOR MACROS SECTION") && text.contains("\nMSTAR = 1 = 1\n"));
+        let lines: Vec<&str> = text.lines().collect();
+        let k = lines
+            .iter()
+            .position(|l| *l == "#### Planet 1 out of 2")
+            .unwrap();
+        let row: Vec<f64> = lines[k + 1]
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        let p = loadtxt(&out.join("planet1.dat"));
+        assert_eq!(
+            row,
+            [p[n][1], p[n][2], p[n][3], p[n][4], p[n][5], p[n][6], p[n][7]]
+        );
+    }
     let cfg_text = std::fs::read_to_string(out.join("planets.cfg")).unwrap();
     assert!(
         cfg_text.lines().any(|l| l.starts_with("B\t1.0\t1e-5")),

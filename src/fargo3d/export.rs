@@ -21,6 +21,9 @@
 //!   then passive particles (mass 0).
 //! - `monitor/gas/torq_planet_{K}.dat`: `t torque`, the disc's torque per unit
 //!   body mass at the start of each torque sample (lindblad's `_torque` column).
+//! - `summary{N}.dat` per output, in FARGO3D's sections (the mesh, the output's time,
+//!   MSTAR = G = R0 = 1, the parameters, the planets' states): readers such as
+//!   fargopy count outputs and find the planets there.
 //! - Snapshots are float32 in lindblad; the export holds those values as float64.
 
 use super::params::{not_expressible, planet_lines, variables};
@@ -309,9 +312,59 @@ fn write_all(run: &RunFolder, dir: &Path, out: &Path) -> Result<Exported> {
     write("planets.cfg", write_planets(&planet_lines(cfg)?).as_bytes())?;
     write("lindblad.toml", cfg.to_toml_string().as_bytes())?;
 
-    // Planets and the torque monitor.
+    // summary{N}.dat per output, as FARGO3D's Summary(): readers (fargopy) count the
+    // outputs and read MSTAR and the planets' states from them.
+    let vars = write_variables(&variables(cfg, &out_name));
+    let planets_cfg = write_planets(&planet_lines(cfg)?);
     let omega_f = cfg.numerics.frame_rotation;
-    let (_, per) = crate::run::cli::plan(cfg);
+    let (total, per) = crate::run::cli::plan(cfg);
+    let sep = "==============================\n";
+    for (nout, (t, _)) in states.iter().enumerate() {
+        let nb = run.bodies.len();
+        let mut m = format!(
+            "{sep}SUMMARY:\n{sep}SETUP 'fargo' of lindblad {} (lindblad export)\n",
+            env!("CARGO_PKG_VERSION")
+        );
+        m.push_str(&format!(
+            "Cylindrical mesh of size {nphi} x {nr} x 1 ({} cells in total)\n{} outputs scheduled\n",
+            nr * nphi,
+            total / per
+        ));
+        if nb > 0 {
+            m.push_str(&format!("{nb} planet{}\n", if nb > 1 { "s" } else { "" }));
+        }
+        m.push_str(&format!(
+            "\n{sep}OUTPUT SPECIFIC SECTION:\n{sep}OUTPUT {nout} at simulation time {t}\n"
+        ));
+        m.push_str(&format!(
+            "\n{sep}PREPROCESSOR MACROS SECTION:\n{sep}R0 = 1 = 1\nMSTAR = 1 = 1\nG = 1 = 1\n"
+        ));
+        m.push_str(&format!("\n{sep}PARAMETERS SECTION:\n{sep}"));
+        for l in vars.lines() {
+            m.push_str(&format!("   {l}\n"));
+        }
+        m.push_str(&format!(
+            "*** Input file: variables.par\n#-----------\n{vars}#-----------\n"
+        ));
+        if nb > 0 {
+            m.push_str(&format!(
+                "\n{sep}PLANETARY SYSTEM SECTION:\n{sep}#### (X,Y,Z,VX,VY,VZ,mass)\n"
+            ));
+            for (k, o) in run.bodies.iter().enumerate() {
+                let st = to_grid_frame(o.state(*t), omega_f, *t);
+                m.push_str(&format!(
+                    "#### Planet {k} out of {nb}\n{:?}\t{:?}\t0.0\t{:?}\t{:?}\t0.0\t{:?}\n",
+                    st.x, st.y, st.vx, st.vy, o.mu
+                ));
+            }
+            m.push_str(&format!(
+                "*** Planetary system config file: planets.cfg\n#-----------\n{planets_cfg}#-----------\n"
+            ));
+        }
+        write(&format!("summary{nout}.dat"), m.as_bytes())?;
+    }
+
+    // Planets and the torque monitor.
     for (k, body) in run.bodies.iter().enumerate() {
         let mut p = String::new();
         for (nout, (t, _)) in states.iter().enumerate() {
