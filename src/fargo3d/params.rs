@@ -46,6 +46,17 @@ const HARMLESS: &[&str] = &[
     "CS",
     "PERIODICZ",
     "PERIODICY",
+    "WRITEDENSITY",
+    "WRITEENERGY",
+    "WRITEBX",
+    "WRITEBY",
+    "WRITEBZ",
+    "WRITEVX",
+    "WRITEVY",
+    "WRITEVZ",
+    "WRITEDIVERGENCE",
+    "WRITEENERGYRAD",
+    "WRITETAU",
 ];
 
 /// Parameters accepted only at the value lindblad implements: (name, FARGO3D's
@@ -530,4 +541,113 @@ pub fn variables(cfg: &Config, output_dir: &str) -> Vec<(&'static str, Value)> {
         ("Ntot", Value::Int(total as i64)),
         ("OutputDir", Value::Str(output_dir.into())),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every parameter of FARGO3D's std/stdpar.par (its defaults for every set-up)
+    /// and of setups/fargo/fargo.par is known: mapped, harmless or checked.
+    #[test]
+    fn every_standard_fargo3d_parameter_is_known() {
+        const STDPAR: &[&str] = &[
+            "NX",
+            "NY",
+            "NZ",
+            "XMIN",
+            "XMAX",
+            "YMIN",
+            "YMAX",
+            "ZMIN",
+            "ZMAX",
+            "XMA",
+            "XMB",
+            "XMC",
+            "YMA",
+            "YMB",
+            "YMC",
+            "YMY0",
+            "OORTA",
+            "SIGMASLOPE",
+            "ECCENTRICITY",
+            "INCLINATION",
+            "THICKNESSSMOOTHING",
+            "ROCHESMOOTHING",
+            "ASPECTRATIO",
+            "SIGMA0",
+            "FLARINGINDEX",
+            "NU",
+            "CS",
+            "FRAME",
+            "OMEGAFRAME",
+            "INDIRECTTERM",
+            "EXCLUDEHILL",
+            "MASSTAPER",
+            "NOISE",
+            "VERTICALDAMPING",
+            "SPACING",
+            "COORDINATES",
+            "GAMMA",
+            "ALPHA",
+            "PLANETCONFIG",
+            "PERIODICZ",
+            "PERIODICY",
+            "OHMICDIFFUSIONCOEFF",
+            "HALLEFFECTCOEFF",
+            "AMBIPOLARDIFFUSIONCOEFF",
+            "RESONANCE",
+            "DAMPINGZONE",
+            "TAUDAMP",
+            "KILLINGBCCOLATITUDE",
+            "BETA",
+            "CFL",
+            "VTK",
+            "REALTYPE",
+            "PLANETMASS",
+            "FIELD",
+            "CMAP",
+            "PLOTLOG",
+            "COLORBAR",
+            "AUTOCOLOR",
+            "ASPECT",
+            "VMIN",
+            "VMAX",
+            "PLOTLINE",
+            "ORBITALRADIUS",
+            "RELEASEDATE",
+            "RELEASERADIUS",
+            "SEMIMAJORAXIS",
+            "FUNCARCHFILE",
+            "SETUP",
+            "NSNAP",
+            "WRITEDENSITY",
+            "WRITEENERGY",
+            "WRITEBX",
+            "WRITEBY",
+            "WRITEBZ",
+            "WRITEVX",
+            "WRITEVY",
+            "WRITEVZ",
+            "WRITEDIVERGENCE",
+            "WRITEENERGYRAD",
+            "WRITETAU",
+            "DT",
+            "NINTERM",
+            "NTOT",
+            "OUTPUTDIR",
+        ];
+        let fixed: Vec<&str> = FIXED.iter().map(|f| f.0).collect();
+        for name in STDPAR {
+            assert!(
+                MAPPED.contains(name) || HARMLESS.contains(name) || fixed.contains(name),
+                "{name} is not classified"
+            );
+        }
+        // The checked ones at their lindblad values pass, at others they are listed.
+        let par = ParFile::parse("Spacing Lin\nNz 1\nIndirectTerm yes\n", "t").unwrap();
+        assert!(par.params.iter().all(|p| classify(p).is_none()));
+        let par = ParFile::parse("Spacing Log\nNz 8\nIndirectTerm no\n", "t").unwrap();
+        assert!(par.params.iter().all(|p| classify(p).is_some()));
+    }
 }
