@@ -191,3 +191,19 @@ fn every_docs_page_a_source_file_names_exists() {
     }
     assert!(named >= 5, "only {named} docs pages named in the sources");
 }
+
+/// Presets, sources and the manual name no path of a developer's machine.
+#[test]
+fn no_absolute_developer_paths_in_presets_sources_or_docs() {
+    let mut files = Vec::new();
+    walk(&root().join("src"), &mut files);
+    walk(&root().join("assets"), &mut files);
+    files.extend(markdown_files());
+    assert!(files.len() > 50, "{}", files.len());
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for bad in ["/root/", "/work/", "/home/", "/Users/"] {
+            assert!(!text.contains(bad), "{} contains `{bad}`", f.display());
+        }
+    }
+}
