@@ -40,8 +40,10 @@ use std::path::{Path, PathBuf};
 pub struct RunFolder {
     pub dir: PathBuf,
     pub cfg: Config,
-    /// (t, fields (3, nr, nphi) as f32) of every snapshot, in order.
-    pub snapshots: Vec<(f64, Vec<f32>)>,
+    /// (t, file) of every snapshot, in order; each checked to hold (3, nr, nphi)
+    /// float32 values, and read again one at a time when written (a long run's
+    /// snapshots need not fit in memory together).
+    pub snapshots: Vec<(f64, PathBuf)>,
     /// torques.csv: per sample (t, instantaneous torque of each body).
     pub torques: Vec<(f64, Vec<f64>)>,
     pub bodies: Vec<Orbit>,
@@ -99,7 +101,7 @@ impl RunFolder {
                     input(dir, format!("snapshots/times.csv line {}: `{line}`", k + 2))
                 })?;
             let path = snaps.join(format!("snap_{k:04}.npy"));
-            let (shape, data) = read_npy_f32(&path).map_err(|e| input(dir, e))?;
+            let (shape, _) = read_npy_f32(&path).map_err(|e| input(dir, e))?;
             if shape != [3, nr, nphi] {
                 return Err(input(
                     dir,
@@ -109,7 +111,7 @@ impl RunFolder {
                     ),
                 ));
             }
-            snapshots.push((t, data));
+            snapshots.push((t, path));
         }
         let bodies = orbits_of(&cfg)?;
         let torques = read_torques(dir, &bodies)?;
@@ -269,16 +271,19 @@ fn write_all(run: &RunFolder, dir: &Path, out: &Path) -> Result<Exported> {
     let n = nr * nphi;
 
     // Fields: output 0 is the initial state, output k + 1 lindblad's snapshot k.
-    let mut states = vec![(0.0, initial_fields(cfg))];
-    for (t, data) in &run.snapshots {
+    let write_fields = |k: usize, [dens, vx, vy]: [Vec<f64>; 3]| -> Result<()> {
+        write(&format!("gasdens{k}.dat"), &raw_f64(&dens))?;
+        write(&format!("gasvx{k}.dat"), &raw_f64(&vx))?;
+        write(&format!("gasvy{k}.dat"), &raw_f64(&vy))
+    };
+    write_fields(0, initial_fields(cfg))?;
+    let mut times = vec![0.0];
+    for (k, (t, path)) in run.snapshots.iter().enumerate() {
+        let (_, data) = read_npy_f32(path)?;
         let f =
-            |k: usize| -> Vec<f64> { data[k * n..(k + 1) * n].iter().map(|&x| x as f64).collect() };
-        states.push((*t, fargo3d_fields(cfg, &f(0), &f(1), &f(2))));
-    }
-    for (k, (_, [dens, vx, vy])) in states.iter().enumerate() {
-        write(&format!("gasdens{k}.dat"), &raw_f64(dens))?;
-        write(&format!("gasvx{k}.dat"), &raw_f64(vx))?;
-        write(&format!("gasvy{k}.dat"), &raw_f64(vy))?;
+            |c: usize| -> Vec<f64> { data[c * n..(c + 1) * n].iter().map(|&x| x as f64).collect() };
+        write_fields(k + 1, fargo3d_fields(cfg, &f(0), &f(1), &f(2)))?;
+        times.push(*t);
     }
 
     // Mesh: FARGO3D writes Xmin(i) for NX+1 edges and Ymin(j) for NY+1 edges plus
@@ -319,7 +324,7 @@ fn write_all(run: &RunFolder, dir: &Path, out: &Path) -> Result<Exported> {
     let omega_f = cfg.numerics.frame_rotation;
     let (total, per) = crate::run::cli::plan(cfg);
     let sep = "==============================\n";
-    for (nout, (t, _)) in states.iter().enumerate() {
+    for (nout, t) in times.iter().enumerate() {
         let nb = run.bodies.len();
         let mut m = format!(
             "{sep}SUMMARY:\n{sep}SETUP 'fargo' of lindblad {} (lindblad export)\n",
@@ -367,7 +372,7 @@ fn write_all(run: &RunFolder, dir: &Path, out: &Path) -> Result<Exported> {
     // Planets and the torque monitor.
     for (k, body) in run.bodies.iter().enumerate() {
         let mut p = String::new();
-        for (nout, (t, _)) in states.iter().enumerate() {
+        for (nout, t) in times.iter().enumerate() {
             p.push_str(&planet_line(nout as u64, body, *t, omega_f));
         }
         write(&format!("planet{k}.dat"), p.as_bytes())?;
@@ -381,7 +386,7 @@ fn write_all(run: &RunFolder, dir: &Path, out: &Path) -> Result<Exported> {
         write(&format!("monitor/gas/torq_planet_{k}.dat"), torq.as_bytes())?;
     }
     Ok(Exported {
-        outputs: states.len(),
+        outputs: times.len(),
         notes: not_expressible(cfg),
     })
 }
