@@ -531,6 +531,17 @@ fn an_interference_member_exports_like_a_run() {
         .collect();
     assert_eq!(mon, want);
     assert!(!want.is_empty());
+    // A member is not a run to continue: --resume refuses it and leaves it as it is.
+    let before = std::fs::read(member.join("torques.csv")).unwrap();
+    let e = refused(&lindblad(&[
+        "run",
+        "--resume",
+        "--quiet",
+        "--out",
+        s(&member),
+    ]));
+    assert!(e.contains("holds no lindblad run"), "{e}");
+    assert_eq!(std::fs::read(member.join("torques.csv")).unwrap(), before);
     std::fs::remove_dir_all(dir).ok();
     std::fs::remove_dir_all(out).ok();
 }

@@ -155,7 +155,6 @@ fn interference_writes_its_outputs_and_the_passive_particle_agrees_with_pair_min
         "frames/B_alone_disc.png",
         "frames/pair_minus_singles_disc.png",
         "frames/overview_disc.png",
-        "members/pair/config.toml",
         "members/pair/torques.csv",
         "members/pair/snapshots/snap_0000.npy",
         "members/disc_alone/snapshots/times.csv",

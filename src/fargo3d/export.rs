@@ -66,8 +66,7 @@ impl RunFolder {
             return Err(input(
                 dir,
                 format!(
-                    "is an `interference` folder; export one of its members, which are run \
-                     folders: {}",
+                    "is an `interference` folder; export one of its members: {}",
                     names
                         .iter()
                         .map(|n| members.join(n).display().to_string())
@@ -76,10 +75,23 @@ impl RunFolder {
                 ),
             ));
         }
-        if !dir.join("config.toml").is_file() {
-            return Err(input(dir, "holds no lindblad run (no config.toml)"));
-        }
-        let cfg = Config::from_file(&dir.join("config.toml"))?;
+        // A run's configuration is DIR/config.toml; an interference member's,
+        // members/<name>.toml next to its folder.
+        let beside = dir.file_name().map(|n| {
+            let mut f = n.to_os_string();
+            f.push(".toml");
+            dir.with_file_name(f)
+        });
+        let in_members = dir
+            .parent()
+            .and_then(Path::file_name)
+            .is_some_and(|n| n == "members");
+        let config = match beside {
+            _ if dir.join("config.toml").is_file() => dir.join("config.toml"),
+            Some(b) if in_members && b.is_file() && dir.join("torques.csv").is_file() => b,
+            _ => return Err(input(dir, "holds no lindblad run (no config.toml)")),
+        };
+        let cfg = Config::from_file(&config)?;
         let (nr, nphi) = (cfg.grid.nr as usize, cfg.grid.nphi as usize);
         let snaps = dir.join("snapshots");
         let times_text = std::fs::read_to_string(snaps.join("times.csv")).map_err(|e| {

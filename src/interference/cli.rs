@@ -266,7 +266,7 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
 
     // Tables.
     write_torques_csv(&dir.join("torques.csv"), &run, &names)?;
-    super::members::write_member_runs(&dir.join("members"), &run, &names, &members)?;
+    super::members::write_member_runs(&dir.join("members"), &run, &names)?;
     let rows = |b: usize, k: usize| -> Vec<f64> {
         let w = &run.windows[b];
         w.rows[k]

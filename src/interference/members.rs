@@ -1,34 +1,31 @@
-//! Each member of an ensemble run written as a run folder of its own —
-//! `config.toml`, `torques.csv`, `snapshots/` with the state at the end — in the
-//! layout `lindblad run` writes, so that the tools that read a run (`lindblad
-//! export`, users' scripts) read a member of `lindblad interference` the same way.
+//! Each member of an ensemble run written in the layout `lindblad run` writes —
+//! `members/<name>/torques.csv` and `snapshots/` with the state at the end, next to
+//! its configuration `members/<name>.toml` — so that the tools that read a run
+//! (`lindblad export`, users' scripts) read a member of `lindblad interference` the
+//! same way. The folder holds no `config.toml`: it is not a run that `lindblad run
+//! --resume` could continue (it would start the member over on its own clock).
 
 use super::EnsembleRun;
-use crate::config::{Config, ORBIT};
+use crate::config::ORBIT;
 use crate::error::{Error, Result};
 use crate::output::atomic::write_atomic;
 use crate::output::npy::write_npy_f32;
 use crate::run::outputs::{torques_header, write_times};
 use std::path::Path;
 
-/// `dir/<name>/` for every member: its configuration, its torques.csv (columns as
-/// `run`'s) and `snapshots/snap_0000.npy` (Σ, v_r, v_φ at the end of the run).
-pub fn write_member_runs(
-    dir: &Path,
-    run: &EnsembleRun,
-    names: &[String],
-    configs: &[Config],
-) -> Result<()> {
+/// `dir/<name>/` for every member: its torques.csv (columns as `run`'s) and
+/// `snapshots/snap_0000.npy` (Σ, v_r, v_φ at the end of the run); the member's
+/// configuration is `dir/<name>.toml`, written by the caller.
+pub fn write_member_runs(dir: &Path, run: &EnsembleRun, names: &[String]) -> Result<()> {
     let ens = &run.ens;
     let g = &ens.radii;
     let n = g.nr * g.nphi;
     let (sig, vr, vphi) = ens.primitive_fields();
-    for (b, (name, cfg)) in names.iter().zip(configs).enumerate() {
+    for (b, name) in names.iter().enumerate() {
         let d = dir.join(name);
         let snaps = d.join("snapshots");
         std::fs::create_dir_all(&snaps)
             .map_err(|e| Error::Run(format!("create {}: {e}", snaps.display())))?;
-        write_atomic(&d.join("config.toml"), cfg.to_toml_string().as_bytes())?;
         let bodies: Vec<String> = ens.members[b]
             .orbits
             .iter()
