@@ -318,6 +318,17 @@ pub fn config_from_fargo3d(
     };
     let ninterm = whole("Ninterm", ninterm);
     let ntot = whole("Ntot", ntot);
+    if !planets.is_empty() && smoothing <= 0.0 {
+        let given = par
+            .get("THICKNESSSMOOTHING")
+            .map_or("absent (FARGO3D's default 0)".to_string(), |p| {
+                format!("= {} (line {})", p.value, p.line)
+            });
+        refused.push(format!(
+            "THICKNESSSMOOTHING {given}: lindblad softens each planet's potential over \
+             ThicknessSmoothing × H, which must be > 0 (the fargo setup uses 0.6)"
+        ));
+    }
     if planets.iter().any(|p| p.feels_disk || p.feels_others) {
         refused.push(format!(
             "{planets_origin}: FeelsDisk / FeelsOthers = YES: lindblad keeps every orbit fixed (the paper's set-up); set both to NO"
@@ -649,5 +660,36 @@ mod tests {
         assert!(par.params.iter().all(|p| classify(p).is_none()));
         let par = ParFile::parse("Spacing Log\nNz 8\nIndirectTerm no\n", "t").unwrap();
         assert!(par.params.iter().all(|p| classify(p).is_some()));
+    }
+
+    #[test]
+    fn a_planet_needs_a_softening() {
+        let text = "Nx 32\nNy 16\nXmin -3.14159265358979323844\nXmax 3.14159265358979323844\n\
+                    Ymin 0.4\nYmax 2.5\nIndirectTerm yes\nNinterm 3\nNtot 6\n";
+        let planet = PlanetLine {
+            name: "J".into(),
+            distance: 1.0,
+            mass: 1e-3,
+            accretion: 0.0,
+            feels_disk: false,
+            feels_others: false,
+        };
+        let par = ParFile::parse(text, "t.par").unwrap();
+        let e = config_from_fargo3d(&par, std::slice::from_ref(&planet), "j.cfg")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("THICKNESSSMOOTHING absent") && e.contains("> 0"),
+            "{e}"
+        );
+        let par = ParFile::parse(&format!("{text}ThicknessSmoothing 0.6\n"), "t.par").unwrap();
+        let c = config_from_fargo3d(&par, &[planet], "j.cfg").unwrap();
+        assert_eq!(c.planets[0].softening, 0.6);
+        // Without planets a softening is not needed.
+        let par = ParFile::parse(text, "t.par").unwrap();
+        assert!(config_from_fargo3d(&par, &[], "none")
+            .unwrap()
+            .planets
+            .is_empty());
     }
 }
