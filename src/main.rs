@@ -13,23 +13,23 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// List the built-in presets.
+    /// List the built-in presets (docs/configuration.md).
     Presets,
-    /// Resonant dynamics of Secs. 4–5: one evolution (CSV, summary.json, plots).
+    /// Resonant dynamics of Secs. 4–5: one evolution (CSV, summary.json, plots) (docs/dynamics.md).
     Evolve(lindblad::dynamics::cli::EvolveArgs),
-    /// Many evolutions in parallel over a parameter grid (end-state table, plot).
+    /// Many evolutions in parallel over a parameter grid (end-state table, plot) (docs/dynamics.md).
     EvolveMap(lindblad::dynamics::cli::EvolveMapArgs),
-    /// Regenerate every dynamics figure of Secs. 4–5.
+    /// Regenerate every dynamics figure of Secs. 4–5 (docs/dynamics.md).
     Figures(lindblad::dynamics::cli::FiguresArgs),
     /// Hydro run: torques, torque profile, snapshots, frames, checkpoints (docs/run.md).
     Run(lindblad::run::cli::RunArgs),
-    /// Throughput of the hydro loop (JSON: cell updates per second, kernel fractions).
+    /// Throughput of the hydro loop (JSON: cell updates per second, kernel fractions) (docs/run.md).
     Bench(lindblad::run::bench::BenchArgs),
-    /// The GPU adapters wgpu sees.
+    /// The GPU adapters wgpu sees (docs/run.md).
     Adapters(lindblad::run::adapters::AdaptersArgs),
     /// Pair, B alone and A alone (+ passive on B's orbit) on one clock: τ_int (docs/interference.md).
     Interference(lindblad::interference::cli::InterferenceArgs),
-    /// τ_int over a scan (--vary KEY=… or --q-points N), as batched ensembles.
+    /// τ_int over a scan (--vary KEY=… or --q-points N), as batched ensembles (docs/interference.md).
     Scan(lindblad::interference::cli::ScanArgs),
     /// Linear-theory predictions of the interference torque (paper Sec. 2) (docs/theory.md).
     Theory(lindblad::theory::cli::TheoryArgs),

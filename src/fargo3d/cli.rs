@@ -14,7 +14,8 @@ pub enum Format {
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct ExportArgs {
-    /// The lindblad run folder (what `lindblad run --out DIR` wrote).
+    /// The lindblad run folder (what `lindblad run --out DIR` wrote), or an
+    /// `interference` member (its OUT/members/NAME).
     #[arg(value_name = "DIR")]
     pub dir: PathBuf,
     /// The format to write.
