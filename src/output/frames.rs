@@ -104,6 +104,85 @@ pub fn auto_range(field: &[f32]) -> f64 {
     }
 }
 
+/// The radial rows `[j0, j1)` whose cell centres lie outside the wave-killing zones
+/// `[r_min, zone_in)` and `(zone_out, r_max]` (`None`: no zones, every row). The
+/// damping zones relax the gas to its initial state and the inner boundary ring is
+/// where the largest |Σ/Σ_init − 1| of a run sits; a colour scale set there hides
+/// the waves the run is about. All rows where the zones leave none.
+pub fn rows_outside_zones(
+    nr: usize,
+    r_min: f64,
+    r_max: f64,
+    zones: Option<[f64; 2]>,
+) -> std::ops::Range<usize> {
+    let Some([zone_in, zone_out]) = zones else {
+        return 0..nr;
+    };
+    let dr = (r_max - r_min) / nr as f64;
+    let centre = |j: usize| r_min + (j as f64 + 0.5) * dr;
+    let j0 = (0..nr).find(|&j| centre(j) >= zone_in).unwrap_or(nr);
+    let j1 = (0..nr)
+        .rev()
+        .find(|&j| centre(j) <= zone_out)
+        .map_or(0, |j| j + 1);
+    if j0 < j1 {
+        j0..j1
+    } else {
+        0..nr
+    }
+}
+
+/// Colour limit of a frame: the level that 99% of the disc's area outside the
+/// damping zones stays within, i.e. the 99th percentile of |field| over the rows
+/// [`rows_outside_zones`] with each cell weighted by its area (∝ r on a uniform
+/// grid), so that 1% of the face-on image saturates. Counted by cells instead, the
+/// narrow rings near the inner edge (many cells, little area; where the waves
+/// steepen on a coarse grid) would set the scale and hide the waves elsewhere.
+/// Never 0: falls back to the largest |value|, then 1.
+pub fn frame_range(
+    field: &[f32],
+    nr: usize,
+    nphi: usize,
+    r_min: f64,
+    r_max: f64,
+    zones: Option<[f64; 2]>,
+) -> f64 {
+    let rows = rows_outside_zones(nr, r_min, r_max, zones);
+    let dr = (r_max - r_min) / nr as f64;
+    let mut cells: Vec<(f32, f64)> = Vec::with_capacity(rows.len() * nphi);
+    for j in rows {
+        let r = r_min + (j as f64 + 0.5) * dr;
+        for v in field.iter().skip(j * nphi).take(nphi) {
+            if v.is_finite() {
+                cells.push((v.abs(), r));
+            }
+        }
+    }
+    if cells.is_empty() {
+        return 1.0;
+    }
+    cells.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f64 = cells.iter().map(|c| c.1).sum();
+    let mut acc = 0.0;
+    let mut level = cells[cells.len() - 1].0;
+    for (v, w) in &cells {
+        acc += w;
+        if acc >= 0.99 * total {
+            level = *v;
+            break;
+        }
+    }
+    if level > 0.0 {
+        return level as f64;
+    }
+    let m = cells[cells.len() - 1].0 as f64;
+    if m > 0.0 {
+        m
+    } else {
+        1.0
+    }
+}
+
 fn check(frame: &Frame) -> Result<f64> {
     let bad = |m: String| Err(Error::Run(format!("frame `{}`: {m}", frame.title)));
     if frame.nr == 0 || frame.nphi == 0 {
@@ -398,6 +477,36 @@ fn disc_png(path: &Path, f: &Frame, range: f64, size: u32) -> Result<()> {
     c.save(path)
 }
 
+/// One PNG of `images` (RGB PNG files of one height) side by side, left to right,
+/// written atomically to `out`: panels drawn on different colour scales, each with
+/// its own bar, seen next to each other.
+pub fn side_by_side(images: &[PathBuf], out: &Path) -> Result<()> {
+    let mut panels = Vec::with_capacity(images.len());
+    for p in images {
+        let img = image::open(p)
+            .map_err(|e| Error::Run(format!("read {}: {e}", p.display())))?
+            .to_rgb8();
+        panels.push(img);
+    }
+    let h = panels.iter().map(|i| i.height()).max().unwrap_or(0);
+    let w: u32 = panels.iter().map(|i| i.width()).sum();
+    if w == 0 || h == 0 {
+        return Err(Error::Run(format!(
+            "{}: no images to put side by side",
+            out.display()
+        )));
+    }
+    let mut c = Canvas::new(w, h);
+    let mut x0 = 0;
+    for img in &panels {
+        for (x, y, px) in img.enumerate_pixels() {
+            c.set(x0 + x, y, px.0);
+        }
+        x0 += img.width();
+    }
+    c.save(out)
+}
+
 /// Writes `{dir}/{stem}_polar.png` (the (φ, r) rectangle, one pixel block per cell,
 /// at least ~800 px wide) and `{dir}/{stem}_disc.png` (face-on, `size`×`size`,
 /// markers circled and named); both with the title and a colour bar. Each file is
@@ -487,6 +596,69 @@ mod tests {
         let mut sparse = vec![0.0_f32; 1000];
         sparse[3] = -0.25;
         assert_eq!(auto_range(&sparse), 0.25);
+    }
+
+    #[test]
+    fn colour_range_comes_from_the_rows_outside_the_damping_zones() {
+        // 10 rows on [0.2, 4.0] (Δr = 0.38, centres 0.39, 0.77, …, 3.81); zones end at
+        // 0.5 and start at 3.5: rows 1..9 are outside.
+        assert_eq!(rows_outside_zones(10, 0.2, 4.0, Some([0.5, 3.5])), 1..9);
+        assert_eq!(rows_outside_zones(10, 0.2, 4.0, None), 0..10);
+        // Zones that cover everything leave every row.
+        assert_eq!(rows_outside_zones(10, 0.2, 4.0, Some([3.9, 0.3])), 0..10);
+        // A ring of 0.8 in the inner zone, waves of ±0.02 elsewhere.
+        let nphi = 16;
+        let mut f = vec![0.0_f32; 10 * nphi];
+        for (c, v) in f.iter_mut().enumerate() {
+            *v = if c < nphi {
+                0.8
+            } else {
+                0.02 * ((c % 4) as f32 - 1.5) / 1.5
+            };
+        }
+        let zones = Some([0.5, 3.5]);
+        let r = frame_range(&f, 10, nphi, 0.2, 4.0, zones);
+        assert!((r - 0.02).abs() < 1e-7, "{r}");
+        assert!(auto_range(&f) > 0.5, "the whole field is set by the ring");
+        // Weighted by area: a strong inner ring of 2 rows just outside the zone (2.1%
+        // of the outside cells by count, 0.4% by area) does not set the scale.
+        let (nr, nphi) = (100, 8);
+        let mut f = vec![0.01_f32; nr * nphi];
+        for v in f.iter_mut().skip(6 * nphi).take(2 * nphi) {
+            *v = -0.5;
+        }
+        let zones = Some([0.2 + 6.0 * 0.038, 4.0]);
+        assert_eq!(rows_outside_zones(nr, 0.2, 4.0, zones), 6..100);
+        assert_eq!(frame_range(&f, nr, nphi, 0.2, 4.0, zones), 0.01f32 as f64);
+        let counted: Vec<f32> = f[6 * nphi..].to_vec();
+        assert_eq!(
+            auto_range(&counted),
+            0.5,
+            "counted by cells, the ring would win"
+        );
+        assert_eq!(frame_range(&[0.0; 16], 2, 8, 0.2, 4.0, None), 1.0);
+    }
+
+    #[test]
+    fn side_by_side_keeps_every_panel_in_order() {
+        let dir = crate::output::atomic::test_dir("side-by-side");
+        let mk = |name: &str, w: u32, rgb: [u8; 3]| {
+            let p = dir.join(name);
+            image::RgbImage::from_pixel(w, 20, image::Rgb(rgb))
+                .save(&p)
+                .unwrap();
+            p
+        };
+        let a = mk("a.png", 30, [255, 0, 0]);
+        let b = mk("b.png", 10, [0, 0, 255]);
+        let out = dir.join("ab.png");
+        side_by_side(&[a, b], &out).unwrap();
+        let img = image::open(&out).unwrap().to_rgb8();
+        assert_eq!((img.width(), img.height()), (40, 20));
+        assert_eq!(img.get_pixel(29, 5).0, [255, 0, 0]);
+        assert_eq!(img.get_pixel(30, 5).0, [0, 0, 255]);
+        assert!(side_by_side(&[], &out).is_err());
+        std::fs::remove_dir_all(dir).ok();
     }
 
     fn spiral(nr: usize, nphi: usize, r0: f64, r1: f64) -> Vec<f32> {
