@@ -128,7 +128,7 @@ fn torque_is_the_same_in_two_frames() {
 }
 
 /// CFL 0.44 against 0.11. Corotating, the step has nothing frame-dependent: within 3%
-/// (measured 1.8%). P drifting forwards: within 5% (measured 3.2%). A drifting
+/// (measured 1.8%). P drifting forwards: within 5% (measured 3.3%). A drifting
 /// backwards at Ω_f = 1 keeps FARGO3D's own dependence (its torque moves 13% between
 /// these CFL numbers; lindblad's 13.7%): the bound 16% guards that level, which the
 /// sub-cell shift's error sets.
