@@ -8,6 +8,8 @@ use crate::output::atomic::{write_atomic, write_json_atomic};
 use crate::output::frames::{auto_range, write_frames, Frame, Marker};
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::outputs::perturbation_of;
+use crate::run::provenance;
+use resume::{run_checkpointed, Outcome, StopAfter};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -18,12 +20,30 @@ pub struct InterferenceArgs {
     pub config: ConfigArgs,
     #[command(flatten)]
     pub gpu: GpuArgs,
-    /// Output folder (created; must be new or empty).
+    /// Output folder (created; must be new or empty unless --resume).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub resume: ResumeArgs,
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// Continuing a long command after it was killed.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ResumeArgs {
+    /// Continue the run in --out from its last checkpoint (configuration from DIR).
+    #[arg(long)]
+    pub resume: bool,
+    /// With --resume: continue even if the binary or the adapter differs from the one
+    /// that started the run (the result is then not bit-identical).
+    #[arg(long, requires = "resume")]
+    pub force: bool,
+    /// Stop cleanly after N checkpoints (this invocation), as if killed after the
+    /// N-th; `--resume` continues. For tests of resuming.
+    #[arg(long, value_name = "N")]
+    pub stop_after_outputs: Option<u64>,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -50,6 +70,12 @@ pub struct ScanArgs {
 }
 
 fn prepare_out(dir: &Path) -> Result<()> {
+    if dir.join("config.toml").is_file() && dir.join(provenance::FILE).is_file() {
+        return Err(Error::Input(format!(
+            "--out {} already holds a lindblad run; continue it with --resume, or choose another folder",
+            dir.display()
+        )));
+    }
     if dir.exists() {
         let empty = std::fs::read_dir(dir)
             .map_err(|e| Error::Input(format!("--out {}: {e}", dir.display())))?
@@ -164,10 +190,52 @@ pub fn interference_members(cfg: &Config) -> Result<(Roles, Vec<Config>)> {
     Ok((r, members))
 }
 
+pub(crate) fn config_flags_given(c: &ConfigArgs) -> bool {
+    c.preset.is_some()
+        || c.config.is_some()
+        || !c.set.is_empty()
+        || c.grid.is_some()
+        || c.orbits.is_some()
+        || c.window.is_some()
+}
+
+/// The configuration of a run folder to resume: its config.toml.
+pub(crate) fn resume_config(cmd: &str, dir: &Path, c: &ConfigArgs) -> Result<Config> {
+    if config_flags_given(c) {
+        return Err(Error::Input(format!(
+            "{cmd} --resume takes the configuration from DIR/config.toml; drop --preset, \
+             --config, --set, --grid, --orbits and --window"
+        )));
+    }
+    let p = dir.join("config.toml");
+    if !p.is_file() {
+        return Err(Error::Input(format!(
+            "--resume: {} holds no lindblad {cmd} (no config.toml)",
+            dir.display()
+        )));
+    }
+    Config::from_file(&p)
+}
+
+/// A finished run's summary says so; it is written last.
+pub(crate) fn finished(dir: &Path) -> bool {
+    std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+        .is_some_and(|v| v["status"] == "finished")
+}
+
 pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
     let dir = a.out.clone();
-    let cfg = a.config.resolve()?;
-    prepare_out(&dir)?;
+    let cfg = if a.resume.resume {
+        resume_config("interference", &dir, &a.config)?
+    } else {
+        let cfg = a.config.resolve()?;
+        prepare_out(&dir)?;
+        cfg
+    };
+    // Both a new and a resumed run build their members from config.toml's text.
+    let cfg = Config::from_toml_str(&cfg.to_toml_string(), "config.toml")?;
     let (r, members) = interference_members(&cfg)?;
     let gpu = Arc::new(Gpu::new(a.gpu)?);
     let names = [
@@ -176,22 +244,49 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         format!("{}_alone", r.a),
         "disc_alone".to_string(),
     ];
-    mkdir(&dir)?;
-    mkdir(&dir.join("members"))?;
-    write_atomic(&dir.join("config.toml"), cfg.to_toml_string().as_bytes())?;
-    for (n, c) in names.iter().zip(&members) {
-        write_atomic(
-            &dir.join("members").join(format!("{n}.toml")),
-            c.to_toml_string().as_bytes(),
-        )?;
+    if a.resume.resume {
+        if finished(&dir) {
+            if !a.quiet {
+                eprintln!("lindblad interference: {} is already finished", dir.display());
+            }
+            return Ok(());
+        }
+        provenance::check(&dir, &gpu, a.resume.force)?;
+        provenance::record_resume(&dir, &gpu)?;
+    } else {
+        mkdir(&dir)?;
+        mkdir(&dir.join("members"))?;
+        write_atomic(&dir.join("config.toml"), cfg.to_toml_string().as_bytes())?;
+        for (n, c) in names.iter().zip(&members) {
+            write_atomic(
+                &dir.join("members").join(format!("{n}.toml")),
+                c.to_toml_string().as_bytes(),
+            )?;
+        }
+        provenance::write_new(&dir, &gpu)?;
     }
-    let start = Instant::now();
-    let run = run_ensemble(
+    let mut stop = StopAfter(a.resume.stop_after_outputs);
+    let outcome = run_checkpointed(
         gpu,
         members.clone(),
+        &dir.join("checkpoint"),
+        &mut stop,
         &mut progress_printer("interference", a.quiet),
     )?;
-    let wall = start.elapsed().as_secs_f64();
+    let (run, wall) = match outcome {
+        Outcome::Finished(run, wall) => (run, wall),
+        Outcome::Stopped => {
+            write_json_atomic(&dir.join("summary.json"), &json!({"status": "stopped"}))?;
+            if !a.quiet {
+                eprintln!(
+                    "lindblad interference: stopped as asked; continue with \
+                     `lindblad interference --resume --out {}`",
+                    dir.display()
+                );
+            }
+            return Ok(());
+        }
+    };
     let ens = &run.ens;
     let pname = passive_name(&r);
     let kb = body_index(ens, PAIR, &r.b)?;
@@ -262,7 +357,6 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
     }
     // Rename the generic keys to the planets' names (torque_B_pair → torque_<B>_pair).
     let summary = rename_keys(summary, &r);
-    write_json_atomic(&dir.join("summary.json"), &summary)?;
 
     // Tables.
     write_torques_csv(&dir.join("torques.csv"), &run, &names)?;
@@ -378,6 +472,8 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         win,
     )?;
     interference_frames(&dir.join("frames"), ens, &cfg, &r)?;
+    // Last: a summary saying "finished" means every other output is complete.
+    write_json_atomic(&dir.join("summary.json"), &summary)?;
     if !a.quiet {
         eprintln!(
             "lindblad interference: τ_{b}(pair) {:.4e}  τ_{b}(single) {:.4e}  τ_int {:.4e}  passive {:.4e}  ({wall:.1} s)",

@@ -15,6 +15,7 @@
 //! - `lindblad interference` and `lindblad scan` are in `cli`.
 
 pub mod cli;
+pub mod resume;
 
 use crate::config::{Config, Passive, Planet, ORBIT};
 use crate::error::{Error, Result};

@@ -2,6 +2,7 @@
 
 use super::checkpoint::{self, RunState};
 use super::outputs::{self, TorqueLog, WindowSums};
+use super::provenance;
 use super::summary::{summary, Progress};
 use crate::config::{Config, ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
@@ -29,6 +30,10 @@ pub struct RunArgs {
     /// Continue the run in --out from its last checkpoint (config from DIR/config.toml).
     #[arg(long)]
     pub resume: bool,
+    /// With --resume: continue even if the binary or the adapter differs from the one
+    /// that started the run (the result is then not bit-identical).
+    #[arg(long, requires = "resume")]
+    pub force: bool,
     /// No progress bar or log lines.
     #[arg(long)]
     pub quiet: bool,
@@ -138,7 +143,10 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
         ));
     }
     let gpu = Arc::new(Gpu::new(a.gpu)?);
-    let mut ens = Ensemble::new(gpu, vec![cfg.clone()])?;
+    if a.resume {
+        provenance::check(&dir, &gpu, a.force)?;
+    }
+    let mut ens = Ensemble::new(gpu.clone(), vec![cfg.clone()])?;
 
     // 2. The folder.
     let snaps = dir.join("snapshots");
@@ -154,6 +162,7 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
     let (mut window, mut frame_range, mut times, mut done, wall0, mut log) = match &resume_state {
         Some(st) => {
             checkpoint::restore(&ckpt, &mut ens, st)?;
+            provenance::record_resume(&dir, &gpu)?;
             (
                 WindowSums::from_bits(&st.window),
                 st.frame_range_bits.map(f64::from_bits),
@@ -165,6 +174,7 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
         }
         None => {
             write_atomic(&dir.join("config.toml"), cfg.to_toml_string().as_bytes())?;
+            provenance::write_new(&dir, &gpu)?;
             (
                 WindowSums::new(cfg.window_orbits(), names.len(), nr),
                 cfg.output.frame_range,
@@ -269,12 +279,9 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
             &ens,
             RunState {
                 version: checkpoint::VERSION,
-                state_file: String::new(),
+                state: Default::default(),
                 t: ens.t,
-                t_bits: ens.t.to_bits(),
-                steps: ens.steps,
-                interval: ens.interval,
-                cfl: checkpoint::cfl_bits(&ens.cfl),
+                clock: checkpoint::Clock::of(&ens),
                 window: window.to_bits(),
                 frame_range_bits: frame_range.map(f64::to_bits),
                 torques_len,

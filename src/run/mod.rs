@@ -25,4 +25,5 @@ pub mod bench;
 pub mod checkpoint;
 pub mod cli;
 pub mod outputs;
+pub mod provenance;
 pub mod summary;
