@@ -15,4 +15,5 @@ pub mod interference;
 pub mod output;
 pub mod planets;
 pub mod run;
+pub mod slurm;
 pub mod theory;

@@ -61,15 +61,40 @@ pub struct ScanArgs {
     /// Most members per ensemble (each scan point is two: pair and B alone).
     #[arg(long, default_value_t = 8)]
     pub batch: usize,
-    /// Output folder (created; must be new or empty).
-    #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    /// Output folder (created; must be new or empty unless --resume or --task).
+    #[arg(long, value_name = "DIR", required_unless_present = "collect")]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub resume: ResumeArgs,
+    /// Prepare the scan in --out as a Slurm job array (one task per ensemble batch)
+    /// plus a collect job that runs when every task succeeded, and submit both.
+    #[arg(long, conflicts_with_all = ["resume", "task", "collect"])]
+    pub slurm: bool,
+    /// With --slurm: at most M array tasks at once (`--array=0-N%M`).
+    #[arg(long, value_name = "M", requires = "slurm")]
+    pub array_max: Option<usize>,
+    /// With --slurm: one more `#SBATCH` option for both jobs (repeat:
+    /// --sbatch-arg=--partition=gpu --sbatch-arg=--gres=gpu:1).
+    #[arg(long, value_name = "ARG", requires = "slurm", allow_hyphen_values = true)]
+    pub sbatch_arg: Vec<String>,
+    /// With --slurm: write the point folders and job scripts and print the sbatch
+    /// commands instead of running them.
+    #[arg(long, requires = "slurm")]
+    pub dry_run: bool,
+    /// Run batch K of the scan prepared in --out (what array task K runs): resumes
+    /// from its checkpoint, or does nothing when it is done.
+    #[arg(long, value_name = "K", conflicts_with_all = ["resume", "collect"])]
+    pub task: Option<usize>,
+    /// Assemble the outputs of the scan in DIR from its finished batches (what the
+    /// collect job runs); names the points that are missing.
+    #[arg(long, value_name = "DIR", conflicts_with = "out")]
+    pub collect: Option<PathBuf>,
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
 }
 
-fn prepare_out(dir: &Path) -> Result<()> {
+pub(crate) fn prepare_out(dir: &Path) -> Result<()> {
     if dir.join("config.toml").is_file() && dir.join(provenance::FILE).is_file() {
         return Err(Error::Input(format!(
             "--out {} already holds a lindblad run; continue it with --resume, or choose another folder",
@@ -91,11 +116,11 @@ fn prepare_out(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-fn mkdir(d: &Path) -> Result<()> {
+pub(crate) fn mkdir(d: &Path) -> Result<()> {
     std::fs::create_dir_all(d).map_err(|e| Error::Run(format!("create {}: {e}", d.display())))
 }
 
-fn progress_printer(tag: &'static str, quiet: bool) -> impl FnMut(u64, u64) {
+pub(crate) fn progress_printer(tag: &'static str, quiet: bool) -> impl FnMut(u64, u64) {
     let start = Instant::now();
     move |done, total| {
         if !quiet {
@@ -135,7 +160,7 @@ impl Comparison {
     }
 }
 
-fn compare(run: &EnsembleRun, pair: usize, single: usize, r: &Roles) -> Result<Comparison> {
+pub(crate) fn compare(run: &EnsembleRun, pair: usize, single: usize, r: &Roles) -> Result<Comparison> {
     let kb = body_index(&run.ens, pair, &r.b)?;
     let ka = body_index(&run.ens, pair, &r.a)?;
     let kbs = body_index(&run.ens, single, &r.b)?;
@@ -492,7 +517,7 @@ fn stats_json(s: &WindowStats) -> Value {
 }
 
 /// Keys written with the placeholders B and A get the planets' names.
-fn rename_keys(v: Value, r: &Roles) -> Value {
+pub(crate) fn rename_keys(v: Value, r: &Roles) -> Value {
     let Value::Object(m) = v else { return v };
     let mut out = serde_json::Map::new();
     for (k, x) in m {
@@ -674,317 +699,7 @@ fn interference_frames(dir: &Path, ens: &Ensemble, cfg: &Config, r: &Roles) -> R
     Ok(())
 }
 
-// ---------------------------------------------------------------- scan
-
-/// One scan point: its label, the varied value (or Q), and the pair configuration.
-struct Point {
-    label: String,
-    value: Value,
-    q: f64,
-    pair: Config,
-}
-
-fn parse_values(spec: &str) -> Result<Vec<String>> {
-    let parts: Vec<&str> = spec.split(':').collect();
-    if parts.len() == 3 {
-        let bad = || {
-            Error::Input(format!(
-                "--vary …={spec}: FROM:TO:N needs two numbers and N ≥ 2"
-            ))
-        };
-        let a: f64 = parts[0].trim().parse().map_err(|_| bad())?;
-        let b: f64 = parts[1].trim().parse().map_err(|_| bad())?;
-        let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
-        if n < 2 {
-            return Err(bad());
-        }
-        return Ok((0..n)
-            .map(|k| format!("{}", a + (b - a) * k as f64 / (n - 1) as f64))
-            .collect());
-    }
-    let v: Vec<String> = spec.split(',').map(|s| s.trim().to_string()).collect();
-    if v.iter().any(|s| s.is_empty()) {
-        return Err(Error::Input(format!("--vary: empty value in `{spec}`")));
-    }
-    Ok(v)
-}
-
-fn points(a: &ScanArgs) -> Result<(Vec<Point>, Option<String>)> {
-    match (&a.vary, a.q_points) {
-        (Some(spec), None) => {
-            let (key, vals) = spec.split_once('=').ok_or_else(|| {
-                Error::Input(format!(
-                    "--vary `{spec}`: expected KEY=V1,V2,… or KEY=FROM:TO:N"
-                ))
-            })?;
-            let mut out = Vec::new();
-            for v in parse_values(vals)? {
-                let mut c = a.config.clone();
-                c.set.push(format!("{key}={v}"));
-                let pair = c.resolve()?;
-                let q = roles(&pair)?.q;
-                let value = v
-                    .parse::<f64>()
-                    .map(Value::from)
-                    .unwrap_or_else(|_| Value::from(v.clone()));
-                out.push(Point {
-                    label: format!("{key}={v}"),
-                    value,
-                    q,
-                    pair,
-                });
-            }
-            Ok((out, Some(key.to_string())))
-        }
-        (None, Some(n)) => {
-            if n < 3 {
-                return Err(Error::field(
-                    "--q-points",
-                    n,
-                    "at least 3 (the n = 1 projection needs three angles)",
-                ));
-            }
-            let base = a.config.resolve()?;
-            let r = roles(&base)?;
-            let mut out = Vec::new();
-            for q in q_points(n) {
-                out.push(Point {
-                    label: format!("Q={q:.6}"),
-                    value: Value::from(q),
-                    q,
-                    pair: at_q(&base, &r, q)?,
-                });
-            }
-            Ok((out, None))
-        }
-        _ => Err(Error::Input(
-            "scan: give exactly one of --vary KEY=… and --q-points N".into(),
-        )),
-    }
-}
-
-/// Points per ensemble: `--batch` members, and what the device's largest storage
-/// binding holds (5 conservative fields per member).
-fn points_per_batch(gpu: &Gpu, cfg: &Config, batch: usize) -> usize {
-    let cells = cfg.grid.nr as u64 * cfg.grid.nphi as u64;
-    let real = match cfg.numerics.precision {
-        crate::config::Precision::F32 => 4,
-        crate::config::Precision::F64 => 8,
-    };
-    let limit = gpu.device.limits().max_storage_buffer_binding_size;
-    let fit = (limit / (5 * cells * real)).max(2) as usize;
-    (batch.min(fit) / 2).max(1)
-}
 
 pub fn run_scan(a: &ScanArgs) -> Result<()> {
-    let dir = a.out.clone();
-    if a.batch < 2 {
-        return Err(Error::field(
-            "--batch",
-            a.batch,
-            "at least 2 (a pair and its single run share an ensemble)",
-        ));
-    }
-    let (pts, key) = points(a)?;
-    prepare_out(&dir)?;
-    let r0 = roles(&pts[0].pair)?;
-    let gpu = Arc::new(Gpu::new(a.gpu)?);
-    let per = points_per_batch(&gpu, &pts[0].pair, a.batch);
-    mkdir(&dir)?;
-    write_atomic(
-        &dir.join("config.toml"),
-        pts[0].pair.to_toml_string().as_bytes(),
-    )?;
-    let start = Instant::now();
-    let mut rows: Vec<(usize, Roles, Comparison)> = Vec::new();
-    let nb = pts.len().div_ceil(per);
-    for (bi, chunk) in pts.chunks(per).enumerate() {
-        let mut members = Vec::new();
-        let mut rs = Vec::new();
-        for p in chunk {
-            let r = roles(&p.pair)?;
-            members.push(p.pair.clone());
-            members.push(single_inner(&p.pair, &r)?);
-            rs.push(r);
-        }
-        if !a.quiet {
-            eprintln!(
-                "lindblad scan: batch {}/{nb}: {} members",
-                bi + 1,
-                members.len()
-            );
-        }
-        let run = run_ensemble(gpu.clone(), members, &mut progress_printer("scan", a.quiet))?;
-        for (k, r) in rs.into_iter().enumerate() {
-            let c = compare(&run, 2 * k, 2 * k + 1, &r)?;
-            rows.push((bi * per + k, r, c));
-        }
-    }
-    let wall = start.elapsed().as_secs_f64();
-
-    // Table.
-    let mut s = String::from(
-        "label,value,Q,torque_B_pair,torque_B_single,interference_B,torque_A_pair,power_B_pair,power_B_single,power_interference_B,power_A_pair\n",
-    );
-    for (i, _, c) in &rows {
-        let p = &pts[*i];
-        s.push_str(&format!(
-            "{},{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
-            p.label,
-            p.value,
-            p.q,
-            c.torque_b_pair,
-            c.torque_b_single,
-            c.interference_b(),
-            c.torque_a_pair,
-            c.power_b_pair,
-            c.power_b_single,
-            c.power_b_pair - c.power_b_single,
-            c.power_a_pair
-        ));
-    }
-    write_atomic(&dir.join("scan.csv"), s.as_bytes())?;
-
-    let tau: Vec<f64> = rows.iter().map(|x| x.2.interference_b()).collect();
-    let single: Vec<f64> = rows.iter().map(|x| x.2.torque_b_single).collect();
-    let mut summary = json!({
-        "status": "finished",
-        "adapter": gpu.info.name,
-        "vary": key,
-        "points": rows.iter().map(|(i, r, c)| json!({
-            "label": pts[*i].label,
-            "value": pts[*i].value,
-            "resonant_angle_Q": r.q,
-            "torque_B_pair": c.torque_b_pair,
-            "torque_B_single": c.torque_b_single,
-            "interference_B": c.interference_b(),
-            "torque_A_pair": c.torque_a_pair,
-            "power_B_pair": c.power_b_pair,
-            "power_B_single": c.power_b_single,
-            "power_interference_B": c.power_b_pair - c.power_b_single,
-            "power_A_pair": c.power_a_pair,
-        })).collect::<Vec<_>>(),
-        "names": {"B": r0.b, "A": r0.a},
-        "m": r0.m,
-        "ilr_A_radius": r0.ilr_a,
-        "grid": [pts[0].pair.grid.nr, pts[0].pair.grid.nphi],
-        "window_requested": pts[0].pair.window_orbits(),
-        "points_per_batch": per,
-        "members": 2 * rows.len(),
-        "wall_seconds": wall,
-        "units": "torque and power per unit planet mass, by the disc, code units; Q in rad",
-    });
-    let mut panels = Vec::new();
-    if a.q_points.is_some() {
-        let qs: Vec<f64> = rows.iter().map(|x| pts[x.0].q).collect();
-        let (pa, pb, amp, ph) = project_n1(&qs, &tau);
-        let mean_s = single.iter().sum::<f64>() / single.len() as f64;
-        let sd = (single.iter().map(|x| (x - mean_s).powi(2)).sum::<f64>()
-            / (single.len() - 1).max(1) as f64)
-            .sqrt();
-        let spread = single.iter().cloned().fold(f64::MIN, f64::max)
-            - single.iter().cloned().fold(f64::MAX, f64::min);
-        let theory = theory_curve(&pts[0].pair, r0.m);
-        if let Value::Object(m) = &mut summary {
-            m.insert(
-                "projection_n1".into(),
-                json!({"A_sin": pa, "B_cos": pb, "amplitude": amp, "phase": ph,
-                       "convention": "tau_int(Q) ~ A sin Q + B cos Q = amplitude cos(Q - phase)"}),
-            );
-            m.insert(
-                "noise_floor".into(),
-                json!({"single_B_sd": sd, "single_B_spread": spread, "single_B_mean": mean_s,
-                       "note": "B alone at different Q is the same physics rotated: its spread is the noise floor of tau_int"}),
-            );
-            m.insert(
-                "theory_softened_per_mass".into(),
-                match theory {
-                    Some((amp, ph)) => json!({"amplitude": amp, "phase": ph}),
-                    None => Value::Null,
-                },
-            );
-        }
-        let fine: Vec<f64> = (0..=200).map(|k| 2.0 * PI * k as f64 / 200.0).collect();
-        let mut series = vec![
-            Series::points(
-                "τ_int simulated",
-                qs.iter().cloned().zip(tau.iter().cloned()).collect(),
-            ),
-            Series::dashed(
-                "n = 1 projection",
-                fine.iter().map(|&q| (q, amp * (q - ph).cos())).collect(),
-            ),
-        ];
-        if let Some((ta, tp)) = theory {
-            series.push(Series::line(
-                "linear theory (softened, per unit mass)",
-                fine.iter().map(|&q| (q, ta * (q - tp).cos())).collect(),
-            ));
-        }
-        panels.push(Panel {
-            title: format!(
-                "interference torque on {} vs Q (noise floor sd {:.2e})",
-                r0.b, sd
-            ),
-            x_label: "Q (rad)".into(),
-            y_label: "τ_int per unit mass".into(),
-            series,
-            hlines: vec![(0.0, String::new())],
-            ..Default::default()
-        });
-    } else {
-        let xs: Vec<Option<f64>> = rows.iter().map(|x| pts[x.0].value.as_f64()).collect();
-        if xs.iter().all(|x| x.is_some()) {
-            panels.push(Panel {
-                title: format!("interference torque on {}", r0.b),
-                x_label: key.clone().unwrap_or_default(),
-                y_label: "τ_int per unit mass".into(),
-                series: vec![Series::points(
-                    "τ_int",
-                    xs.iter()
-                        .map(|x| x.unwrap())
-                        .zip(tau.iter().cloned())
-                        .collect(),
-                )],
-                hlines: vec![(0.0, String::new())],
-                ..Default::default()
-            });
-        }
-    }
-    let summary = rename_keys_deep(summary, &r0);
-    write_json_atomic(&dir.join("summary.json"), &summary)?;
-    if !panels.is_empty() {
-        save_panels(&dir.join("tau_int.png"), &panels, 1, (900, 600))?;
-    }
-    if !a.quiet {
-        eprintln!("lindblad scan: {} points in {wall:.1} s", rows.len());
-    }
-    Ok(())
-}
-
-fn rename_keys_deep(v: Value, r: &Roles) -> Value {
-    match v {
-        Value::Object(_) => {
-            let Value::Object(m) = rename_keys(v, r) else {
-                unreachable!()
-            };
-            Value::Object(
-                m.into_iter()
-                    .map(|(k, x)| (k, rename_keys_deep(x, r)))
-                    .collect(),
-            )
-        }
-        Value::Array(a) => Value::Array(a.into_iter().map(|x| rename_keys_deep(x, r)).collect()),
-        v => v,
-    }
-}
-
-/// The softened-scheme linear theory τ_int(Q) per unit mass of B: (amplitude, phase)
-/// of T = amplitude cos(Q − phase); `None` where the theory does not apply.
-pub fn theory_curve(cfg: &Config, m: u32) -> Option<(f64, f64)> {
-    let (sys, _, _) = crate::theory::cli::system_from_config(cfg, Some(m)).ok()?;
-    let z = crate::theory::softened::softened_torque(&sys, 1201).t_b;
-    let z = z.scale(1.0 / sys.b.mu);
-    let amp = (z.re * z.re + z.im * z.im).sqrt();
-    amp.is_finite().then(|| (amp, wrap(z.im.atan2(z.re))))
+    super::scan::run(a)
 }

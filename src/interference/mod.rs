@@ -16,6 +16,7 @@
 
 pub mod cli;
 pub mod resume;
+pub mod scan;
 
 use crate::config::{Config, Passive, Planet, ORBIT};
 use crate::error::{Error, Result};
