@@ -75,7 +75,12 @@ pub struct ScanArgs {
     pub array_max: Option<usize>,
     /// With --slurm: one more `#SBATCH` option for both jobs (repeat:
     /// --sbatch-arg=--partition=gpu --sbatch-arg=--gres=gpu:1).
-    #[arg(long, value_name = "ARG", requires = "slurm", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "ARG",
+        requires = "slurm",
+        allow_hyphen_values = true
+    )]
     pub sbatch_arg: Vec<String>,
     /// With --slurm: write the point folders and job scripts and print the sbatch
     /// commands instead of running them.
@@ -160,7 +165,12 @@ impl Comparison {
     }
 }
 
-pub(crate) fn compare(run: &EnsembleRun, pair: usize, single: usize, r: &Roles) -> Result<Comparison> {
+pub(crate) fn compare(
+    run: &EnsembleRun,
+    pair: usize,
+    single: usize,
+    r: &Roles,
+) -> Result<Comparison> {
     let kb = body_index(&run.ens, pair, &r.b)?;
     let ka = body_index(&run.ens, pair, &r.a)?;
     let kbs = body_index(&run.ens, single, &r.b)?;
@@ -272,7 +282,10 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
     if a.resume.resume {
         if finished(&dir) {
             if !a.quiet {
-                eprintln!("lindblad interference: {} is already finished", dir.display());
+                eprintln!(
+                    "lindblad interference: {} is already finished",
+                    dir.display()
+                );
             }
             return Ok(());
         }
@@ -698,7 +711,6 @@ fn interference_frames(dir: &Path, ens: &Ensemble, cfg: &Config, r: &Roles) -> R
     }
     Ok(())
 }
-
 
 pub fn run_scan(a: &ScanArgs) -> Result<()> {
     super::scan::run(a)

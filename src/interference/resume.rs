@@ -73,7 +73,7 @@ impl StopAfter {
 
 pub enum Outcome {
     /// The run reached its end; wall seconds over all invocations.
-    Finished(EnsembleRun, f64),
+    Finished(Box<EnsembleRun>, f64),
     /// Stopped after the checkpoints `StopAfter` allowed.
     Stopped,
 }
@@ -345,11 +345,11 @@ pub fn run_checkpointed(
     }
     let wall = wall0 + start.elapsed().as_secs_f64();
     Ok(Outcome::Finished(
-        EnsembleRun {
+        Box::new(EnsembleRun {
             ens,
             windows,
             samples,
-        },
+        }),
         wall,
     ))
 }

@@ -16,8 +16,8 @@
 //! (members of one ensemble share dt, so the batching is part of the result).
 
 use super::cli::{
-    compare, finished, mkdir, prepare_out, progress_printer, rename_keys, resume_config, Comparison,
-    ScanArgs,
+    compare, finished, mkdir, prepare_out, progress_printer, rename_keys, resume_config,
+    Comparison, ScanArgs,
 };
 use super::resume::{has_checkpoint, run_checkpointed, Outcome, StopAfter};
 use super::*;
@@ -256,7 +256,13 @@ pub fn read_plan(dir: &Path) -> Result<Plan> {
 }
 
 /// Write the scan folder: configuration, plan, provenance, one folder per batch.
-fn prepare(dir: &Path, a: &ScanArgs, pts: &[Point], key: Option<String>, gpu: &Gpu) -> Result<Plan> {
+fn prepare(
+    dir: &Path,
+    a: &ScanArgs,
+    pts: &[Point],
+    key: Option<String>,
+    gpu: &Gpu,
+) -> Result<Plan> {
     let per = points_per_batch(gpu, &pts[0].pair, a.batch);
     let plan = Plan {
         version: PLAN_VERSION,
@@ -288,7 +294,10 @@ fn prepare(dir: &Path, a: &ScanArgs, pts: &[Point], key: Option<String>, gpu: &G
         mkdir(&b.join("members"))?;
         for (j, &i) in plan.in_batch(k).iter().enumerate() {
             let r = roles(&pts[i].pair)?;
-            for (m, c) in [(2 * j, pts[i].pair.clone()), (2 * j + 1, single_inner(&pts[i].pair, &r)?)] {
+            for (m, c) in [
+                (2 * j, pts[i].pair.clone()),
+                (2 * j + 1, single_inner(&pts[i].pair, &r)?),
+            ] {
                 write_atomic(
                     &b.join("members").join(member_file(m)),
                     c.to_toml_string().as_bytes(),
@@ -698,7 +707,11 @@ pub fn collect(dir: &Path, quiet: bool) -> Result<()> {
                 y_label: "τ_int per unit mass".into(),
                 series: vec![Series::points(
                     "τ_int",
-                    xs.iter().flatten().cloned().zip(tau.iter().cloned()).collect(),
+                    xs.iter()
+                        .flatten()
+                        .cloned()
+                        .zip(tau.iter().cloned())
+                        .collect(),
                 )],
                 hlines: vec![(0.0, String::new())],
                 ..Default::default()

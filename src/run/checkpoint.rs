@@ -290,7 +290,7 @@ mod tests {
         let d = test_dir("ckjson");
         let p = d.join("x.json");
         // Floats whose shortest text is long: a lossy float parser would break the sum.
-        for a in [0.1 + 0.2, 1.0 / 3.0, 2.0f64.sqrt() * 1e-300, 6.283185307179586] {
+        for a in [0.1 + 0.2, 1.0 / 3.0, 2.0f64.sqrt() * 1e-300, 1e-310] {
             let x = X { a, ..sample() };
             write_checked_json(&p, &x).unwrap();
             let y: X = read_checked_json(&p).unwrap().unwrap();

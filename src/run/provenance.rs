@@ -44,7 +44,10 @@ impl Identity {
     }
 
     fn device(&self) -> String {
-        format!("{} ({}, driver {})", self.adapter, self.backend, self.driver)
+        format!(
+            "{} ({}, driver {})",
+            self.adapter, self.backend, self.driver
+        )
     }
 }
 
@@ -96,9 +99,12 @@ pub fn read(dir: &Path) -> Result<Option<Provenance>> {
     }
     let text = std::fs::read_to_string(&path)
         .map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
-    serde_json::from_str(&text)
-        .map(Some)
-        .map_err(|e| Error::Input(format!("{}: not a lindblad provenance file: {e}", path.display())))
+    serde_json::from_str(&text).map(Some).map_err(|e| {
+        Error::Input(format!(
+            "{}: not a lindblad provenance file: {e}",
+            path.display()
+        ))
+    })
 }
 
 /// Refuse to continue `dir` with another binary or adapter unless `force`.

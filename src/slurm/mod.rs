@@ -103,7 +103,9 @@ pub fn array_script(job: &Job) -> String {
         s.find("#SBATCH --chdir").expect("header has --chdir"),
         &format!("#SBATCH --array={range}\n"),
     );
-    s.push_str("# One ensemble batch of the scan; idempotent (resumes, or does nothing when done).\n");
+    s.push_str(
+        "# One ensemble batch of the scan; idempotent (resumes, or does nothing when done).\n",
+    );
     s.push_str("set -euo pipefail\n");
     s.push_str(&format!("exec {}\n", shell_line(&job.task_command)));
     s
@@ -135,9 +137,10 @@ pub fn parse_job_id(stdout: &str) -> Option<String> {
 }
 
 fn sbatch(args: &[String]) -> Result<String> {
-    let out = Command::new("sbatch").args(args).output().map_err(|e| {
-        Error::Run(format!("sbatch {}: {e}; {INSTALL_HINT}", shell_line(args)))
-    })?;
+    let out = Command::new("sbatch")
+        .args(args)
+        .output()
+        .map_err(|e| Error::Run(format!("sbatch {}: {e}; {INSTALL_HINT}", shell_line(args))))?;
     let stdout = String::from_utf8_lossy(&out.stdout);
     if !out.status.success() {
         return Err(Error::Run(format!(
@@ -236,7 +239,10 @@ mod tests {
         assert_eq!(shell_word("/a b/c"), "'/a b/c'");
         assert_eq!(shell_word("it's"), "'it'\\''s'");
         assert_eq!(shell_word(""), "''");
-        assert_eq!(shell_word("$SLURM_ARRAY_TASK_ID"), "\"$SLURM_ARRAY_TASK_ID\"");
+        assert_eq!(
+            shell_word("$SLURM_ARRAY_TASK_ID"),
+            "\"$SLURM_ARRAY_TASK_ID\""
+        );
         assert_eq!(shell_word("$(rm -rf /)"), "'$(rm -rf /)'");
     }
 
@@ -253,7 +259,9 @@ mod tests {
             "#SBATCH --gres=gpu:1\n",
             "#SBATCH --output=/s/scan/slurm/logs/batch_%a.out\n",
         ] {
-            let at = s.find(want).unwrap_or_else(|| panic!("no {want:?} in\n{s}"));
+            let at = s
+                .find(want)
+                .unwrap_or_else(|| panic!("no {want:?} in\n{s}"));
             assert!(at < first_cmd, "{want:?} after the first command");
         }
         assert!(s.contains(
