@@ -80,7 +80,8 @@ fn outputs(dir: &Path) -> Vec<PathBuf> {
             }
             if p.is_dir() {
                 walk(root, &p, out);
-            } else if !["summary.json", "provenance.json"].contains(&name.as_str())
+            } else if name != "summary.json"
+                && !name.ends_with("provenance.json")
                 && !name.ends_with("command")
             {
                 out.push(rel);
@@ -525,9 +526,29 @@ fn a_resume_with_another_binary_or_adapter_is_refused_unless_forced() {
     q["adapter"] = "Some Other GPU".into();
     std::fs::write(&spf, serde_json::to_string_pretty(&q).unwrap()).unwrap();
     input_error(&resume("scan", &sd, &[]), &["Some Other GPU", "--force"]);
+    // A task checks the binary against the scan (prepared where it was submitted,
+    // maybe without the nodes' GPU) and the adapter against its batch's own record.
+    ok(&lindblad(&[
+        "scan",
+        "--task",
+        "1",
+        "--quiet",
+        "--out",
+        s(&sd),
+    ]));
+    let bpf = sd.join("batches/000/provenance.json");
+    let mut b: Value = serde_json::from_str(&std::fs::read_to_string(&bpf).unwrap()).unwrap();
+    b["adapter"] = "Yet Another GPU".into();
+    std::fs::write(&bpf, serde_json::to_string_pretty(&b).unwrap()).unwrap();
     input_error(
-        &lindblad(&["scan", "--task", "1", "--out", s(&sd)]),
-        &["Some Other GPU", "--force"],
+        &lindblad(&["scan", "--task", "0", "--out", s(&sd)]),
+        &["Yet Another GPU", "--force"],
+    );
+    q["lindblad_version"] = "0.0.1".into();
+    std::fs::write(&spf, serde_json::to_string_pretty(&q).unwrap()).unwrap();
+    input_error(
+        &lindblad(&["scan", "--task", "2", "--out", s(&sd)]),
+        &["lindblad 0.0.1", "--force"],
     );
     // --force continues and says so.
     ok(&resume("interference", &dir, &["--force"]));

@@ -338,6 +338,7 @@ fn run_batch(
     k: usize,
     gpu: &Arc<Gpu>,
     stop: &mut StopAfter,
+    force: bool,
     quiet: bool,
 ) -> Result<TaskOutcome> {
     if read_result(dir, k)?.is_some() {
@@ -351,6 +352,13 @@ fn run_batch(
         .map(|&i| roles(&members[2 * (i - idx[0])]))
         .collect::<Result<Vec<_>>>()?;
     let ckpt = b.join("checkpoint");
+    // The batch's own record: its checkpoint continues only on the adapter it began on.
+    if has_checkpoint(&ckpt) {
+        provenance::check(&b, gpu, force)?;
+        provenance::record_resume(&b, gpu)?;
+    } else {
+        provenance::write_new(&b, gpu)?;
+    }
     if !quiet {
         eprintln!(
             "lindblad scan: batch {}/{}: {} members{}",
@@ -479,7 +487,7 @@ fn run_local(dir: &Path, plan: &Plan, gpu: &Arc<Gpu>, a: &ScanArgs) -> Result<()
     for k in 0..plan.batches {
         let stopped = stop.exhausted() && read_result(dir, k)?.is_none()
             || matches!(
-                run_batch(dir, plan, k, gpu, &mut stop, a.quiet)?,
+                run_batch(dir, plan, k, gpu, &mut stop, a.resume.force, a.quiet)?,
                 TaskOutcome::Stopped
             );
         if stopped {
@@ -506,9 +514,9 @@ fn task(dir: &Path, k: usize, a: &ScanArgs) -> Result<()> {
         ));
     }
     let gpu = Arc::new(Gpu::new(a.gpu)?);
-    provenance::check(dir, &gpu, a.resume.force)?;
+    provenance::check_only(dir, &gpu, a.resume.force, provenance::Same::Binary)?;
     let mut stop = StopAfter(a.resume.stop_after_outputs);
-    match run_batch(dir, &plan, k, &gpu, &mut stop, a.quiet)? {
+    match run_batch(dir, &plan, k, &gpu, &mut stop, a.resume.force, a.quiet)? {
         TaskOutcome::AlreadyDone if !a.quiet => {
             eprintln!("lindblad scan: batch {k} is already done")
         }
@@ -574,6 +582,13 @@ pub fn collect(dir: &Path, quiet: bool) -> Result<()> {
             names.join("; "),
             dir.display()
         )));
+    }
+    if adapters.len() > 1 && !quiet {
+        eprintln!(
+            "lindblad scan: note: the batches ran on different adapters ({}); points from \
+             different adapters differ at round-off",
+            adapters.join(", ")
+        );
     }
     let rows: Vec<(usize, Roles, Comparison)> = rows
         .into_iter()

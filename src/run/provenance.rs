@@ -107,9 +107,22 @@ pub fn read(dir: &Path) -> Result<Option<Provenance>> {
     })
 }
 
+/// What a resume must share with the run it continues.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Same {
+    BinaryAndAdapter,
+    /// A Slurm scan is prepared where it is submitted, often not on the nodes that
+    /// run it: its batches check the adapter against their own record instead.
+    Binary,
+}
+
 /// Refuse to continue `dir` with another binary or adapter unless `force`.
 /// A folder without provenance (written before it was recorded) is continued.
 pub fn check(dir: &Path, gpu: &Gpu, force: bool) -> Result<()> {
+    check_only(dir, gpu, force, Same::BinaryAndAdapter)
+}
+
+pub fn check_only(dir: &Path, gpu: &Gpu, force: bool, same: Same) -> Result<()> {
     let Some(p) = read(dir)? else {
         return Ok(());
     };
@@ -122,7 +135,7 @@ pub fn check(dir: &Path, gpu: &Gpu, force: bool) -> Result<()> {
             now.binary()
         ));
     }
-    if p.identity.device() != now.device() {
+    if same == Same::BinaryAndAdapter && p.identity.device() != now.device() {
         diffs.push(format!(
             "it was started on {} and this is {}",
             p.identity.device(),
