@@ -4,7 +4,7 @@
 use super::*;
 use crate::config::ConfigArgs;
 use crate::gpu::GpuArgs;
-use crate::output::atomic::{write_atomic, write_json_atomic};
+use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::frames::{auto_range, write_frames, Frame, Marker};
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::outputs::perturbation_of;
@@ -100,7 +100,7 @@ pub struct ScanArgs {
 }
 
 pub(crate) fn prepare_out(dir: &Path) -> Result<()> {
-    if dir.join("config.toml").is_file() && dir.join(provenance::FILE).is_file() {
+    if dir.join("config.toml").is_file() {
         return Err(Error::Input(format!(
             "--out {} already holds a lindblad run; continue it with --resume, or choose another folder",
             dir.display()
@@ -245,7 +245,8 @@ pub(crate) fn resume_config(cmd: &str, dir: &Path, c: &ConfigArgs) -> Result<Con
     let p = dir.join("config.toml");
     if !p.is_file() {
         return Err(Error::Input(format!(
-            "--resume: {} holds no lindblad {cmd} (no config.toml)",
+            "--resume: {} holds no lindblad {cmd} (no config.toml); if one was started there \
+             and stopped before it wrote anything, start it again with the command that started it",
             dir.display()
         )));
     }
@@ -292,16 +293,17 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         provenance::check(&dir, &gpu, a.resume.force)?;
         provenance::record_resume(&dir, &gpu)?;
     } else {
-        mkdir(&dir)?;
-        mkdir(&dir.join("members"))?;
-        write_atomic(&dir.join("config.toml"), cfg.to_toml_string().as_bytes())?;
-        for (n, c) in names.iter().zip(&members) {
-            write_atomic(
-                &dir.join("members").join(format!("{n}.toml")),
-                c.to_toml_string().as_bytes(),
-            )?;
-        }
-        provenance::write_new(&dir, &gpu)?;
+        create_dir_atomic(&dir, |d| {
+            mkdir(&d.join("members"))?;
+            write_atomic(&d.join("config.toml"), cfg.to_toml_string().as_bytes())?;
+            for (n, c) in names.iter().zip(&members) {
+                write_atomic(
+                    &d.join("members").join(format!("{n}.toml")),
+                    c.to_toml_string().as_bytes(),
+                )?;
+            }
+            provenance::write_new(d, &gpu)
+        })?;
     }
     let mut stop = StopAfter(a.resume.stop_after_outputs);
     let outcome = run_checkpointed(

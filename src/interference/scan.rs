@@ -21,7 +21,7 @@ use super::cli::{
 };
 use super::resume::{has_checkpoint, run_checkpointed, Outcome, StopAfter};
 use super::*;
-use crate::output::atomic::{write_atomic, write_json_atomic};
+use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::checkpoint::{read_checked_json, write_checked_json};
 use crate::run::provenance;
@@ -282,35 +282,36 @@ fn prepare(
             .collect(),
         gpu_flags: gpu_flags(&a.gpu),
     };
-    mkdir(dir)?;
-    write_atomic(
-        &dir.join("config.toml"),
-        pts[0].pair.to_toml_string().as_bytes(),
-    )?;
     let exe = std::env::current_exe()
         .map_err(|e| Error::Run(format!("where is this lindblad binary: {e}")))?;
-    for k in 0..plan.batches {
-        let b = batch_dir(dir, k);
-        mkdir(&b.join("members"))?;
-        for (j, &i) in plan.in_batch(k).iter().enumerate() {
-            let r = roles(&pts[i].pair)?;
-            for (m, c) in [
-                (2 * j, pts[i].pair.clone()),
-                (2 * j + 1, single_inner(&pts[i].pair, &r)?),
-            ] {
-                write_atomic(
-                    &b.join("members").join(member_file(m)),
-                    c.to_toml_string().as_bytes(),
-                )?;
+    let abs = std::path::absolute(dir)
+        .map_err(|e| Error::Run(format!("--out {}: {e}", dir.display())))?;
+    create_dir_atomic(dir, |d| {
+        write_atomic(
+            &d.join("config.toml"),
+            pts[0].pair.to_toml_string().as_bytes(),
+        )?;
+        for k in 0..plan.batches {
+            let b = batch_dir(d, k);
+            mkdir(&b.join("members"))?;
+            for (j, &i) in plan.in_batch(k).iter().enumerate() {
+                let r = roles(&pts[i].pair)?;
+                let single = single_inner(&pts[i].pair, &r)?;
+                for (m, c) in [(2 * j, &pts[i].pair), (2 * j + 1, &single)] {
+                    write_atomic(
+                        &b.join("members").join(member_file(m)),
+                        c.to_toml_string().as_bytes(),
+                    )?;
+                }
             }
+            // The command names the scan's own folder, not this temporary one.
+            let cmd = slurm::shell_line(&task_command(&exe, &abs, &k.to_string(), &plan));
+            write_atomic(&b.join("command"), format!("{cmd}\n").as_bytes())?;
         }
-        let cmd = slurm::shell_line(&task_command(&exe, dir, &k.to_string(), &plan));
-        write_atomic(&b.join("command"), format!("{cmd}\n").as_bytes())?;
-    }
-    let v = serde_json::to_value(&plan).map_err(|e| Error::Run(format!("{PLAN}: {e}")))?;
-    provenance::write_new(dir, gpu)?;
-    // The plan last: a folder with scan.json is complete.
-    write_json_atomic(&dir.join(PLAN), &v)?;
+        let v = serde_json::to_value(&plan).map_err(|e| Error::Run(format!("{PLAN}: {e}")))?;
+        write_json_atomic(&d.join(PLAN), &v)?;
+        provenance::write_new(d, gpu)
+    })?;
     Ok(plan)
 }
 

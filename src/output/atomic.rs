@@ -50,6 +50,26 @@ pub fn write_json_atomic(path: &Path, value: &serde_json::Value) -> Result<()> {
     write_atomic(path, s.as_bytes())
 }
 
+/// Create the folder `dir` whole or not at all: `fill` writes into a temporary
+/// sibling, which is then renamed to `dir` (absent or empty). A process killed
+/// while filling leaves no `dir`, only a stray `.NAME.new-PID-N` beside it, so
+/// the command that was starting can simply be run again.
+pub fn create_dir_atomic(dir: &Path, fill: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let tmp = tmp_path(dir)?.with_extension("new");
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp)
+        .map_err(|e| Error::Run(format!("create {}: {e}", tmp.display())))?;
+    if let Err(e) = fill(&tmp) {
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(e);
+    }
+    if let Err(e) = std::fs::rename(&tmp, dir) {
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(Error::Run(format!("rename into {}: {e}", dir.display())));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 pub(crate) fn test_dir(tag: &str) -> PathBuf {
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
@@ -93,6 +113,27 @@ mod tests {
         assert_eq!(back, v);
         assert_eq!(entries(&dir), vec!["m.json".to_string()]);
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_folder_appears_filled_or_not_at_all() {
+        let root = test_dir("atomic-dir");
+        let d = root.join("run");
+        create_dir_atomic(&d, |t| write_atomic(&t.join("a.txt"), b"x")).unwrap();
+        assert_eq!(std::fs::read(d.join("a.txt")).unwrap(), b"x");
+        // Into an empty folder too; a failing fill leaves nothing.
+        let e = root.join("empty");
+        std::fs::create_dir(&e).unwrap();
+        create_dir_atomic(&e, |t| write_atomic(&t.join("b.txt"), b"y")).unwrap();
+        assert!(e.join("b.txt").is_file());
+        let f = root.join("failed");
+        let r = create_dir_atomic(&f, |t| {
+            write_atomic(&t.join("c.txt"), b"z")?;
+            Err(Error::Run("no".into()))
+        });
+        assert!(r.is_err() && !f.exists());
+        assert_eq!(entries(&root), vec!["empty".to_string(), "run".to_string()]);
+        std::fs::remove_dir_all(&root).ok();
     }
 
     #[test]

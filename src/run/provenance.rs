@@ -158,7 +158,8 @@ pub fn check_only(dir: &Path, gpu: &Gpu, force: bool, same: Same) -> Result<()> 
 /// Append this invocation to `dir`'s provenance (after `check` passed).
 pub fn record_resume(dir: &Path, gpu: &Gpu) -> Result<()> {
     let Some(mut p) = read(dir)? else {
-        return Ok(());
+        // Killed before it was written: from now on the folder has one.
+        return write_new(dir, gpu);
     };
     let identity = Identity::of(gpu);
     let forced = identity != p.identity;
