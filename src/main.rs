@@ -29,7 +29,8 @@ enum Command {
     Adapters(lindblad::run::adapters::AdaptersArgs),
     /// Pair, B alone and A alone (+ passive on B's orbit) on one clock: τ_int (docs/interference.md).
     Interference(lindblad::interference::cli::InterferenceArgs),
-    /// τ_int over a scan (--vary KEY=… or --q-points N), as batched ensembles.
+    /// τ_int over a scan (--vary KEY=… or --q-points N), as batched ensembles; resumable,
+    /// or as a Slurm job array with --slurm (docs/long-runs.md).
     Scan(lindblad::interference::cli::ScanArgs),
     /// Linear-theory predictions of the interference torque (paper Sec. 2).
     Theory(lindblad::theory::cli::TheoryArgs),

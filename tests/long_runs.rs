@@ -544,6 +544,18 @@ fn a_resume_with_another_binary_or_adapter_is_refused_unless_forced() {
         &lindblad(&["scan", "--task", "0", "--out", s(&sd)]),
         &["Yet Another GPU", "--force"],
     );
+    ok(&lindblad(&[
+        "scan",
+        "--task",
+        "0",
+        "--force",
+        "--quiet",
+        "--out",
+        s(&sd),
+    ]));
+    assert!(sd.join("batches/000/result.json").is_file());
+    let b = json(&bpf);
+    assert_eq!(b["resumed"][0]["forced"], true, "{b}");
     q["lindblad_version"] = "0.0.1".into();
     std::fs::write(&spf, serde_json::to_string_pretty(&q).unwrap()).unwrap();
     input_error(

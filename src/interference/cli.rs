@@ -36,9 +36,9 @@ pub struct ResumeArgs {
     /// Continue the run in --out from its last checkpoint (configuration from DIR).
     #[arg(long)]
     pub resume: bool,
-    /// With --resume: continue even if the binary or the adapter differs from the one
-    /// that started the run (the result is then not bit-identical).
-    #[arg(long, requires = "resume")]
+    /// With --resume (or scan --task): continue even if the binary or the adapter
+    /// differs from the one that started the run (the result is then not bit-identical).
+    #[arg(long)]
     pub force: bool,
     /// Stop cleanly after N checkpoints (this invocation), as if killed after the
     /// N-th; `--resume` continues. For tests of resuming.
@@ -263,6 +263,12 @@ pub(crate) fn finished(dir: &Path) -> bool {
 
 pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
     let dir = a.out.clone();
+    if a.resume.force && !a.resume.resume {
+        return Err(Error::Input(
+            "--force only applies to --resume (continuing a run with another binary or adapter)"
+                .into(),
+        ));
+    }
     let cfg = if a.resume.resume {
         resume_config("interference", &dir, &a.config)?
     } else {

@@ -418,6 +418,13 @@ pub fn run(a: &ScanArgs) -> Result<()> {
         .out
         .clone()
         .ok_or_else(|| Error::Input("scan: give --out DIR (or --collect DIR)".into()))?;
+    if a.resume.force && !a.resume.resume && a.task.is_none() {
+        return Err(Error::Input(
+            "--force only applies to --resume and --task (continuing with another binary or \
+             adapter)"
+                .into(),
+        ));
+    }
     if let Some(k) = a.task {
         if crate::interference::cli::config_flags_given(&a.config) {
             return Err(Error::Input(
