@@ -6,6 +6,7 @@ use crate::config::ConfigArgs;
 use crate::gpu::GpuArgs;
 use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::frames::{auto_range, write_frames, Frame, Marker};
+use crate::output::lock::lock_folder;
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::outputs::perturbation_of;
 use crate::run::provenance;
@@ -311,6 +312,7 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
             provenance::write_new(d, &gpu)
         })?;
     }
+    let _lock = lock_folder(&dir)?;
     let mut stop = StopAfter(a.resume.stop_after_outputs);
     let outcome = run_checkpointed(
         gpu,

@@ -22,6 +22,7 @@ use super::cli::{
 use super::resume::{has_checkpoint, run_checkpointed, Outcome, StopAfter};
 use super::*;
 use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
+use crate::output::lock::lock_folder;
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::checkpoint::{read_checked_json, write_checked_json};
 use crate::run::provenance;
@@ -352,6 +353,11 @@ fn run_batch(
         .iter()
         .map(|&i| roles(&members[2 * (i - idx[0])]))
         .collect::<Result<Vec<_>>>()?;
+    let _lock = lock_folder(&b)?;
+    if read_result(dir, k)?.is_some() {
+        // Finished by another process while this one waited to start.
+        return Ok(TaskOutcome::AlreadyDone);
+    }
     let ckpt = b.join("checkpoint");
     // The batch's own record: its checkpoint continues only on the adapter it began on.
     if has_checkpoint(&ckpt) {

@@ -2,5 +2,6 @@
 pub mod atomic;
 pub mod colormap;
 pub mod frames;
+pub mod lock;
 pub mod npy;
 pub mod plot;

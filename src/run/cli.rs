@@ -156,6 +156,7 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
         std::fs::create_dir_all(d)
             .map_err(|e| Error::Run(format!("create {}: {e}", d.display())))?;
     }
+    let _lock = crate::output::lock::lock_folder(&dir)?;
     let names = outputs::body_names(&ens);
     let header = outputs::torques_header(&names);
     let nr = ens.radii.nr;
