@@ -224,18 +224,18 @@ fn kill_when(args: &[&str], marker: &Path) -> bool {
 #[test]
 fn kill_9_during_interference_and_scan_then_resume_gives_the_same_bytes() {
     let _g = gpu_lock();
-    // Long enough (2 orbits at 32×64, 20 checkpoints) that the kill lands mid-run.
+    // Long enough (1 orbit at 32×64, 20 checkpoints) that the kill lands mid-run.
     let long = [
         "--preset",
         "paper-2to1-small",
         "--grid",
         "32x64",
         "--orbits",
-        "2",
+        "1",
         "--window",
-        "1:2",
+        "0.5:1",
         "--set",
-        "run.output_every=0.1",
+        "run.output_every=0.05",
         "--set",
         "output.frame_size=200",
         "--quiet",
