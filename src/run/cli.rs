@@ -8,7 +8,7 @@ use crate::config::{Config, ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::{Gpu, GpuArgs};
 use crate::hydro::Ensemble;
-use crate::output::atomic::{write_atomic, write_json_atomic};
+use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -148,10 +148,21 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
     }
     let mut ens = Ensemble::new(gpu.clone(), vec![cfg.clone()])?;
 
-    // 2. The folder.
+    // 2. The folder. A new one appears whole (a kill before it is complete leaves no
+    // folder, so the same command can be run again).
     let snaps = dir.join("snapshots");
     let frames = dir.join("frames");
     let ckpt = dir.join("checkpoint");
+    if !a.resume {
+        create_dir_atomic(&dir, |d| {
+            for s in ["snapshots", "frames", "checkpoint"] {
+                std::fs::create_dir_all(d.join(s))
+                    .map_err(|e| Error::Run(format!("create {}: {e}", d.join(s).display())))?;
+            }
+            write_atomic(&d.join("config.toml"), cfg.to_toml_string().as_bytes())?;
+            provenance::write_new(d, &gpu)
+        })?;
+    }
     for d in [&dir, &snaps, &frames, &ckpt] {
         std::fs::create_dir_all(d)
             .map_err(|e| Error::Run(format!("create {}: {e}", d.display())))?;
@@ -163,7 +174,6 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
     let (mut window, mut frame_range, mut times, mut done, wall0, mut log) = match &resume_state {
         Some(st) => {
             checkpoint::restore(&ckpt, &mut ens, st)?;
-            provenance::record_resume(&dir, &gpu)?;
             (
                 WindowSums::from_bits(&st.window),
                 st.frame_range_bits.map(f64::from_bits),
@@ -173,19 +183,18 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
                 TorqueLog::open(&dir.join("torques.csv"), &header, Some(st.torques_len))?,
             )
         }
-        None => {
-            write_atomic(&dir.join("config.toml"), cfg.to_toml_string().as_bytes())?;
-            provenance::write_new(&dir, &gpu)?;
-            (
-                WindowSums::new(cfg.window_orbits(), names.len(), nr),
-                cfg.output.frame_range,
-                Vec::new(),
-                0,
-                0.0,
-                TorqueLog::open(&dir.join("torques.csv"), &header, None)?,
-            )
-        }
+        None => (
+            WindowSums::new(cfg.window_orbits(), names.len(), nr),
+            cfg.output.frame_range,
+            Vec::new(),
+            0,
+            0.0,
+            TorqueLog::open(&dir.join("torques.csv"), &header, None)?,
+        ),
     };
+    if a.resume {
+        provenance::record_resume(&dir, &gpu)?;
+    }
 
     // 3. The time loop.
     let (total, per) = plan(&cfg);
