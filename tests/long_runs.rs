@@ -586,6 +586,12 @@ fn bad_scan_and_resume_flags_exit_2_and_write_nothing() {
         &["scan.json"],
     );
     input_error(&lindblad(&["scan", "--collect", s(&dir)]), &["scan.json"]);
+    // --stop-after-outputs 0; --force without --resume.
+    input_error(
+        &interference(&dir, &["--stop-after-outputs", "0"]),
+        &["--stop-after-outputs", "at least 1"],
+    );
+    input_error(&scan(&dir, &["--force"]), &["--force", "--resume"]);
     // --array-max 0; --sbatch-arg without --slurm.
     input_error(
         &scan(&dir, &["--slurm", "--array-max", "0"]),

@@ -226,6 +226,20 @@ pub fn interference_members(cfg: &Config) -> Result<(Roles, Vec<Config>)> {
     Ok((r, members))
 }
 
+impl ResumeArgs {
+    /// Flags that make no sense on their own, before anything is opened.
+    pub fn check(&self) -> Result<()> {
+        if self.stop_after_outputs == Some(0) {
+            return Err(Error::field(
+                "--stop-after-outputs",
+                0,
+                "at least 1 (checkpoints before this invocation stops)",
+            ));
+        }
+        Ok(())
+    }
+}
+
 pub(crate) fn config_flags_given(c: &ConfigArgs) -> bool {
     c.preset.is_some()
         || c.config.is_some()
@@ -264,6 +278,7 @@ pub(crate) fn finished(dir: &Path) -> bool {
 
 pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
     let dir = a.out.clone();
+    a.resume.check()?;
     if a.resume.force && !a.resume.resume {
         return Err(Error::Input(
             "--force only applies to --resume (continuing a run with another binary or adapter)"

@@ -159,6 +159,13 @@ fn sbatch(args: &[String]) -> Result<String> {
     })
 }
 
+/// An error's text without its kind (it is wrapped into another of the same kind).
+fn message(e: Error) -> String {
+    match e {
+        Error::Run(m) | Error::Input(m) | Error::NoAdapter(m) => m,
+    }
+}
+
 /// Write both scripts and submit them (or, with `dry_run`, print the array script
 /// and the two sbatch commands).
 pub fn submit(job: &Job, dry_run: bool) -> Result<()> {
@@ -187,11 +194,22 @@ pub fn submit(job: &Job, dry_run: bool) -> Result<()> {
         );
         return Ok(());
     }
-    let id = sbatch(&array_cmd)?;
+    let id = sbatch(&array_cmd).map_err(|e| {
+        Error::Run(format!(
+            "{}. The scan is prepared in {dir}: submit it by hand with `ID=$(sbatch --parsable \
+             {array}) && sbatch --dependency=afterok:$ID {collect}`, or run it on this machine \
+             with `lindblad scan --resume --out {dir}`",
+            message(e),
+            dir = job.dir.display(),
+            array = array.display(),
+            collect = collect.display()
+        ))
+    })?;
     let cid = sbatch(&collect_cmd(&id)).map_err(|e| {
         Error::Run(format!(
-            "{e}. The array job {id} is submitted; submit the collect job by hand: sbatch \
+            "{}. The array job {id} is submitted; submit the collect job by hand: sbatch \
              --dependency=afterok:{id} {}",
+            message(e),
             collect.display()
         ))
     })?;
