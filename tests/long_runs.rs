@@ -656,3 +656,49 @@ fn a_dry_run_writes_the_point_folders_and_prints_the_array_script() {
     assert!(collect.contains("scan --collect"), "{collect}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_blown_up_interference_or_scan_batch_exits_1_and_keeps_its_folder() {
+    let _g = gpu_lock();
+    // One step of half an orbit: the disc goes negative in the first interval.
+    let bad = [
+        "--preset",
+        "paper-2to1-small",
+        "--grid",
+        "16x32",
+        "--orbits",
+        "2",
+        "--window",
+        "0:2",
+        "--set",
+        "run.output_every=1",
+        "--set",
+        "run.torque_samples_per_orbit=1",
+        "--set",
+        "numerics.fixed_dt=6",
+        "--quiet",
+    ];
+    let dir = fresh_dir("blown");
+    let mut a = vec!["interference"];
+    a.extend_from_slice(&bad);
+    a.extend(["--out", s(&dir)]);
+    let out = lindblad(&a);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("surface density"));
+    let sm = json(&dir.join("summary.json"));
+    assert_eq!(sm["status"], "failed");
+    assert!(sm["error"].as_str().unwrap().contains("orbit"), "{sm}");
+    for f in ["config.toml", "provenance.json", "members/pair.toml"] {
+        assert!(dir.join(f).is_file(), "missing {f}");
+    }
+    let sd = fresh_dir("blown-scan");
+    let mut a = vec!["scan", "--q-points", "3", "--batch", "2"];
+    a.extend_from_slice(&bad);
+    a.extend(["--out", s(&sd)]);
+    assert_eq!(lindblad(&a).status.code(), Some(1));
+    let sm = json(&sd.join("batches/000/summary.json"));
+    assert_eq!(sm["status"], "failed");
+    assert!(sd.join("scan.json").is_file());
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::remove_dir_all(&sd).ok();
+}

@@ -276,6 +276,17 @@ pub(crate) fn finished(dir: &Path) -> bool {
         .is_some_and(|v| v["status"] == "finished")
 }
 
+/// A run that failed (not bad input: that writes nothing) says so in its summary;
+/// its folder and last checkpoint are kept.
+pub(crate) fn record_failure(dir: &Path, e: &Error) {
+    if let Error::Run(m) = e {
+        let _ = write_json_atomic(
+            &dir.join("summary.json"),
+            &json!({"status": "failed", "error": m}),
+        );
+    }
+}
+
 pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
     let dir = a.out.clone();
     a.resume.check()?;
@@ -335,7 +346,8 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         &dir.join("checkpoint"),
         &mut stop,
         &mut progress_printer("interference", a.quiet),
-    )?;
+    )
+    .inspect_err(|e| record_failure(&dir, e))?;
     let (run, wall) = match outcome {
         Outcome::Finished(run, wall) => (run, wall),
         Outcome::Stopped => {

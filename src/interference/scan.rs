@@ -16,8 +16,8 @@
 //! (members of one ensemble share dt, so the batching is part of the result).
 
 use super::cli::{
-    compare, finished, mkdir, prepare_out, progress_printer, rename_keys, resume_config,
-    Comparison, ScanArgs,
+    compare, finished, mkdir, prepare_out, progress_printer, record_failure, rename_keys,
+    resume_config, Comparison, ScanArgs,
 };
 use super::resume::{has_checkpoint, run_checkpointed, Outcome, StopAfter};
 use super::*;
@@ -385,7 +385,8 @@ fn run_batch(
         &ckpt,
         stop,
         &mut progress_printer("scan", quiet),
-    )?;
+    )
+    .inspect_err(|e| record_failure(&b, e))?;
     let (run, wall) = match outcome {
         Outcome::Finished(run, wall) => (run, wall),
         Outcome::Stopped => return Ok(TaskOutcome::Stopped),
@@ -405,8 +406,10 @@ fn run_batch(
         wall_seconds: wall,
     };
     write_checked_json(&b.join(RESULT), &res)?;
-    // The result holds everything collect needs; the GPU state is large.
+    // The result holds everything collect needs; the GPU state is large. A failure
+    // recorded by an earlier attempt no longer holds.
     let _ = std::fs::remove_dir_all(&ckpt);
+    let _ = std::fs::remove_file(b.join("summary.json"));
     Ok(TaskOutcome::Done)
 }
 
