@@ -12,7 +12,9 @@
 //! - Every member's window sums use `run`'s `WindowSums` (intervals whose midpoint
 //!   lies in the window); all members share the clock, so their windows coincide
 //!   and the difference pair − single holds no time-discretisation noise.
-//! - `lindblad interference` and `lindblad scan` are in `cli`.
+//! - `lindblad interference` and the flags of both commands are in `cli`; the scan's
+//!   points, batch folders, tasks and collect in `scan`; `resume` runs an ensemble
+//!   with checkpoints, so both commands continue bit for bit after a kill.
 
 pub mod cli;
 pub mod resume;
