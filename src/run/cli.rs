@@ -2,12 +2,13 @@
 
 use super::checkpoint::{self, RunState};
 use super::outputs::{self, TorqueLog, WindowSums};
+use super::provenance;
 use super::summary::{summary, Progress};
 use crate::config::{Config, ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::{Gpu, GpuArgs};
 use crate::hydro::Ensemble;
-use crate::output::atomic::{write_atomic, write_json_atomic};
+use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -29,6 +30,10 @@ pub struct RunArgs {
     /// Continue the run in --out from its last checkpoint (config from DIR/config.toml).
     #[arg(long)]
     pub resume: bool,
+    /// With --resume: continue even if the binary or the adapter differs from the one
+    /// that started the run (the result is then not bit-identical).
+    #[arg(long, requires = "resume")]
+    pub force: bool,
     /// No progress bar or log lines.
     #[arg(long)]
     pub quiet: bool,
@@ -138,16 +143,31 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
         ));
     }
     let gpu = Arc::new(Gpu::new(a.gpu)?);
-    let mut ens = Ensemble::new(gpu, vec![cfg.clone()])?;
+    if a.resume {
+        provenance::check(&dir, &gpu, a.force)?;
+    }
+    let mut ens = Ensemble::new(gpu.clone(), vec![cfg.clone()])?;
 
-    // 2. The folder.
+    // 2. The folder. A new one appears whole (a kill before it is complete leaves no
+    // folder, so the same command can be run again).
     let snaps = dir.join("snapshots");
     let frames = dir.join("frames");
     let ckpt = dir.join("checkpoint");
+    if !a.resume {
+        create_dir_atomic(&dir, |d| {
+            for s in ["snapshots", "frames", "checkpoint"] {
+                std::fs::create_dir_all(d.join(s))
+                    .map_err(|e| Error::Run(format!("create {}: {e}", d.join(s).display())))?;
+            }
+            write_atomic(&d.join("config.toml"), cfg.to_toml_string().as_bytes())?;
+            provenance::write_new(d, &gpu)
+        })?;
+    }
     for d in [&dir, &snaps, &frames, &ckpt] {
         std::fs::create_dir_all(d)
             .map_err(|e| Error::Run(format!("create {}: {e}", d.display())))?;
     }
+    let _lock = crate::output::lock::lock_folder(&dir)?;
     let names = outputs::body_names(&ens);
     let header = outputs::torques_header(&names);
     let nr = ens.radii.nr;
@@ -163,18 +183,18 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
                 TorqueLog::open(&dir.join("torques.csv"), &header, Some(st.torques_len))?,
             )
         }
-        None => {
-            write_atomic(&dir.join("config.toml"), cfg.to_toml_string().as_bytes())?;
-            (
-                WindowSums::new(cfg.window_orbits(), names.len(), nr),
-                cfg.output.frame_range,
-                Vec::new(),
-                0,
-                0.0,
-                TorqueLog::open(&dir.join("torques.csv"), &header, None)?,
-            )
-        }
+        None => (
+            WindowSums::new(cfg.window_orbits(), names.len(), nr),
+            cfg.output.frame_range,
+            Vec::new(),
+            0,
+            0.0,
+            TorqueLog::open(&dir.join("torques.csv"), &header, None)?,
+        ),
     };
+    if a.resume {
+        provenance::record_resume(&dir, &gpu)?;
+    }
 
     // 3. The time loop.
     let (total, per) = plan(&cfg);
@@ -269,12 +289,9 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
             &ens,
             RunState {
                 version: checkpoint::VERSION,
-                state_file: String::new(),
+                state: Default::default(),
                 t: ens.t,
-                t_bits: ens.t.to_bits(),
-                steps: ens.steps,
-                interval: ens.interval,
-                cfl: checkpoint::cfl_bits(&ens.cfl),
+                clock: checkpoint::Clock::of(&ens),
                 window: window.to_bits(),
                 frame_range_bits: frame_range.map(f64::to_bits),
                 torques_len,
