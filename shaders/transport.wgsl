@@ -244,8 +244,9 @@ fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
 // row-uniform Courant number c: per cell, the monotonised slope (their Eq. 1.8),
 // the interface value between two cells (Eq. 1.6), and the limited parabola's mean
 // over the part of the cell that crosses its downstream face in the step (Eqs. 1.10,
-// 1.12). Σ and the specific q are reconstructed alike (consistent transport, as
-// FARGO3D's `VanLeerX_PPA`); one copy of each formula for the scalar, one for vec4.
+// 1.12). A pure remap: Σ and the momenta Σq are each reconstructed and moved (the
+// limiter is odd and of degree one, so a uniform q stays uniform); one copy of each
+// formula for the scalar, one for vec4.
 fn ppm_slope(qm: real, q0: real, qp: real) -> real {
     let dl = q0 - qm;
     let dr = qp - q0;
@@ -268,49 +269,40 @@ fn ppm_face4(ql: vec4<real>, qr: vec4<real>, dl: vec4<real>, dr: vec4<real>) -> 
     return real(0.5) * (ql + qr) - (dr - dl) * real(1.0 / 6.0);
 }
 
-// Mean of the parabola of a cell (mean q, edges al, ar) over the fraction |c| at its
-// right edge (c > 0) or its left edge (c < 0).
+// Mean of the parabola of a cell (mean q, edge values al, ar) over the fraction |c|
+// at its downstream edge: the right one for c > 0, the left one for c < 0. Both edges
+// are taken as (near, far) from that edge, so one formula serves either direction
+// (the limiter is symmetric).
 fn ppm_mean(q: real, al0: real, ar0: real, c: real) -> real {
-    let flat = (ar0 - q) * (q - al0) <= real(0.0);
-    let da0 = ar0 - al0;
-    let mid = da0 * (q - real(0.5) * (al0 + ar0));
+    let pos = c > real(0.0);
+    let near0 = select(al0, ar0, pos);
+    let far0 = select(ar0, al0, pos);
+    let flat = (near0 - q) * (q - far0) <= real(0.0);
+    let da0 = near0 - far0;
+    let mid = da0 * (q - real(0.5) * (far0 + near0));
     let d2 = da0 * da0 * real(1.0 / 6.0);
-    let al = select(select(al0, real(3.0) * q - real(2.0) * ar0, mid > d2), q, flat);
-    let ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -d2 > mid), q, flat);
-    let da = ar - al;
-    let a6 = real(6.0) * (q - real(0.5) * (al + ar));
+    let far = select(select(far0, real(3.0) * q - real(2.0) * near0, mid > d2), q, flat);
+    let near = select(select(near0, real(3.0) * q - real(2.0) * far0, -d2 > mid), q, flat);
     let y = abs(c);
-    let k = real(1.0) - real(2.0 / 3.0) * y;
-    return select(al + real(0.5) * y * (da + k * a6), ar - real(0.5) * y * (da - k * a6), c > real(0.0));
+    let a6 = real(6.0) * q - real(3.0) * (far + near);
+    return near - real(0.5) * y * ((near - far) - (real(1.0) - real(2.0 / 3.0) * y) * a6);
 }
 
 fn ppm_mean4(q: vec4<real>, al0: vec4<real>, ar0: vec4<real>, c: real) -> vec4<real> {
-    let flat = (ar0 - q) * (q - al0) <= vec4<real>(0.0);
-    let da0 = ar0 - al0;
-    let mid = da0 * (q - real(0.5) * (al0 + ar0));
+    let pos = vec4<bool>(c > real(0.0));
+    let near0 = select(al0, ar0, pos);
+    let far0 = select(ar0, al0, pos);
+    let flat = (near0 - q) * (q - far0) <= vec4<real>(0.0);
+    let da0 = near0 - far0;
+    let mid = da0 * (q - real(0.5) * (far0 + near0));
     let d2 = da0 * da0 * real(1.0 / 6.0);
-    let al = select(select(al0, real(3.0) * q - real(2.0) * ar0, mid > d2), q, flat);
-    let ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -d2 > mid), q, flat);
-    let da = ar - al;
-    let a6 = real(6.0) * (q - real(0.5) * (al + ar));
+    let far = select(select(far0, real(3.0) * q - real(2.0) * near0, mid > d2), q, flat);
+    let near = select(select(near0, real(3.0) * q - real(2.0) * far0, -d2 > mid), q, flat);
     let y = abs(c);
-    let k = real(1.0) - real(2.0 / 3.0) * y;
-    return select(al + real(0.5) * y * (da + k * a6), ar - real(0.5) * y * (da - k * a6),
-        vec4<bool>(c > real(0.0)));
+    let a6 = real(6.0) * q - real(3.0) * (far + near);
+    return near - real(0.5) * y * ((near - far) - (real(1.0) - real(2.0 / 3.0) * y) * a6);
 }
 
-// One cell after stage 1: its Σ and Σq, and q.
-struct PCell {
-    m: real,
-    mq: vec4<real>,
-    q: vec4<real>,
-}
-
-// Σ and q of one reconstruction quantity pair (slope, interface value or mean).
-struct SQ {
-    s: real,
-    q: vec4<real>,
-}
 
 // What one row's march carries: the radial results of columns c−5..c−1; the stage-1
 // results of columns c−6..c−3; the slope of column c−5, the interface value on the
@@ -322,13 +314,13 @@ struct TRow {
     w2: RCol,
     w3: RCol,
     w4: RCol,
-    e0: PCell,
-    e1: PCell,
-    e2: PCell,
-    e3: PCell,
-    d_prev: SQ,
-    a_prev: SQ,
-    u_prev: SQ,
+    e0: MassQ,
+    e1: MassQ,
+    e2: MassQ,
+    e3: MassQ,
+    d_prev: MassQ,
+    a_prev: MassQ,
+    u_prev: MassQ,
     f_left: MassQ,
 }
 
@@ -350,10 +342,9 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
     let w2 = (*st).w2;
     let fl = residual_face((*st).w1, w2, mo.vres, rk.dt_rdphi);
     let fr = residual_face(w2, (*st).w3, mo.vres, rk.dt_rdphi);
-    var e: PCell;
+    var e: MassQ;
     e.m = w2.s + fl.m - fr.m;
     e.mq = w2.q * w2.s + fl.mq - fr.mq;
-    e.q = e.mq * (real(1.0) / e.m);
     (*st).e0 = (*st).e1;
     (*st).e1 = (*st).e2;
     (*st).e2 = (*st).e3;
@@ -362,19 +353,19 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
     // x − 2, and the flux through the face between m = x − 3 and x − 2, from upwind.
     let e1 = (*st).e1;
     let e2 = (*st).e2;
-    var d: SQ;
-    d.s = ppm_slope(e1.m, e2.m, e.m);
-    d.q = ppm_slope4(e1.q, e2.q, e.q);
-    var a: SQ;
-    a.s = ppm_face(e1.m, e2.m, (*st).d_prev.s, d.s);
-    a.q = ppm_face4(e1.q, e2.q, (*st).d_prev.q, d.q);
-    var u: SQ;
-    u.s = ppm_mean(e1.m, (*st).a_prev.s, a.s, mo.c);
-    u.q = ppm_mean4(e1.q, (*st).a_prev.q, a.q, mo.c);
+    var d: MassQ;
+    d.m = ppm_slope(e1.m, e2.m, e.m);
+    d.mq = ppm_slope4(e1.mq, e2.mq, e.mq);
+    var a: MassQ;
+    a.m = ppm_face(e1.m, e2.m, (*st).d_prev.m, d.m);
+    a.mq = ppm_face4(e1.mq, e2.mq, (*st).d_prev.mq, d.mq);
+    var u: MassQ;
+    u.m = ppm_mean(e1.m, (*st).a_prev.m, a.m, mo.c);
+    u.mq = ppm_mean4(e1.mq, (*st).a_prev.mq, a.mq, mo.c);
     let pos = mo.c > real(0.0);
     var fu: MassQ;
-    fu.m = mo.c * select(u.s, (*st).u_prev.s, pos);
-    fu.mq = fu.m * select(u.q, (*st).u_prev.q, vec4<bool>(pos));
+    fu.m = mo.c * select(u.m, (*st).u_prev.m, pos);
+    fu.mq = mo.c * select(u.mq, (*st).u_prev.mq, vec4<bool>(pos));
     let m = c - 6;
     if (write && m >= i0 && m < i1) {
         let e0 = (*st).e0;

@@ -304,9 +304,11 @@ impl Ensemble {
         }
         let radii = Radii::of(&first);
         // Each thread marches along a run of cells of one row: long runs on a CPU
-        // adapter (less warm-up per cell), short ones on a GPU (more threads).
+        // adapter (the transport's three stages cost ten columns of warm-up per run:
+        // 128 cells run 5% faster than 64 at 384×640), short ones on a GPU (more
+        // threads).
         let wg: u32 = 64;
-        let seg_len = if gpu.is_software() { 64 } else { 16 }.min(radii.nphi);
+        let seg_len = if gpu.is_software() { 128 } else { 16 }.min(radii.nphi);
         let nchunk = radii.nphi.div_ceil(seg_len);
         let pipes = Pipelines::new(&gpu, precision, wg, nobj);
         let interval_len = ORBIT / first.run.torque_samples_per_orbit as f64;

@@ -552,18 +552,17 @@ fn ppm_mean(q: f64, mut al: f64, mut ar: f64, c: f64) -> f64 {
     }
 }
 
-/// Stage 2 on one row: the row-uniform fraction c with PPM, Σ and the specific q
-/// reconstructed alike and the momenta carried by the mass flux. Input and output
-/// are (Σ, Σq) per cell.
+/// Stage 2 on one row: the row-uniform fraction c with PPM, a remap of Σ and of each
+/// momentum Σq alike. Input and output are (Σ, Σq) per cell.
 fn uniform(cons: &[Cell], c: f64) -> Vec<Cell> {
     let n = cons.len() as i64;
-    // component k = 0 is Σ, 1..=4 the specific q
+    // component k = 0 is Σ, 1..=4 the momenta
     let val = |i: i64, k: usize| {
         let e = cons[i.rem_euclid(n) as usize];
         if k == 0 {
             e.s
         } else {
-            e.q[k - 1] / e.s
+            e.q[k - 1]
         }
     };
     let slope = |i: i64, k: usize| ppm_slope(val(i - 1, k), val(i, k), val(i + 1, k));
@@ -572,19 +571,17 @@ fn uniform(cons: &[Cell], c: f64) -> Vec<Cell> {
     };
     let mean = |i: i64, k: usize| ppm_mean(val(i, k), iface(i - 1, k), iface(i, k), c);
     // through the right face of cell i, from the upwind cell
-    let flux = |i: i64| -> (f64, [f64; 4]) {
+    let flux = |i: i64| -> [f64; 5] {
         let up = if c > 0.0 { i } else { i + 1 };
-        let fm = c * mean(up, 0);
-        (fm, [1, 2, 3, 4].map(|k| fm * mean(up, k)))
+        [0, 1, 2, 3, 4].map(|k| c * mean(up, k))
     };
     (0..n)
         .map(|i| {
-            let (fl, gl) = flux(i - 1);
-            let (fr, gr) = flux(i);
+            let (fl, fr) = (flux(i - 1), flux(i));
             let e = cons[i as usize];
             Cell {
-                s: e.s - fr + fl,
-                q: [0, 1, 2, 3].map(|k| e.q[k] - gr[k] + gl[k]),
+                s: e.s - fr[0] + fl[0],
+                q: [0, 1, 2, 3].map(|k| e.q[k] - fr[k + 1] + fl[k + 1]),
             }
         })
         .collect()
