@@ -13,7 +13,8 @@
 // All terms use the velocities at the start of the step (unsplit), so the source
 // step is one pass. Folded in: the disc's pull on every planet and passive particle
 // (torque and power per unit body mass), summed along the thread's run of cells in
-// index order, so the bits never depend on scheduling; and the CFL measure.
+// index order, so the bits never depend on scheduling; the CFL measure; and each
+// run's sum of the new δv, from which the transport forms the rows' means.
 //
 // Marching: a thread owns a run of SEG cells of two rows, j0 and j0 + 1, and walks
 // along φ, keeping the columns it still needs in registers, so no thread waits for

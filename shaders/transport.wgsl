@@ -190,8 +190,9 @@ fn radial_row(k: RowT, j: i32, lo: Slab, mid: Slab, hi: Slab, v_in: real, v_out:
     return out;
 }
 
-// Mass and mass × q per unit cell area: what crosses a face in a step, or what a
-// cell holds after the residual stage (Σ, Σq).
+// Mass and mass × q per unit cell area: what crosses a face in a step, what a cell
+// holds after the residual stage (Σ, Σq), or stage 2's slope, interface value or
+// mean of those.
 struct MassQ {
     m: real,
     mq: vec4<real>,
