@@ -203,13 +203,9 @@ pub struct EnsembleRun {
     pub samples: Vec<Sample>,
 }
 
-/// Run `configs` as one ensemble for `configs[0].run.orbits`; `progress` sees
-/// (intervals done, total).
-pub fn run_ensemble(
-    gpu: Arc<Gpu>,
-    configs: Vec<Config>,
-    progress: &mut dyn FnMut(u64, u64),
-) -> Result<EnsembleRun> {
+/// The `[run]` every member shares (one ensemble is one clock): member 0's, once each
+/// member is checked against it.
+pub fn shared_clock(configs: &[Config]) -> Result<Config> {
     let cfg0 = configs
         .first()
         .ok_or_else(|| Error::Input("an ensemble needs at least one member".into()))?
@@ -221,6 +217,17 @@ pub fn run_ensemble(
             )));
         }
     }
+    Ok(cfg0)
+}
+
+/// Run `configs` as one ensemble for `configs[0].run.orbits`; `progress` sees
+/// (intervals done, total).
+pub fn run_ensemble(
+    gpu: Arc<Gpu>,
+    configs: Vec<Config>,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<EnsembleRun> {
+    let cfg0 = shared_clock(&configs)?;
     let mut ens = Ensemble::new(gpu, configs)?;
     let nr = ens.radii.nr;
     let mut windows: Vec<WindowSums> = ens

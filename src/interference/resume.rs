@@ -245,17 +245,7 @@ pub fn run_checkpointed(
     stop: &mut StopAfter,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<Outcome> {
-    let cfg0 = configs
-        .first()
-        .ok_or_else(|| Error::Input("an ensemble needs at least one member".into()))?
-        .clone();
-    for (k, c) in configs.iter().enumerate() {
-        if c.run != cfg0.run {
-            return Err(Error::Input(format!(
-                "ensemble member {k}: [run] differs from member 0 (members share one clock)"
-            )));
-        }
-    }
+    let cfg0 = super::shared_clock(&configs)?;
     let mut ens = Ensemble::new(gpu, configs)?;
     let nr = ens.radii.nr;
     std::fs::create_dir_all(ckpt)
