@@ -130,8 +130,8 @@ fn interference_writes_its_outputs_and_the_passive_particle_agrees_with_pair_min
     // Superposition: A's waves on B's orbit (passive in A alone − empty disc) carry
     // τ_int up to the disc's nonlinear response (B: μ/h³ = 0.08) and up to how the
     // transport's limiters treat one wake and two on a coarse grid: measured over
-    // [0.5, 1] orbit with the grid corotating with B, −7.5% at 96×160 (+7.9% at
-    // 128×256, +24% at 64×128), so the same sign and within 25%.
+    // [0.5, 1] orbit with the grid corotating with B, −7.7% at 96×160 (+7.6% at
+    // 128×256, +27% at 64×128), so the same sign and within 25%.
     let (ti, tp) = (num(&s, "interference_B"), num(&s, "passive_B"));
     assert!(
         ti != 0.0 && (tp / ti - 1.0).abs() < 0.25,
@@ -233,7 +233,7 @@ fn interference_torque_is_linear_in_the_outer_planets_mass() {
     // scan --vary planet.A.mass=1.5e-5,3e-5: both pairs and both B-alone runs in one
     // ensemble. τ_int ∝ μ_A in linear theory; the corrections are the disc's
     // nonlinear response, of order μ_A/h³ (0.12 and 0.24 thermal masses). Measured
-    // (f32): ratio 2.04 at 96×160, 2.03 at 64×128; 10% allowed. At 32×64 it is 1.67:
+    // (f32): ratio 2.05 at 96×160, 2.03 at 64×128; 10% allowed. At 32×64 it is 1.69:
     // there the limiters, not the disc, decide.
     let _g = gpu_lock();
     let dir = fresh_dir("mass");
