@@ -195,6 +195,26 @@ pub struct Sample {
     pub bodies: Vec<Vec<[f64; 4]>>,
 }
 
+impl Sample {
+    /// The sample of one interval the ensemble reported.
+    pub fn of(r: &crate::hydro::IntervalReport) -> Sample {
+        let span = r.t_end - r.t_start;
+        Sample {
+            t_start: r.t_start,
+            t_end: r.t_end,
+            bodies: r
+                .bodies
+                .iter()
+                .map(|m| {
+                    m.iter()
+                        .map(|f| [f.torque, f.power, f.torque_dt / span, f.power_dt / span])
+                        .collect()
+                })
+                .collect(),
+        }
+    }
+}
+
 /// What an ensemble run leaves: the ensemble (final state), window sums per member,
 /// and every sample interval.
 pub struct EnsembleRun {
@@ -240,23 +260,10 @@ pub fn run_ensemble(
     while ens.interval < total {
         let count = per.min(total - ens.interval);
         ens.advance(count, &mut |r| {
-            let span = r.t_end - r.t_start;
             for (b, w) in windows.iter_mut().enumerate() {
                 w.add_member(r, b);
             }
-            samples.push(Sample {
-                t_start: r.t_start,
-                t_end: r.t_end,
-                bodies: r
-                    .bodies
-                    .iter()
-                    .map(|m| {
-                        m.iter()
-                            .map(|f| [f.torque, f.power, f.torque_dt / span, f.power_dt / span])
-                            .collect()
-                    })
-                    .collect(),
-            });
+            samples.push(Sample::of(r));
             Ok(())
         })?;
         progress(ens.interval, total);

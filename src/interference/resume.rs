@@ -291,23 +291,10 @@ pub fn run_checkpointed(
         let end = ((ens.interval / per + 1) * per).min(total);
         let count = end - ens.interval;
         ens.advance(count, &mut |r| {
-            let span = r.t_end - r.t_start;
             for (b, w) in windows.iter_mut().enumerate() {
                 w.add_member(r, b);
             }
-            let s = Sample {
-                t_start: r.t_start,
-                t_end: r.t_end,
-                bodies: r
-                    .bodies
-                    .iter()
-                    .map(|m| {
-                        m.iter()
-                            .map(|f| [f.torque, f.power, f.torque_dt / span, f.power_dt / span])
-                            .collect()
-                    })
-                    .collect(),
-            };
+            let s = Sample::of(r);
             rec.clear();
             encode(&s, &mut rec);
             log.append(&rec)?;
