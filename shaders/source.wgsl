@@ -63,20 +63,20 @@ fn row_consts(b: u32, j: i32) -> RowC {
     k.shear0.x = prof(b, P_SHEAR0, u32(j));
     if (j + 1 >= i32(grid.nr)) {
         k.rf.y = prof(b, P_RC, last) + real(0.5) * dr;
-        k.nu_f.y = prof(b, P_MISC, 4u);
-        k.shear0.y = prof(b, P_MISC, 3u);
+        k.nu_f.y = prof(b, P_MISC, M_NU_OUT);
+        k.shear0.y = prof(b, P_MISC, M_SHEAR_OUT);
     } else {
         k.rf.y = prof(b, P_RF, u32(j + 1));
         k.nu_f.y = prof(b, P_NUF, u32(j + 1));
         k.shear0.y = prof(b, P_SHEAR0, u32(j + 1));
     }
     k.nu_f *= visc;
-    k.ghost = vec2<real>(prof(b, P_MISC, 0u), prof(b, P_MISC, 1u));
+    k.ghost = vec2<real>(prof(b, P_MISC, M_GHOST_IN), prof(b, P_MISC, M_GHOST_OUT));
     k.inv_rc = real(1.0) / k.rc;
     k.inv_rfdphi = real(1.0) / (k.rf * grid_dphi());
     k.inv_dr = real(1.0) / dr;
     k.inv_dphi = real(1.0) / grid_dphi();
-    let cvnr = prof(b, P_MISC, 7u);
+    let cvnr = prof(b, P_MISC, M_CVNR);
     k.cvnr2 = cvnr * cvnr * term(T_ARTIFICIAL);
     return k;
 }
@@ -400,21 +400,21 @@ fn flush_torques(st: RowState, b: u32, j: u32, run: u32) {
         let vt = st.acc_t[k];
         let vp = st.acc_p[k];
         if ((step.flags & 1u) != 0u) {
-            torque[t] = vt;
-            torque[t + tp] = vp;
+            torque[t + TQ_TORQUE * tp] = vt;
+            torque[t + TQ_POWER * tp] = vp;
         }
-        let yt = vt * dt - torque[t + 4u * tp];
-        let s = torque[t + 2u * tp] + yt;
-        torque[t + 4u * tp] = (s - torque[t + 2u * tp]) - yt;
-        torque[t + 2u * tp] = s;
-        let yp = vp * dt - torque[t + 5u * tp];
-        let sp = torque[t + 3u * tp] + yp;
-        torque[t + 5u * tp] = (sp - torque[t + 3u * tp]) - yp;
-        torque[t + 3u * tp] = sp;
+        let yt = vt * dt - torque[t + TQ_TORQUE_C * tp];
+        let s = torque[t + TQ_TORQUE_DT * tp] + yt;
+        torque[t + TQ_TORQUE_C * tp] = (s - torque[t + TQ_TORQUE_DT * tp]) - yt;
+        torque[t + TQ_TORQUE_DT * tp] = s;
+        let yp = vp * dt - torque[t + TQ_POWER_C * tp];
+        let sp = torque[t + TQ_POWER_DT * tp] + yp;
+        torque[t + TQ_POWER_C * tp] = (sp - torque[t + TQ_POWER_DT * tp]) - yp;
+        torque[t + TQ_POWER_DT * tp] = sp;
     }
 }
 
-@compute @workgroup_size(WG_SIZE)
+@compute @workgroup_size(WG)
 fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (!run_valid(gid)) {
         return;

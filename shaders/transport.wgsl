@@ -389,7 +389,7 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
     (*st).d_prev = d;
 }
 
-@compute @workgroup_size(WG_SIZE)
+@compute @workgroup_size(WG)
 fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (!run_valid(gid)) {
         return;

@@ -8,6 +8,7 @@
 
 use crate::config::Config;
 use crate::error::{Error, Result};
+use glam::{DMat2, DVec2};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Orbit {
@@ -25,12 +26,11 @@ pub struct Orbit {
     pub passive: bool,
 }
 
+/// Position and velocity in a plane frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State {
-    pub x: f64,
-    pub y: f64,
-    pub vx: f64,
-    pub vy: f64,
+    pub pos: DVec2,
+    pub vel: DVec2,
 }
 
 impl Orbit {
@@ -78,18 +78,14 @@ impl Orbit {
         let big_e = self.eccentric_anomaly(m);
         let (se, ce) = big_e.sin_cos();
         let b = self.a * (1.0 - self.e * self.e).sqrt();
-        // In the orbit's frame (pericentre on +x).
-        let xo = self.a * (ce - self.e);
-        let yo = b * se;
         let edot = self.n / (1.0 - self.e * ce);
-        let vxo = -self.a * se * edot;
-        let vyo = b * ce * edot;
-        let (sw, cw) = self.varpi.sin_cos();
+        // In the orbit's frame (pericentre on +x), then turned by ϖ.
+        let pos = DVec2::new(self.a * (ce - self.e), b * se);
+        let vel = DVec2::new(-self.a * se, b * ce) * edot;
+        let turn = DMat2::from_angle(self.varpi);
         State {
-            x: cw * xo - sw * yo,
-            y: sw * xo + cw * yo,
-            vx: cw * vxo - sw * vyo,
-            vy: sw * vxo + cw * vyo,
+            pos: turn * pos,
+            vel: turn * vel,
         }
     }
 
@@ -183,8 +179,8 @@ mod tests {
         for &t in &[0.0, 1.0, 17.5, 6283.0] {
             let s = o.state(t);
             let l = 0.3 + o.n * t;
-            assert!((s.x - l.cos()).abs() < 1e-12 && (s.y - l.sin()).abs() < 1e-12);
-            assert!((s.vx + o.n * l.sin()).abs() < 1e-12);
+            assert!((s.pos.x - l.cos()).abs() < 1e-12 && (s.pos.y - l.sin()).abs() < 1e-12);
+            assert!((s.vel.x + o.n * l.sin()).abs() < 1e-12);
         }
     }
 
@@ -195,17 +191,18 @@ mod tests {
         let gm = 1.0 + 1e-5;
         for k in 0..100 {
             let s = o.state(k as f64 * 0.37);
-            let r = (s.x * s.x + s.y * s.y).sqrt();
-            let v2 = s.vx * s.vx + s.vy * s.vy;
+            let r = s.pos.length();
+            let v2 = s.vel.length_squared();
             assert!((v2 - gm * (2.0 / r - 1.0 / o.a)).abs() < 1e-12);
-            let h = s.x * s.vy - s.y * s.vx;
+            let h = s.pos.perp_dot(s.vel);
             assert!((h - o.angular_momentum()).abs() < 1e-12);
         }
         // Pericentre at λ = ϖ lies at distance a(1 − e) in direction ϖ.
         let o2 = Orbit::new("B", 0.0, 2.0, 0.1, 1.0, 1.0, 0.6);
         let s = o2.state(0.0);
         assert!(
-            (s.x - 1.8 * 1.0f64.cos()).abs() < 1e-12 && (s.y - 1.8 * 1.0f64.sin()).abs() < 1e-12
+            (s.pos.x - 1.8 * 1.0f64.cos()).abs() < 1e-12
+                && (s.pos.y - 1.8 * 1.0f64.sin()).abs() < 1e-12
         );
     }
 }

@@ -203,10 +203,10 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
             let st = o.state(t);
             let (sn, cs) = (omega_f * t).sin_cos();
             // Rotating the frame's coordinates by +Ω_f t gives the inertial state back.
-            assert!((cs * row[1] - sn * row[2] - st.x).abs() < 1e-12);
-            assert!((sn * row[1] + cs * row[2] - st.y).abs() < 1e-12);
-            assert!((cs * row[4] - sn * row[5] - st.vx).abs() < 1e-12);
-            assert!((sn * row[4] + cs * row[5] - st.vy).abs() < 1e-12);
+            assert!((cs * row[1] - sn * row[2] - st.pos.x).abs() < 1e-12);
+            assert!((sn * row[1] + cs * row[2] - st.pos.y).abs() < 1e-12);
+            assert!((cs * row[4] - sn * row[5] - st.vel.x).abs() < 1e-12);
+            assert!((sn * row[4] + cs * row[5] - st.vel.y).abs() < 1e-12);
         }
         // Torque monitor and fine-grained planet file: one line per torque sample.
         let torques = std::fs::read_to_string(run.join("torques.csv")).unwrap();

@@ -138,7 +138,7 @@ fn compare(precision: Precision, tol: f64) {
     // The state as the kernels hold it (rounded to f32 in an f32 build).
     e.upload_cons(&state);
     let start = e.download_cons();
-    let mut cases: Vec<(Terms, &str)> = Terms::EACH.to_vec();
+    let mut cases: Vec<(Terms, &str)> = Terms::EACH.iter().map(|&(t, n, _)| (t, n)).collect();
     cases.push((Terms::ALL, "all terms"));
     let mut failures = Vec::new();
     for (terms, name) in cases {

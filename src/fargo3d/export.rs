@@ -219,7 +219,7 @@ fn planet_line(n: u64, o: &Orbit, t: f64, omega_f: f64) -> String {
     let s = to_grid_frame(o.state(t), omega_f, t);
     format!(
         "{n}\t{:?}\t{:?}\t{:?}\t{:?}\t{:?}\t{:?}\t{:?}\t{:?}\t{:?}\n",
-        s.x, s.y, 0.0, s.vx, s.vy, 0.0, o.mu, t, omega_f
+        s.pos.x, s.pos.y, 0.0, s.vel.x, s.vel.y, 0.0, o.mu, t, omega_f
     )
 }
 
@@ -371,7 +371,7 @@ fn write_all(run: &RunFolder, dir: &Path, out: &Path) -> Result<Exported> {
                 let st = to_grid_frame(o.state(*t), omega_f, *t);
                 m.push_str(&format!(
                     "#### Planet {k} out of {nb}\n{:?}\t{:?}\t0.0\t{:?}\t{:?}\t0.0\t{:?}\n",
-                    st.x, st.y, st.vx, st.vy, o.mu
+                    st.pos.x, st.pos.y, st.vel.x, st.vel.y, o.mu
                 ));
             }
             m.push_str(&format!(

@@ -4,7 +4,8 @@
 //! in one pass; here each dispatch gets its own pass so the timestamps bracket
 //! exactly one kernel. The state advances as in a run (same kernels, same data).
 
-use super::{Ensemble, STEP_STRIDE};
+use super::kernels::STEP_STRIDE;
+use super::Ensemble;
 use crate::error::{Error, Result};
 
 pub const KERNELS: [&str; 2] = ["source", "transport"];

@@ -1,26 +1,63 @@
 //! Radial profiles the kernels read instead of evaluating transcendentals: the
 //! initial disc (PHYSICS.md), the background terms of the residual formulation, the
 //! damping rates (de Val-Borro et al. 2006 with FARGO3D's defaults) and the angle
-//! tables. Computed once per member in f64; the plane order matches `common.wgsl`.
+//! tables. Computed once per member in f64; the kernels get the plane and slot numbers
+//! from `PLANES` and `MISC`.
 
 use crate::config::{Boundary, Config, Viscosity};
 
-pub const P_RC: usize = 0;
-pub const P_RF: usize = 1;
-pub const P_CS2: usize = 2;
-pub const P_NUC: usize = 3;
-pub const P_NUF: usize = 4;
-pub const P_SIG0: usize = 5;
-pub const P_VPHI0: usize = 6;
-pub const P_A0F: usize = 7;
-pub const P_VBAR0: usize = 8;
-pub const P_SHEAR0: usize = 9;
-pub const P_DAMP: usize = 10;
-pub const P_DL0: usize = 11;
-pub const P_LSLOPE: usize = 12;
-pub const P_VROW0: usize = 13;
-pub const P_MISC: usize = 14;
-pub const NPROF: usize = 15;
+indices! { PLANES:
+    /// Cell-centre radius r_j.
+    P_RC = 0;
+    /// Inner-face radius r_{j−1/2}.
+    P_RF = 1;
+    /// c_s² at r_j.
+    P_CS2 = 2;
+    /// ν at r_j.
+    P_NUC = 3;
+    /// ν at r_{j−1/2}.
+    P_NUF = 4;
+    /// Initial Σ at r_j.
+    P_SIG0 = 5;
+    /// Initial v_φ at r_j.
+    P_VPHI0 = 6;
+    /// Background radial acceleration at r_{j−1/2}: v̄_φ0²/r plus the star's pull.
+    P_A0F = 7;
+    /// ½(v_φ0(r_{j−1}) + v_φ0(r_j)).
+    P_VBAR0 = 8;
+    /// r ∂(v_φ0/r)/∂r at r_{j−1/2}.
+    P_SHEAR0 = 9;
+    /// Damping rate 1/τ at r_j (0 outside the zones), for every field of row j.
+    P_DAMP = 10;
+    /// ℓ0(r_j) − ℓ0(r_{j−1}), ℓ0 = r v_φ0.
+    P_DL0 = 11;
+    /// dℓ0/dr at r_j.
+    P_LSLOPE = 12;
+    /// v_φ0(r_j) − Ω_f r_j: the row's initial velocity over the grid.
+    P_VROW0 = 13;
+    /// Scalars of the member, at the slots `MISC` names.
+    P_MISC = 14;
+}
+
+/// Profile planes per member.
+pub const NPROF: usize = PLANES.len();
+
+indices! { MISC:
+    /// Σ ghost ratio inside r_min (row −1 over row 0).
+    M_GHOST_IN = 0;
+    /// Σ ghost ratio outside r_max.
+    M_GHOST_OUT = 1;
+    /// r ∂(v_φ0/r)/∂r at r_max.
+    M_SHEAR_OUT = 2;
+    /// ν at r_max.
+    M_NU_OUT = 3;
+    /// Δr in the kernels' precision.
+    M_DR = 4;
+    /// Δφ in the kernels' precision.
+    M_DPHI = 5;
+    /// The von Neumann–Richtmyer constant C.
+    M_CVNR = 6;
+}
 
 /// The disc of one member, as functions of radius.
 #[derive(Debug, Clone)]
@@ -178,16 +215,18 @@ pub fn member_profiles(cfg: &Config) -> Vec<f64> {
         ),
         Boundary::Closed => (1.0, 1.0),
     };
-    // The configuration allows nr ≥ 8: room for the eight values.
-    p[misc] = ghost_in;
-    if nr > 7 {
-        p[misc + 1] = ghost_out;
-        p[misc + 2] = 1.0;
-        p[misc + 3] = shear0(nr as i64);
-        p[misc + 4] = disc.nu(g.face(nr as i64));
-        p[misc + 5] = g.dr;
-        p[misc + 6] = g.dphi;
-        p[misc + 7] = cfg.numerics.artificial_viscosity;
+    // The configuration allows nr ≥ 8: room for every slot.
+    let slots = [
+        (M_GHOST_IN, ghost_in),
+        (M_GHOST_OUT, ghost_out),
+        (M_SHEAR_OUT, shear0(nr as i64)),
+        (M_NU_OUT, disc.nu(g.face(nr as i64))),
+        (M_DR, g.dr),
+        (M_DPHI, g.dphi),
+        (M_CVNR, cfg.numerics.artificial_viscosity),
+    ];
+    for (slot, v) in slots {
+        p[misc + slot] = v;
     }
     p
 }

@@ -13,6 +13,7 @@
 use super::profiles::{damping_rate, ell0_slope, Disc, Radii};
 use super::BodyStep;
 use crate::config::{Boundary, Config};
+use glam::DVec2;
 
 /// The terms of one step, as bits (the kernels' `grid.terms`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -36,16 +37,17 @@ impl Terms {
     /// Azimuthal transport: residual (van Leer), uniform fraction (PPM), shift.
     pub const AZIMUTHAL: Terms = Terms(128);
     pub const ALL: Terms = Terms(255);
-    /// Each term with its name, in the order of the step.
-    pub const EACH: [(Terms, &'static str); 8] = [
-        (Terms::PRESSURE, "pressure"),
-        (Terms::PLANETS, "planets"),
-        (Terms::ROTATION, "rotation"),
-        (Terms::VISCOSITY, "viscosity"),
-        (Terms::ARTIFICIAL, "artificial viscosity"),
-        (Terms::DAMPING, "damping"),
-        (Terms::RADIAL, "radial transport"),
-        (Terms::AZIMUTHAL, "azimuthal transport"),
+    /// Each term with its name and its constant in the kernels, in the order of the
+    /// step.
+    pub const EACH: [(Terms, &'static str, &'static str); 8] = [
+        (Terms::PRESSURE, "pressure", "T_PRESSURE"),
+        (Terms::PLANETS, "planets", "T_PLANETS"),
+        (Terms::ROTATION, "rotation", "T_ROTATION"),
+        (Terms::VISCOSITY, "viscosity", "T_VISCOSITY"),
+        (Terms::ARTIFICIAL, "artificial viscosity", "T_ARTIFICIAL"),
+        (Terms::DAMPING, "damping", "T_DAMPING"),
+        (Terms::RADIAL, "radial transport", "T_RADIAL"),
+        (Terms::AZIMUTHAL, "azimuthal transport", "T_AZIMUTHAL"),
     ];
 
     pub fn has(self, t: Terms) -> bool {
@@ -232,8 +234,8 @@ fn planets(p: &Prim, bodies: &[BodyStep], j: i64, i: i64) -> (f64, f64) {
     let phi_f = phi_c - 0.5 * dphi;
     let pot = |b: &BodyStep, jj: i64, ii: i64| {
         let (r, f) = (m.rc(jj), (ii as f64 + 0.5) * dphi);
-        let (dx, dy) = (r * f.cos() - b.x, r * f.sin() - b.y);
-        -b.mu / (dx * dx + dy * dy + b.eps2).sqrt()
+        let d = r * DVec2::from_angle(f) - b.pos;
+        -b.mu / (d.length_squared() + b.eps2).sqrt()
     };
     let (mut ar, mut ap) = (0.0, 0.0);
     for b in bodies.iter().filter(|b| b.mu > 0.0) {
@@ -242,9 +244,10 @@ fn planets(p: &Prim, bodies: &[BodyStep], j: i64, i: i64) -> (f64, f64) {
             ar -= (here - pot(b, j - 1, i)) / dr;
         }
         ap -= (here - pot(b, j, i - 1)) / (m.rc(j) * dphi);
-        let (gx, gy) = (-b.ind * b.x, -b.ind * b.y);
-        ar += gx * phi_c.cos() + gy * phi_c.sin();
-        ap += -gx * phi_f.sin() + gy * phi_f.cos();
+        // a uniform acceleration −μ r_p/|r_p|³ on the radial and azimuthal unit vectors
+        let g = -b.ind * b.pos;
+        ar += g.dot(DVec2::from_angle(phi_c));
+        ap += g.dot(DVec2::from_angle(phi_f).perp());
     }
     (ar, ap)
 }

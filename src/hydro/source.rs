@@ -6,6 +6,6 @@ use super::Ensemble;
 impl Ensemble {
     /// Record one `source` dispatch of the step whose uniforms sit at `offset`.
     pub(super) fn source(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {
-        self.dispatch(pass, &self.pipes.source, offset);
+        self.dispatch(pass, &self.source, &self.bind_source, offset);
     }
 }

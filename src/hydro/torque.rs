@@ -10,9 +10,22 @@
 use super::profiles::Radii;
 use super::{BodyForces, Member};
 use crate::planets::Orbit;
+use glam::DVec2;
 
-/// Planes of the torque buffer: instantaneous τ, P; ∫τ dt, ∫P dt; two compensations.
-pub const PLANES: usize = 6;
+indices! { TORQUE_PLANES:
+    /// Instantaneous τ at the interval's first step.
+    TQ_TORQUE = 0;
+    /// Instantaneous P.
+    TQ_POWER = 1;
+    /// ∫τ dt over the interval.
+    TQ_TORQUE_DT = 2;
+    /// ∫P dt.
+    TQ_POWER_DT = 3;
+    /// Kahan compensation of ∫τ dt.
+    TQ_TORQUE_C = 4;
+    /// Kahan compensation of ∫P dt.
+    TQ_POWER_C = 5;
+}
 
 /// From the torque buffer's values to per-member, per-body forces.
 pub fn reduce(
@@ -32,13 +45,15 @@ pub fn reduce(
         .map(|b| {
             (0..members[b].orbits.len())
                 .map(|k| {
-                    let torque_rows: Vec<f64> = (0..nr).map(|j| row_sum(0, b, k, j)).collect();
-                    let torque_dt_rows: Vec<f64> = (0..nr).map(|j| row_sum(2, b, k, j)).collect();
+                    let torque_rows: Vec<f64> =
+                        (0..nr).map(|j| row_sum(TQ_TORQUE, b, k, j)).collect();
+                    let torque_dt_rows: Vec<f64> =
+                        (0..nr).map(|j| row_sum(TQ_TORQUE_DT, b, k, j)).collect();
                     BodyForces {
                         torque: torque_rows.iter().sum(),
-                        power: (0..nr).map(|j| row_sum(1, b, k, j)).sum(),
+                        power: (0..nr).map(|j| row_sum(TQ_POWER, b, k, j)).sum(),
                         torque_dt: torque_dt_rows.iter().sum(),
-                        power_dt: (0..nr).map(|j| row_sum(3, b, k, j)).sum(),
+                        power_dt: (0..nr).map(|j| row_sum(TQ_POWER_DT, b, k, j)).sum(),
                         torque_dt_rows,
                         torque_rows,
                     }
@@ -60,26 +75,22 @@ pub fn cpu_reference(
     t: f64,
 ) -> (f64, f64, Vec<f64>) {
     let s = super::to_grid_frame(o.state(t), omega_f, t);
-    let rp = (s.x * s.x + s.y * s.y).sqrt();
+    let rp = s.pos.length();
     let eps = o.softening * aspect(rp) * rp;
     let mut rows = vec![0.0; g.nr];
-    let (mut fx_tot, mut fy_tot) = (0.0, 0.0);
+    let mut f_tot = DVec2::ZERO;
     for (j, row) in rows.iter_mut().enumerate() {
         let r = g.centre(j as i64);
         for i in 0..g.nphi {
-            let phi = g.phi(i);
             let m = sigma[j * g.nphi + i] * r * g.dr * g.dphi;
-            let dx = r * phi.cos() - s.x;
-            let dy = r * phi.sin() - s.y;
-            let d2 = dx * dx + dy * dy + eps * eps;
-            let inv3 = 1.0 / (d2 * d2.sqrt());
-            let (fx, fy) = (m * dx * inv3, m * dy * inv3);
-            *row += s.x * fy - s.y * fx;
-            fx_tot += fx;
-            fy_tot += fy;
+            let d = r * DVec2::from_angle(g.phi(i)) - s.pos;
+            let d2 = d.length_squared() + eps * eps;
+            let f = m * d / (d2 * d2.sqrt());
+            *row += s.pos.perp_dot(f);
+            f_tot += f;
         }
     }
-    let torque = s.x * fy_tot - s.y * fx_tot;
-    let power = s.vx * fx_tot + s.vy * fy_tot;
+    let torque = s.pos.perp_dot(f_tot);
+    let power = s.vel.dot(f_tot);
     (torque, power, rows)
 }

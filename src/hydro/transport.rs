@@ -7,6 +7,6 @@ use super::Ensemble;
 impl Ensemble {
     /// Record one `transport` dispatch of the step whose uniforms sit at `offset`.
     pub(super) fn transport(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {
-        self.dispatch(pass, &self.pipes.transport, offset);
+        self.dispatch(pass, &self.transport, &self.bind_transport, offset);
     }
 }

@@ -1,0 +1,172 @@
+//! The ensemble's GPU buffers by name (`kernels::Buf`), their sizes, and the bind
+//! group each kernel gets from its declared bindings.
+
+use super::kernels::{Buf, GridUniform, Kernel, Pipeline, OBJECT_REALS, STEP_STRIDE};
+use super::profiles::{Radii, NPROF};
+use super::torque::TORQUE_PLANES;
+use super::{MAXOBJ, RING};
+use crate::config::Precision;
+use crate::gpu::Gpu;
+
+pub(super) struct Buffers {
+    pub(super) grid: wgpu::Buffer,
+    pub(super) geom: wgpu::Buffer,
+    /// (Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻) per cell, then Σδℓ⁺ (common.wgsl).
+    pub(super) cons: wgpu::Buffer,
+    pub(super) cons_l: wgpu::Buffer,
+    pub(super) star: wgpu::Buffer,
+    pub(super) angles: wgpu::Buffer,
+    pub(super) objects: wgpu::Buffer,
+    pub(super) torque: wgpu::Buffer,
+    /// Σ of δv* per run of each row: the source step's share of the row means.
+    pub(super) rowsum: wgpu::Buffer,
+    pub(super) status: wgpu::Buffer,
+    pub(super) steps: wgpu::Buffer,
+    pub(super) ring: Vec<wgpu::Buffer>,
+}
+
+impl Buffers {
+    pub(super) fn new(
+        gpu: &Gpu,
+        g: &Radii,
+        nm: usize,
+        nobj: usize,
+        nchunk: usize,
+        precision: Precision,
+        capacity: usize,
+    ) -> Buffers {
+        let rs = match precision {
+            Precision::F32 => 4u64,
+            Precision::F64 => 8,
+        };
+        let plane = (nm * g.nr * g.nphi) as u64;
+        let d = &gpu.device;
+        let storage = wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC;
+        let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16).next_multiple_of(16),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let torque_len = TORQUE_PLANES.len() as u64 * (nm * nobj * g.nr * nchunk) as u64 * rs;
+        // status: see common.wgsl (bad step, CFL per member, bad cells).
+        let status_len = ((1 + nm + capacity) as u64 * 4).next_multiple_of(16);
+        let ring_len = torque_len.next_multiple_of(16) + status_len;
+        Buffers {
+            grid: mk(
+                "grid",
+                std::mem::size_of::<GridUniform>() as u64,
+                wgpu::BufferUsages::UNIFORM
+                    | wgpu::BufferUsages::COPY_DST
+                    | wgpu::BufferUsages::COPY_SRC,
+            ),
+            geom: mk("geom", (nm * NPROF * g.nr) as u64 * rs, storage),
+            cons: mk("cons", 4 * plane * rs, storage),
+            cons_l: mk("cons_l", plane * rs, storage),
+            star: mk("star", 4 * plane * rs, storage),
+            angles: mk("angles", 4 * g.nphi as u64 * rs, storage),
+            objects: mk(
+                "objects",
+                (capacity * nm * MAXOBJ * OBJECT_REALS) as u64 * rs,
+                storage,
+            ),
+            torque: mk("torque", torque_len, storage),
+            rowsum: mk("rowsum", (nm * g.nr * nchunk) as u64 * rs, storage),
+            status: mk("status", status_len, storage),
+            steps: mk(
+                "steps",
+                capacity as u64 * STEP_STRIDE,
+                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            ),
+            ring: (0..RING)
+                .map(|_| {
+                    mk(
+                        "readback",
+                        ring_len,
+                        wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    )
+                })
+                .collect(),
+        }
+    }
+
+    pub(super) fn status_len(&self) -> u64 {
+        self.status.size()
+    }
+
+    /// The buffer a kernel binds as `b`.
+    fn get(&self, b: Buf) -> &wgpu::Buffer {
+        match b {
+            Buf::Grid => &self.grid,
+            Buf::Geom => &self.geom,
+            Buf::Cons => &self.cons,
+            Buf::ConsL => &self.cons_l,
+            Buf::Star => &self.star,
+            Buf::Objects => &self.objects,
+            Buf::Torque => &self.torque,
+            Buf::Rowsum => &self.rowsum,
+            Buf::Status => &self.status,
+            Buf::Angles => &self.angles,
+        }
+    }
+
+    /// Group 0 of kernel `k`: its declared buffers, in its order.
+    pub(super) fn bind_group(&self, gpu: &Gpu, k: &Kernel, p: &Pipeline) -> wgpu::BindGroup {
+        let entries: Vec<wgpu::BindGroupEntry> = k
+            .bindings
+            .iter()
+            .enumerate()
+            .map(|(i, &(b, _))| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: self.get(b).as_entire_binding(),
+            })
+            .collect();
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(k.name),
+            layout: &p.layout0,
+            entries: &entries,
+        })
+    }
+
+    /// Group 1: one step's uniforms, at a dynamic offset.
+    pub(super) fn bind_step(&self, gpu: &Gpu, layout: &wgpu::BindGroupLayout) -> wgpu::BindGroup {
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("step"),
+            layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &self.steps,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(
+                        std::mem::size_of::<super::kernels::StepUniform>() as u64
+                    ),
+                }),
+            }],
+        })
+    }
+}
+
+pub(super) fn real_bytes(values: &[f64], precision: Precision) -> Vec<u8> {
+    match precision {
+        Precision::F32 => {
+            let v: Vec<f32> = values.iter().map(|&x| x as f32).collect();
+            bytemuck::cast_slice(&v).to_vec()
+        }
+        Precision::F64 => bytemuck::cast_slice(values).to_vec(),
+    }
+}
+
+pub(super) fn real_values(bytes: &[u8], precision: Precision) -> Vec<f64> {
+    match precision {
+        Precision::F32 => bytemuck::pod_collect_to_vec::<u8, f32>(bytes)
+            .into_iter()
+            .map(f64::from)
+            .collect(),
+        Precision::F64 => bytemuck::pod_collect_to_vec::<u8, f64>(bytes),
+    }
+}

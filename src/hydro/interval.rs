@@ -1,0 +1,228 @@
+//! The interval loop: one submission per sample interval (planets and step uniforms
+//! uploaded once, every step recorded, nothing waited for inside), the readback ring
+//! one interval late, and the decoding of the status words into errors.
+
+use super::bodies::body_at;
+use super::buffers::{real_bytes, real_values, Buffers};
+use super::kernels::{StepUniform, OBJECT_REALS, STEP_STRIDE};
+use super::{torque, Ensemble, IntervalReport, Pending, MAXOBJ, RING};
+use crate::config::ORBIT;
+use crate::error::{Error, Result};
+
+impl Ensemble {
+    fn ensure_capacity(&mut self, steps: usize) {
+        if steps <= self.capacity {
+            return;
+        }
+        self.drain().ok();
+        let cap = steps.next_power_of_two();
+        let g = &self.radii;
+        let old = std::mem::replace(
+            &mut self.bufs,
+            Buffers::new(
+                &self.gpu,
+                g,
+                self.members.len(),
+                self.nobj,
+                self.nchunk,
+                self.precision,
+                cap,
+            ),
+        );
+        // Carry the state and the static data over.
+        let mut enc = self.gpu.device.create_command_encoder(&Default::default());
+        for (a, b) in [
+            (&old.cons, &self.bufs.cons),
+            (&old.cons_l, &self.bufs.cons_l),
+            (&old.angles, &self.bufs.angles),
+            (&old.geom, &self.bufs.geom),
+            (&old.grid, &self.bufs.grid),
+        ] {
+            enc.copy_buffer_to_buffer(a, 0, b, 0, a.size());
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        self.rebind();
+        self.capacity = cap;
+    }
+
+    /// Advance `count` sample intervals; `on_report` sees each interval's measurements
+    /// in order (one interval late while the GPU works on the next). Returns after all
+    /// of them are read back.
+    pub fn advance(
+        &mut self,
+        count: u64,
+        on_report: &mut dyn FnMut(&IntervalReport) -> Result<()>,
+    ) -> Result<()> {
+        for _ in 0..count {
+            self.submit_interval()?;
+            while self.pending.len() > 1 {
+                let r = self.complete_oldest()?;
+                on_report(&r)?;
+            }
+        }
+        while !self.pending.is_empty() {
+            let r = self.complete_oldest()?;
+            on_report(&r)?;
+        }
+        Ok(())
+    }
+
+    /// Wait for everything submitted; discard nothing (reports are lost only if
+    /// the caller drains without a callback, which `advance` never does).
+    fn drain(&mut self) -> Result<()> {
+        while !self.pending.is_empty() {
+            self.complete_oldest()?;
+        }
+        Ok(())
+    }
+
+    fn submit_interval(&mut self) -> Result<()> {
+        let k = self.interval + self.pending.len() as u64;
+        let (dt, nsteps) = self
+            .cfl
+            .plan(k, self.interval_len, &self.members, &self.radii)?;
+        let t_start = self.t;
+        // Host time is exact: interval k spans [kΔ, (k+1)Δ] in n steps of Δ/n; the
+        // kernels take that dt rounded to f32 (relative 6e-8, never accumulated).
+        let dt_used = dt;
+        self.upload_interval(t_start, dt, nsteps)?;
+        let mut enc = self.gpu.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("interval"),
+                timestamp_writes: None,
+            });
+            for s in 0..nsteps {
+                let offset = (s as u64 * STEP_STRIDE) as u32;
+                self.source(&mut pass, offset);
+                self.transport(&mut pass, offset);
+            }
+        }
+        // Everything the host needs from this interval, into the next ring buffer.
+        let slot = self.next_ring;
+        self.next_ring = (self.next_ring + 1) % RING;
+        let tb = self.bufs.torque.size();
+        let sb = self.bufs.status_len();
+        enc.copy_buffer_to_buffer(&self.bufs.torque, 0, &self.bufs.ring[slot], 0, tb);
+        enc.copy_buffer_to_buffer(&self.bufs.status, 0, &self.bufs.ring[slot], tb, sb);
+        enc.clear_buffer(&self.bufs.torque, 0, None);
+        enc.clear_buffer(&self.bufs.status, 0, Some(sb));
+        let submission = self.gpu.queue.submit([enc.finish()]);
+        let t_end = (k + 1) as f64 * self.interval_len;
+        self.t = t_end;
+        self.steps += nsteps as u64;
+        self.pending.push_back(Pending {
+            index: k,
+            t_start,
+            t_end,
+            dt: dt_used,
+            steps: nsteps,
+            ring_slot: slot,
+            submission,
+        });
+        Ok(())
+    }
+
+    /// Planets for every step of an interval, the step uniforms and the per-row
+    /// shifts, in one upload each.
+    pub(super) fn upload_interval(&mut self, t_start: f64, dt: f64, nsteps: u32) -> Result<()> {
+        self.ensure_capacity(nsteps as usize);
+        let dt32 = dt as f32;
+        let dt_used = dt;
+        let nm = self.members.len();
+        let mut objs = vec![[0.0f64; OBJECT_REALS]; nsteps as usize * nm * MAXOBJ];
+        let mut uniforms = vec![0u8; nsteps as usize * STEP_STRIDE as usize];
+        for s in 0..nsteps as usize {
+            let t = t_start + s as f64 * dt_used;
+            for (b, m) in self.members.iter().enumerate() {
+                for (kk, o) in m.orbits.iter().enumerate() {
+                    objs[(s * nm + b) * MAXOBJ + kk] =
+                        body_at(o, &m.disc, m.cfg.numerics.frame_rotation, t).gpu();
+                }
+            }
+            let u = StepUniform {
+                dt_hi: dt32,
+                dt_lo: (dt - dt32 as f64) as f32,
+                slot: s as u32,
+                flags: (s == 0) as u32,
+            };
+            let off = s * STEP_STRIDE as usize;
+            uniforms[off..off + 16].copy_from_slice(bytemuck::bytes_of(&u));
+        }
+        let q = &self.gpu.queue;
+        q.write_buffer(
+            &self.bufs.objects,
+            0,
+            &real_bytes(objs.as_flattened(), self.precision),
+        );
+        q.write_buffer(&self.bufs.steps, 0, &uniforms);
+        Ok(())
+    }
+
+    fn complete_oldest(&mut self) -> Result<IntervalReport> {
+        let p = self.pending.pop_front().expect("a pending interval");
+        let ring = &self.bufs.ring[p.ring_slot];
+        let slice = ring.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        let _ = self.gpu.device.poll(wgpu::PollType::Wait {
+            submission_index: Some(p.submission.clone()),
+            timeout: None,
+        });
+        rx.recv()
+            .map_err(|_| Error::Run("GPU readback lost".into()))?
+            .map_err(|e| Error::Run(format!("GPU readback failed: {e}")))?;
+        let bytes = slice
+            .get_mapped_range()
+            .map_err(|e| Error::Run(format!("GPU readback failed: {e:?}")))?
+            .to_vec();
+        ring.unmap();
+        let nm = self.members.len();
+        let g = &self.radii;
+        let tb = self.bufs.torque.size() as usize;
+        let torque = real_values(&bytes[..tb], self.precision);
+        let status: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes[tb..]);
+        if status[0] != 0 {
+            let s = u32::MAX - status[0];
+            let c = u32::MAX - status[1 + nm + s as usize];
+            let cells = g.nr * g.nphi;
+            let (b, rest) = (c as usize / cells, c as usize % cells);
+            let (j, i) = (rest / g.nphi, rest % g.nphi);
+            let t_bad = p.t_start + s as f64 * p.dt;
+            // Later intervals are garbage: forget them.
+            self.pending.clear();
+            return Err(Error::Run(format!(
+                "NaN or non-positive surface density at step {} (t = {:.6}, orbit {:.4}) in member {b}, \
+                 cell (j = {j}, i = {i}) at r = {:.4}, phi = {:.4}",
+                self.steps_before(&p) + s as u64 + 1,
+                t_bad + p.dt,
+                (t_bad + p.dt) / ORBIT,
+                g.centre(j as i64),
+                g.phi(i),
+            )));
+        }
+        let cflv: Vec<f32> = status[1..1 + nm]
+            .iter()
+            .map(|&b| f32::from_bits(b))
+            .collect();
+        self.cfl.record(p.index, &cflv, 1);
+        let bodies = torque::reduce(&torque, nm, self.nobj, g.nr, self.nchunk, &self.members);
+        self.interval = p.index + 1;
+        Ok(IntervalReport {
+            index: p.index,
+            t_start: p.t_start,
+            t_end: p.t_end,
+            dt: p.dt,
+            steps: p.steps,
+            bodies,
+        })
+    }
+
+    fn steps_before(&self, p: &Pending) -> u64 {
+        // Steps of the intervals still pending after p, plus p's own.
+        let later: u64 = self.pending.iter().map(|q| q.steps as u64).sum();
+        self.steps - later - p.steps as u64
+    }
+}

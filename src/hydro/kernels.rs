@@ -1,0 +1,421 @@
+//! The contract between the host and the kernels, in one place: the buffers each
+//! kernel binds (by name; the binding index is the position in the kernel's list, as
+//! linebender/vello's `shaders.rs` declares them), the uniform and body layouts, and
+//! every constant the kernels share with the host. The WGSL prelude of each kernel is
+//! emitted from these declarations (`shader_source`), so neither side holds a copy.
+
+use super::profiles::{MISC, NPROF, PLANES};
+use super::reference::Terms;
+use super::torque::TORQUE_PLANES;
+use super::MAXOBJ;
+use crate::config::Precision;
+use crate::gpu::Gpu;
+use std::fmt::Write;
+
+/// Declares a `#[repr(C)]` uniform struct and its WGSL twin from one field list.
+macro_rules! uniform_struct {
+    ($(#[doc = $doc:literal])* $name:ident as $wgsl:literal {
+        $($(#[doc = $fdoc:literal])* $field:ident: $ty:ident,)*
+    }) => {
+        $(#[doc = $doc])*
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+        pub struct $name {
+            $($(#[doc = $fdoc])* pub $field: $ty,)*
+        }
+
+        impl $name {
+            /// The same struct in WGSL.
+            pub const WGSL: &'static str = concat!(
+                "struct ", $wgsl, " {\n",
+                $("    ", stringify!($field), ": ", stringify!($ty), ",\n",)*
+                "}\n"
+            );
+        }
+    };
+}
+
+uniform_struct! {
+    /// What every kernel knows of the ensemble (`grid`, fixed for a run).
+    GridUniform as "Grid" {
+        nr: u32,
+        nphi: u32,
+        nmem: u32,
+        nobj: u32,
+        /// Runs per row.
+        nchunk: u32,
+        /// Cells per run.
+        seg_len: u32,
+        /// The terms applied (`Terms`): all but in tests.
+        terms: u32,
+        /// Bit 0: orbital advection.
+        flags: u32,
+        dr: f32,
+        dphi: f32,
+        cfl: f32,
+        cvnr: f32,
+    }
+}
+
+uniform_struct! {
+    /// One step of an interval (`step`, at a dynamic offset of `STEP_STRIDE` bytes).
+    StepUniform as "Step" {
+        /// dt = dt_hi + dt_lo: exact enough for f64 kernels.
+        dt_hi: f32,
+        dt_lo: f32,
+        /// Index of this step's body block in `objects`.
+        slot: u32,
+        /// Bit 0: first step of a sample interval (record instantaneous torques).
+        flags: u32,
+    }
+}
+
+/// Bytes per step entry in the dynamic-offset uniform buffer.
+pub const STEP_STRIDE: u64 = 256;
+
+/// The fields of one body at one step (`Object`, all `real`), in the grid's frame
+/// at the step's start; `BodyStep::gpu` writes them in this order.
+pub const OBJECT_FIELDS: [&str; 8] = [
+    "x", "y", "vx", "vy", // G M_p / (G M): 0 for passive particles
+    "mu", // softening length squared
+    "eps2", // μ / |r_p|³, the indirect term's coefficient
+    "ind", // 1 if the slot is used
+    "present",
+];
+/// Reals per body in `objects`.
+pub const OBJECT_REALS: usize = OBJECT_FIELDS.len();
+
+/// Rows per kernel thread: a column is loaded once for two rows (on a software
+/// adapter the load instructions, not the arithmetic, dominate). The kernels are
+/// written for two.
+pub const ROWS_PER_THREAD: usize = 2;
+
+/// Every buffer a kernel can bind, by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Buf {
+    Grid,
+    Geom,
+    Cons,
+    ConsL,
+    Star,
+    Objects,
+    Torque,
+    Rowsum,
+    Status,
+    Angles,
+}
+
+impl Buf {
+    /// Its name in the kernels, its WGSL type and what it holds.
+    const fn wgsl(self) -> (&'static str, &'static str, &'static str) {
+        match self {
+            Buf::Grid => ("grid", "Grid", "the ensemble's constants"),
+            Buf::Geom => (
+                "geom",
+                "array<real>",
+                "radial profiles: NPROF planes of nr values per member (profiles.rs)",
+            ),
+            Buf::Cons => (
+                "cons",
+                "array<vec4<real>>",
+                "the conservative state between steps: (Σ, Σ v_r⁻, Σ v_r⁺, Σ δℓ⁻) per cell",
+            ),
+            Buf::ConsL => ("cons_l", "array<real>", "Σ δℓ⁺ per cell"),
+            Buf::Star => (
+                "star",
+                "array<vec4<real>>",
+                "after the source step: (Σ*, v_r* on the inner face, δv* on the left face, 0)",
+            ),
+            Buf::Objects => (
+                "objects",
+                "array<Object>",
+                "the bodies of every step of the interval [step][member][MAXOBJ]",
+            ),
+            Buf::Torque => (
+                "torque",
+                "array<real>",
+                "TORQUE_PLANES planes of [member][body][row][run] (torque.rs)",
+            ),
+            Buf::Rowsum => (
+                "rowsum",
+                "array<real>",
+                "Σ of δv* over each run of each row [member][row][run], for the row means",
+            ),
+            Buf::Status => (
+                "status",
+                "array<atomic<u32>>",
+                "[0] first bad step (complement), [1 + b] CFL inverse time of member b (bits), \
+                 [1 + nmem + s] first bad cell of step s (complement); cleared every interval",
+            ),
+            Buf::Angles => (
+                "angles",
+                "array<vec4<real>>",
+                "per column: (cos φ, sin φ) at the cell centre and at the left face φ_i = iΔφ",
+            ),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        self.wgsl().0
+    }
+}
+
+/// How a kernel uses a buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    Uniform,
+    Read,
+    ReadWrite,
+}
+
+/// One compute kernel: its entry point (= its file's name) and its bindings of group
+/// 0, numbered in the order listed. Group 1 holds `step` for every kernel.
+pub struct Kernel {
+    pub name: &'static str,
+    wgsl: &'static str,
+    pub bindings: &'static [(Buf, Access)],
+}
+
+use Access::{Read, ReadWrite, Uniform};
+
+/// Forces, viscosity, damping, the disc's pull on the bodies, the CFL measure and
+/// the row sums of δv* (`source.rs`).
+pub const SOURCE: Kernel = Kernel {
+    name: "source",
+    wgsl: include_str!("../../shaders/source.wgsl"),
+    bindings: &[
+        (Buf::Grid, Uniform),
+        (Buf::Geom, Read),
+        (Buf::Cons, Read),
+        (Buf::ConsL, Read),
+        (Buf::Objects, Read),
+        (Buf::Angles, Read),
+        (Buf::Star, ReadWrite),
+        (Buf::Torque, ReadWrite),
+        (Buf::Rowsum, ReadWrite),
+        (Buf::Status, ReadWrite),
+    ],
+};
+
+/// Radial then azimuthal transport with orbital advection (`transport.rs`).
+pub const TRANSPORT: Kernel = Kernel {
+    name: "transport",
+    wgsl: include_str!("../../shaders/transport.wgsl"),
+    bindings: &[
+        (Buf::Grid, Uniform),
+        (Buf::Geom, Read),
+        (Buf::Star, Read),
+        (Buf::Rowsum, Read),
+        (Buf::Cons, ReadWrite),
+        (Buf::ConsL, ReadWrite),
+        (Buf::Status, ReadWrite),
+    ],
+};
+
+/// The kernels of a step, in order.
+pub const STEP_KERNELS: [&Kernel; 2] = [&SOURCE, &TRANSPORT];
+
+/// The constants the host and the kernels share, by name.
+fn shared_constants(wg: u32, nobj: usize) -> Vec<(String, usize)> {
+    let mut c: Vec<(String, usize)> = vec![
+        ("WG".into(), wg as usize),
+        ("MAXOBJ".into(), MAXOBJ),
+        // Bodies per member in this ensemble, fixed when the pipeline is built: loops
+        // over bodies unroll and the per-body sums live in registers.
+        ("NOBJ".into(), nobj),
+        ("ROWS".into(), ROWS_PER_THREAD),
+        ("NPROF".into(), NPROF),
+        ("TORQUE_PLANES".into(), TORQUE_PLANES.len()),
+    ];
+    for list in [PLANES, MISC, TORQUE_PLANES] {
+        c.extend(list.iter().map(|&(n, v)| (n.to_string(), v)));
+    }
+    c.extend(
+        Terms::EACH
+            .iter()
+            .map(|(t, _, n)| (n.to_string(), t.0 as usize)),
+    );
+    c
+}
+
+/// WGSL source of one kernel: the prelude emitted from this module, the shared
+/// functions of `common.wgsl`, then the kernel's own file.
+pub fn shader_source(k: &Kernel, precision: Precision, wg: u32, nobj: usize) -> String {
+    let common = include_str!("../../shaders/common.wgsl");
+    // Development aid: LINDBLAD_SHADER_DIR=shaders reads the WGSL at run time.
+    let (common, body) = match std::env::var_os("LINDBLAD_SHADER_DIR") {
+        Some(dir) => {
+            let dir = std::path::PathBuf::from(dir);
+            let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap_or_default();
+            (read("common.wgsl"), read(&format!("{}.wgsl", k.name)))
+        }
+        None => (common.to_string(), k.wgsl.to_string()),
+    };
+    let real = match precision {
+        Precision::F32 => "f32",
+        Precision::F64 => "f64",
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "// Prelude of `{}`, emitted by src/hydro/kernels.rs.",
+        k.name
+    );
+    let _ = writeln!(s, "alias real = {real};");
+    for (name, v) in shared_constants(wg, nobj) {
+        let _ = writeln!(s, "const {name}: u32 = {v}u;");
+    }
+    s.push_str(GridUniform::WGSL);
+    s.push_str(StepUniform::WGSL);
+    s.push_str("struct Object {\n");
+    for f in OBJECT_FIELDS {
+        let _ = writeln!(s, "    {f}: real,");
+    }
+    s.push_str("}\n");
+    for (i, &(buf, access)) in k.bindings.iter().enumerate() {
+        let (name, ty, doc) = buf.wgsl();
+        let space = match access {
+            Uniform => "uniform",
+            Read => "storage, read",
+            ReadWrite => "storage, read_write",
+        };
+        let _ = writeln!(s, "// {doc}");
+        let _ = writeln!(s, "@group(0) @binding({i}) var<{space}> {name}: {ty};");
+    }
+    s.push_str("@group(1) @binding(0) var<uniform> step: Step;\n");
+    format!("{s}\n{common}\n{body}")
+}
+
+/// A kernel's pipeline and the layout of its group 0.
+pub struct Pipeline {
+    pub pipeline: wgpu::ComputePipeline,
+    pub layout0: wgpu::BindGroupLayout,
+}
+
+/// The layout of group 1, `step`, shared by every kernel.
+pub fn step_layout(gpu: &Gpu) -> wgpu::BindGroupLayout {
+    gpu.device
+        .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("step"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(
+                        std::mem::size_of::<StepUniform>() as u64
+                    ),
+                },
+                count: None,
+            }],
+        })
+}
+
+impl Kernel {
+    /// Build the kernel's pipeline for this ensemble.
+    pub fn pipeline(
+        &self,
+        gpu: &Gpu,
+        step_layout: &wgpu::BindGroupLayout,
+        precision: Precision,
+        wg: u32,
+        nobj: usize,
+    ) -> Pipeline {
+        let d = &gpu.device;
+        let entries: Vec<wgpu::BindGroupLayoutEntry> = self
+            .bindings
+            .iter()
+            .enumerate()
+            .map(|(i, &(_, access))| wgpu::BindGroupLayoutEntry {
+                binding: i as u32,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: match access {
+                        Uniform => wgpu::BufferBindingType::Uniform,
+                        Read => wgpu::BufferBindingType::Storage { read_only: true },
+                        ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                    },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            })
+            .collect();
+        let layout0 = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(self.name),
+            entries: &entries,
+        });
+        let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(self.name),
+            bind_group_layouts: &[Some(&layout0), Some(step_layout)],
+            immediate_size: 0,
+        });
+        let desc = wgpu::ShaderModuleDescriptor {
+            label: Some(self.name),
+            source: wgpu::ShaderSource::Wgsl(shader_source(self, precision, wg, nobj).into()),
+        };
+        let module = if std::env::var_os("LINDBLAD_CHECKED").is_some() {
+            d.create_shader_module(desc)
+        } else {
+            // SAFETY: every index is in range by construction (rows clamped, columns
+            // wrapped, runs cut at the row's end); the checked build
+            // (LINDBLAD_CHECKED=1) is the same code with runtime bounds checks.
+            unsafe { d.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked()) }
+        };
+        let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(self.name),
+            layout: Some(&layout),
+            module: &module,
+            entry_point: Some(self.name),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        Pipeline { pipeline, layout0 }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_kernel_binds_each_buffer_once_and_grid_first() {
+        for k in STEP_KERNELS {
+            assert_eq!(k.bindings[0], (Buf::Grid, Uniform), "{}", k.name);
+            for (i, (a, _)) in k.bindings.iter().enumerate() {
+                for (b, _) in &k.bindings[i + 1..] {
+                    assert_ne!(a, b, "{} binds {} twice", k.name, a.name());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_prelude_declares_each_shared_constant_once() {
+        let src = shader_source(&SOURCE, Precision::F32, 64, 2);
+        for (name, v) in shared_constants(64, 2) {
+            let decl = format!("const {name}: u32 = {v}u;");
+            assert_eq!(src.matches(&decl).count(), 1, "{decl}");
+            // ... and neither WGSL file declares it again
+            assert_eq!(
+                src.matches(&format!("const {name}:")).count(),
+                1,
+                "{name} declared twice"
+            );
+        }
+    }
+
+    #[test]
+    fn uniform_structs_match_their_wgsl() {
+        assert!(GridUniform::WGSL.starts_with("struct Grid {\n    nr: u32,\n"));
+        assert_eq!(
+            GridUniform::WGSL.matches(',').count() * 4,
+            std::mem::size_of::<GridUniform>()
+        );
+        assert_eq!(
+            StepUniform::WGSL.matches(',').count() * 4,
+            std::mem::size_of::<StepUniform>()
+        );
+    }
+}
