@@ -2,21 +2,23 @@
 //
 // From the transported momenta at the start of the step it forms the face
 // velocities (FARGO3D's mass-weighted mean of the two cells sharing a face,
-// Benítez-Llambay & Masset 2016 §3.4), then the new velocities from
+// Benítez-Llambay & Masset 2016 §3.4), then the new velocities from the terms, one
+// function each, named as in reference.rs and summed in one flat list in
+// `source_row` (a new force is one function and one line there):
 //   pressure      −∇(c_s² Σ)/Σ                      (locally isothermal)
-//   gravity       star (in the host's background term), planets' softened potential
-//                 (finite differences of Φ at cell centres, as FARGO3D), indirect term
-//   curvature     v̄_φ²/r on v_r (angular momentum transport carries the rest)
+//   rotation      the star's pull and curvature v̄_φ²/r on v_r
 //   viscosity     the full stress tensor, ν = α c_s H or constant (FARGO3D visctensor_cyl)
 //   artificial    von Neumann–Richtmyer, q = C² Σ (Δv)² on compressive zones
-// and relaxes Σ, v_r, δv in the wave-killing zones (de Val-Borro et al. 2006).
-// All terms use the velocities at the start of the step (unsplit), so the source
+//   planets       softened potentials (differences of Φ at cell centres, as FARGO3D)
+//                 and the indirect term
+// and `damping` relaxes Σ, v_r, δv in the wave-killing zones (de Val-Borro et al.
+// 2006). All terms use the state at the start of the step (unsplit), so the source
 // step is one pass. Folded in: the disc's pull on every planet and passive particle
 // (torque and power per unit body mass), summed along the thread's run of cells in
 // index order, so the bits never depend on scheduling; the CFL measure; and each
 // run's sum of the new δv, from which the transport forms the rows' means.
 //
-// Marching: a thread owns a run of SEG cells of two rows, j0 and j0 + 1, and walks
+// Marching: a thread owns a run of `seg_len` cells of two rows, j0 and j0 + 1, and walks
 // along φ, keeping the columns it still needs in registers, so no thread waits for
 // another (no barriers: a software adapter pays dearly for them). A column is read
 // once for both rows (rows j0−2..j0+2): a software adapter pays per load
@@ -48,14 +50,13 @@ struct RowC {
     inv_rfdphi: vec2<real>, // 1/(r_f Δφ) of faces j, j+1
     inv_dr: real,
     inv_dphi: real,
-    cvnr2: real,            // C² of the artificial viscosity (0 if that term is off)
+    cvnr2: real,            // C² of the artificial viscosity
 }
 
 fn row_consts(b: u32, j: i32) -> RowC {
     var k: RowC;
     k.rc = vec3<real>(rc_of(b, j - 1), rc_of(b, j), rc_of(b, j + 1));
-    let visc = term(T_VISCOSITY);
-    k.nu_c = visc * vec2<real>(prof(b, P_NUC, u32(max(j - 1, 0))), prof(b, P_NUC, u32(j)));
+    k.nu_c = vec2<real>(prof(b, P_NUC, u32(max(j - 1, 0))), prof(b, P_NUC, u32(j)));
     let dr = grid_dr();
     let last = grid.nr - 1u;
     k.rf.x = prof(b, P_RF, u32(j));
@@ -70,14 +71,13 @@ fn row_consts(b: u32, j: i32) -> RowC {
         k.nu_f.y = prof(b, P_NUF, u32(j + 1));
         k.shear0.y = prof(b, P_SHEAR0, u32(j + 1));
     }
-    k.nu_f *= visc;
     k.ghost = vec2<real>(prof(b, P_MISC, M_GHOST_IN), prof(b, P_MISC, M_GHOST_OUT));
     k.inv_rc = real(1.0) / k.rc;
     k.inv_rfdphi = real(1.0) / (k.rf * grid_dphi());
     k.inv_dr = real(1.0) / dr;
     k.inv_dphi = real(1.0) / grid_dphi();
     let cvnr = prof(b, P_MISC, M_CVNR);
-    k.cvnr2 = cvnr * cvnr * term(T_ARTIFICIAL);
+    k.cvnr2 = cvnr * cvnr;
     return k;
 }
 
@@ -215,12 +215,10 @@ struct RowS {
     rf: real,
     cs2: real,
     cs2m: real,
-    damp: real,             // wave-killing zones: q ← q + (q0 − q) k/(1 + k), k = Δt/τ
+    damp: real,             // wave-killing zones: k/(1 + k), k = Δt/τ (`damping`)
     sig0: real,
     vbar0: real,
     a0f: real,
-    rotation: real,         // 1, or 0 if curvature and the star's pull are off
-    planets: real,          // 1, or 0 if the planets' forces are off
     inv_rf: real,
     inv_rdphi: real,
     inv_rfdr: real,
@@ -238,15 +236,13 @@ fn row_source(b: u32, j: i32) -> RowS {
     r.j = j;
     r.rc = prof(b, P_RC, ju);
     r.rf = prof(b, P_RF, ju);
-    r.cs2 = prof(b, P_CS2, ju) * term(T_PRESSURE);
-    r.cs2m = prof(b, P_CS2, max(ju, 1u) - 1u) * term(T_PRESSURE);
-    r.planets = term(T_PLANETS);
+    r.cs2 = prof(b, P_CS2, ju);
+    r.cs2m = prof(b, P_CS2, max(ju, 1u) - 1u);
     let kc = dt * prof(b, P_DAMP, ju) * term(T_DAMPING);
     r.damp = kc / (real(1.0) + kc);
     r.sig0 = prof(b, P_SIG0, ju);
     r.vbar0 = prof(b, P_VBAR0, ju);
-    r.a0f = prof(b, P_A0F, ju) * term(T_ROTATION);
-    r.rotation = term(T_ROTATION);
+    r.a0f = prof(b, P_A0F, ju);
     r.inv_rf = real(1.0) / r.rf;
     r.inv_rdphi = r.k.inv_rc.y * r.k.inv_dphi;
     r.inv_rfdr = r.inv_rf * r.k.inv_dr;
@@ -293,97 +289,161 @@ fn row_start(b: u32, rs: RowS, prev: Col, objs: array<Object, NOBJ>, t: vec4<rea
     return st;
 }
 
+// What the source terms of cell (j, i) read: the cell's column (`cur`) and the next
+// one's (`next`), Σ of the cell and of its neighbours below and to the left, the
+// centre stresses (τ_rr, τ_φφ, q_r, q_φ) of the cell and of those neighbours, and the
+// mean density on the cell's v_r face (inner) and δv face (left).
+struct Around {
+    cur: Col,
+    next: Col,
+    s: real,
+    s_jm: real,
+    s_im: real,
+    sc: vec4<real>,
+    cm: vec4<real>,
+    cl: vec4<real>,
+    inv_rho_r: real,
+    inv_rho_p: real,
+}
+
+// Each term below is the acceleration it gives the two velocities of cell (j, i):
+// (on v_r of the inner face, on δv of the left face).
+
+// −∇(c_s² Σ)/Σ, locally isothermal.
+fn pressure(rs: RowS, a: Around) -> vec2<real> {
+    let fr = -(rs.cs2 * a.s - rs.cs2m * a.s_jm) * rs.k.inv_dr * a.inv_rho_r;
+    let fp = -rs.cs2 * (a.s - a.s_im) * rs.inv_rdphi * a.inv_rho_p;
+    return vec2<real>(fr, fp);
+}
+
+// The rotation balance on v_r: the background's v̄_φ0²/r and the star's pull (host
+// profile P_A0F), and curvature of the residual, (2 v̄_φ0 δv̄ + δv̄²)/r with δv̄ the
+// mean of the four δv around the face. Its azimuthal part is carried by the angular
+// momentum transport.
+fn rotation(rs: RowS, a: Around) -> vec2<real> {
+    let dbar = real(0.25) * (a.cur.dv.y + a.next.dv.y + a.cur.dv.x + a.next.dv.x);
+    return vec2<real>(rs.a0f + (real(2.0) * rs.vbar0 * dbar + dbar * dbar) * rs.inv_rf, real(0.0));
+}
+
+// The divergence of the viscous stress tensor (FARGO3D visctensor_cyl).
+fn viscosity(rs: RowS, a: Around) -> vec2<real> {
+    let k = rs.k;
+    let rc = rs.rc;
+    let rf = rs.rf;
+    let fr = (rc * a.sc.x - k.rc.x * a.cm.x) * rs.inv_rfdr
+        + (a.next.k.x - a.cur.k.x) * k.inv_rfdphi.x
+        - real(0.5) * (a.sc.y + a.cm.y) * rs.inv_rf;
+    let rout = rc + real(0.5) * grid_dr();
+    let fp = (rout * rout * a.cur.k.y - rf * rf * a.cur.k.x) * rs.inv_rc2dr
+        + (a.sc.y - a.cl.y) * rs.inv_rdphi;
+    return vec2<real>(fr * a.inv_rho_r, fp * a.inv_rho_p);
+}
+
+// von Neumann–Richtmyer artificial pressure on compressive zones.
+fn artificial(rs: RowS, a: Around) -> vec2<real> {
+    let fr = -(a.sc.z - a.cm.z) * rs.k.inv_dr * a.inv_rho_r;
+    let fp = -(a.sc.w - a.cl.w) * rs.inv_rdphi * a.inv_rho_p;
+    return vec2<real>(fr, fp);
+}
+
+// The planets' softened potentials, differenced between cell centres (as FARGO3D),
+// each body where it is at the step's start, plus the indirect term μ (r·r_p)/|r_p|³.
+// On the way, each body's potential here is kept for the next cell and the row above
+// (`phi_here`, `phi_left`), and the cell's pull on every body (torque and power per
+// unit body mass, with the gas's own softening, PHYSICS.md) joins the run's sums.
+fn planets(st: ptr<function, RowState>, rs: RowS, phim: array<real, NOBJ>, objs: array<Object, NOBJ>,
+           ang: vec4<real>, s: real) -> vec2<real> {
+    let tc = ang.xy;
+    let tf = ang.zw;
+    let rc = rs.rc;
+    let xc = rc * tc.x;
+    let yc = rc * tc.y;
+    let mcell = s * rc * grid_dr() * grid_dphi();
+    var ar = real(0.0);
+    var ap = real(0.0);
+    for (var n = 0u; n < NOBJ; n++) {
+        let o = objs[n];
+        let dx = xc - real(o.x);
+        let dy = yc - real(o.y);
+        let d2 = dx * dx + dy * dy + real(o.eps2);
+        let invd = real(1.0) / sqrt(d2);
+        let phi0 = -real(o.mu) * invd;
+        (*st).phi_here[n] = phi0;
+        if (o.mu > 0.0) {
+            ar -= (phi0 - phim[n]) * rs.k.inv_dr;
+            ap -= (phi0 - (*st).phi_left[n]) * rs.inv_rdphi;
+            // The indirect term: a uniform acceleration −μ r_p/|r_p|³.
+            let gx = -real(o.ind) * real(o.x);
+            let gy = -real(o.ind) * real(o.y);
+            ar += gx * tc.x + gy * tc.y;
+            ap += -gx * tf.y + gy * tf.x;
+        }
+        (*st).phi_left[n] = phi0;
+        let inv3 = invd * invd * invd * mcell * o.present;
+        let fx = dx * inv3;
+        let fy = dy * inv3;
+        (*st).acc_t[n] += real(o.x) * fy - real(o.y) * fx;
+        (*st).acc_p[n] += real(o.vx) * fx + real(o.vy) * fy;
+    }
+    return vec2<real>(ar, ap);
+}
+
+// Wave-killing zones: q relaxes towards q0 (Σ0, 0, 0) at the rate 1/τ, implicitly
+// (de Val-Borro et al. 2006).
+fn damping(rs: RowS, q: real, q0: real) -> real {
+    return q + (q0 - q) * rs.damp * term(T_DAMPING);
+}
+
+// CFL inverse time squared of the cell: FARGO3D's cfl.c terms combined in quadrature
+// — the residual azimuthal and the radial speed on either face, and the artificial
+// viscosity's 4 C |Δv|/Δx of either direction.
+fn cfl_cell(rs: RowS, a: Around) -> f32 {
+    let inv_rdphi = f32(rs.inv_rdphi);
+    let inv_dr = f32(rs.k.inv_dr);
+    let c2 = max(abs(f32(a.cur.dv.y)), abs(f32(a.next.dv.y))) * inv_rdphi;
+    let c3 = max(abs(f32(a.cur.vr.y)), abs(f32(a.cur.vr.z))) * inv_dr;
+    let dvr = abs(f32(a.cur.vr.z - a.cur.vr.y)) * inv_dr;
+    let dvp = abs(f32(a.next.dv.y - a.cur.dv.y)) * inv_rdphi;
+    let c5 = 4.0 * grid.cvnr * max(dvr, dvp);
+    return c2 * c2 + c3 * c3 + c5 * c5;
+}
+
 // One column step of one row: `next` is column c; if `update`, cell (j, c − 1) gets
 // its new Σ*, v_r*, δv* (written if `write`) and the pull on every body. `cm` is the
 // centre stress of row j−1, column c−1, and `phim` the potential of row j−1 at
 // column c−1. Returns this row's centre stress at column c−1 (row j0+1's `cm`).
 fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, phim: array<real, NOBJ>,
               objs: array<Object, NOBJ>, ang: vec4<real>, b: u32, i: u32, update: bool, write: bool) -> vec4<real> {
-    let k = rs.k;
-    let j = rs.j;
-    let dt = step_dt();
-    let dr = grid_dr();
-    let dphi = grid_dphi();
     let cur = (*st).prev;
-    let c0 = centre_stress(k, 1u, cur.s.y, cur.vr.y, cur.vr.z, cur.dv.y, next.dv.y);
+    let c0 = centre_stress(rs.k, 1u, cur.s.y, cur.vr.y, cur.vr.z, cur.dv.y, next.dv.y);
     if (update) {
-        let tc = ang.xy;
-        let tf = ang.zw;
-        let rc = rs.rc;
-        let rf = rs.rf;
-        let s = cur.s.y;
-        let s_jm = cur.s.x;
-        let s_im = (*st).s_left;
-        let c_left = (*st).c_left;
-        let xc = rc * tc.x;
-        let yc = rc * tc.y;
-        let mcell = s * rc * dr * dphi;
-        var ar = real(0.0);
-        var ap = real(0.0);
-        for (var n = 0u; n < NOBJ; n++) {
-            let o = objs[n];
-            let dx = xc - real(o.x);
-            let dy = yc - real(o.y);
-            let d2 = dx * dx + dy * dy + real(o.eps2);
-            let invd = real(1.0) / sqrt(d2);
-            let phi0 = -real(o.mu) * invd;
-            (*st).phi_here[n] = phi0;
-            if (o.mu > 0.0) {
-                if (j > 0) {
-                    ar -= (phi0 - phim[n]) * k.inv_dr;
-                }
-                ap -= (phi0 - (*st).phi_left[n]) * rs.inv_rdphi;
-                // Indirect term μ (r·r_p)/|r_p|³: a uniform acceleration −μ r_p/|r_p|³.
-                let gx = -real(o.ind) * real(o.x);
-                let gy = -real(o.ind) * real(o.y);
-                ar += gx * tc.x + gy * tc.y;
-                ap += -gx * tf.y + gy * tf.x;
-            }
-            (*st).phi_left[n] = phi0;
-            // Pull of this cell on the body, with the gas's own softening (PHYSICS.md).
-            let inv3 = invd * invd * invd * mcell * o.present;
-            let fx = dx * inv3;
-            let fy = dy * inv3;
-            (*st).acc_t[n] += real(o.x) * fy - real(o.y) * fx;
-            (*st).acc_p[n] += real(o.vx) * fx + real(o.vy) * fy;
-        }
-
-        let sc = c0;
-        var vr_new = real(0.0);
-        if (j > 0) {
-            let inv_rho_f = real(2.0) / (s + s_jm);
-            let dbar = real(0.25) * (cur.dv.y + next.dv.y + cur.dv.x + next.dv.x);
-            var a = rs.a0f + rs.rotation * (real(2.0) * rs.vbar0 * dbar + dbar * dbar) * rs.inv_rf;
-            let visc = (rc * sc.x - k.rc.x * cm.x) * rs.inv_rfdr
-                + (next.k.x - cur.k.x) * k.inv_rfdphi.x
-                - real(0.5) * (sc.y + cm.y) * rs.inv_rf;
-            // pressure, viscous stress and artificial pressure, per unit face density
-            a += (visc - (rs.cs2 * s - rs.cs2m * s_jm + sc.z - cm.z) * k.inv_dr) * inv_rho_f;
-            vr_new = cur.vr.y + dt * (a + ar * rs.planets);
-            vr_new = vr_new - vr_new * rs.damp;
-        }
-        let inv_rho_p = real(2.0) / (s + s_im);
-        let rout = rc + real(0.5) * dr;
-        let viscp = (rout * rout * cur.k.y - rf * rf * cur.k.x) * rs.inv_rc2dr + (sc.y - c_left.y) * rs.inv_rdphi;
-        let apt = (viscp - (rs.cs2 * (s - s_im) + sc.w - c_left.w) * rs.inv_rdphi) * inv_rho_p;
-        var dv_new = cur.dv.y + dt * (apt + ap * rs.planets);
-        // Wave-killing zones, q0 = Σ0, 0, 0 (de Val-Borro et al. 2006).
-        dv_new = dv_new - dv_new * rs.damp;
-        let s_new = s + (rs.sig0 - s) * rs.damp;
+        var a: Around;
+        a.cur = cur;
+        a.next = next;
+        a.s = cur.s.y;
+        a.s_jm = cur.s.x;
+        a.s_im = (*st).s_left;
+        a.sc = c0;
+        a.cm = cm;
+        a.cl = (*st).c_left;
+        a.inv_rho_r = real(2.0) / (a.s + a.s_jm);
+        a.inv_rho_p = real(2.0) / (a.s + a.s_im);
+        // The source terms, unsplit: each from the state at the step's start.
+        var acc = term(T_PRESSURE) * pressure(rs, a);
+        acc += term(T_ROTATION) * rotation(rs, a);
+        acc += term(T_VISCOSITY) * viscosity(rs, a);
+        acc += term(T_ARTIFICIAL) * artificial(rs, a);
+        acc += term(T_PLANETS) * planets(st, rs, phim, objs, ang, a.s);
+        let dt = step_dt();
+        // v_r of row 0's inner face is the wall's: 0.
+        let vr_new = select(real(0.0), damping(rs, cur.vr.y + dt * acc.x, real(0.0)), rs.j > 0);
+        let dv_new = damping(rs, cur.dv.y + dt * acc.y, real(0.0));
+        let s_new = damping(rs, a.s, rs.sig0);
         (*st).dv_sum += dv_new;
         if (write) {
-            star[cell(b, u32(j), i)] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
+            star[cell(b, u32(rs.j), i)] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
         }
-
-        // CFL inverse time: FARGO3D's cfl.c terms combined in quadrature — the
-        // residual azimuthal and the radial speed on either face, and the artificial
-        // viscosity's 4 C |Δv|/Δx of either direction.
-        let c2 = max(abs(f32(cur.dv.y)), abs(f32(next.dv.y))) * f32(rs.inv_rdphi);
-        let c3 = max(abs(f32(cur.vr.y)), abs(f32(cur.vr.z))) * f32(k.inv_dr);
-        let dvr = abs(f32(cur.vr.z - cur.vr.y)) * f32(k.inv_dr);
-        let dvp = abs(f32(next.dv.y - cur.dv.y)) * f32(rs.inv_rdphi);
-        let c5 = 4.0 * grid.cvnr * max(dvr, dvp);
-        (*st).inv_max = max((*st).inv_max, c2 * c2 + c3 * c3 + c5 * c5);
+        (*st).inv_max = max((*st).inv_max, cfl_cell(rs, a));
     }
     (*st).s_left = cur.s.y;
     (*st).c_left = c0;

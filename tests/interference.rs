@@ -309,7 +309,7 @@ fn members_are_built_from_the_pair_by_semi_major_axis_not_by_name() {
     assert_eq!(alone[0].a, a_pair.a);
     for t in [0.0, 1.0, 123.4, 1000.0 * ORBIT] {
         let (s1, s2) = (b.state(t), p.state(t));
-        assert_eq!((s1.x, s1.y), (s2.x, s2.y));
+        assert_eq!(s1.pos, s2.pos);
     }
     assert!(m[DISC_ALONE].planets.is_empty() && m[DISC_ALONE].passives.len() == 1);
 }

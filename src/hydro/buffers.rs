@@ -11,7 +11,7 @@ use crate::gpu::Gpu;
 pub(super) struct Buffers {
     pub(super) grid: wgpu::Buffer,
     pub(super) geom: wgpu::Buffer,
-    /// (Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻) per cell, then Σδℓ⁺ (common.wgsl).
+    /// (Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻) per cell, then Σδℓ⁺ (`kernels::Buf`).
     pub(super) cons: wgpu::Buffer,
     pub(super) cons_l: wgpu::Buffer,
     pub(super) star: wgpu::Buffer,
@@ -53,7 +53,7 @@ impl Buffers {
             })
         };
         let torque_len = TORQUE_PLANES.len() as u64 * (nm * nobj * g.nr * nchunk) as u64 * rs;
-        // status: see common.wgsl (bad step, CFL per member, bad cells).
+        // status: see `kernels::Buf::Status` (bad step, CFL per member, bad cells).
         let status_len = ((1 + nm + capacity) as u64 * 4).next_multiple_of(16);
         let ring_len = torque_len.next_multiple_of(16) + status_len;
         Buffers {
