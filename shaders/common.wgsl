@@ -81,8 +81,13 @@ fn wrap(i: i32) -> u32 {
     return u32(select(select(i, i - n, i >= n), i + n, i < 0));
 }
 
+// The slot of cell (b, j, i) in a field plane. Rows run-interleaved (grid.flags bit 1,
+// layout.rs) hold the k-th cell of every run side by side, so that neighbouring
+// threads touch neighbouring addresses at each step of their march.
 fn cell(b: u32, j: u32, i: u32) -> u32 {
-    return (b * grid.nr + j) * grid.nphi + i;
+    let mixed = (i & (grid.seg_len - 1u)) * grid.nchunk + (i >> grid.seg_shift);
+    let slot = select(i, mixed, (grid.flags & 2u) != 0u);
+    return (b * grid.nr + j) * grid.nphi + slot;
 }
 
 // Torque buffer: planes TQ_* (torque.rs), each [member][body][row][run].

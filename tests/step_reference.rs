@@ -2,7 +2,8 @@
 //! specify the kernels, from a random perturbed state with two eccentric planets, in
 //! a grid turned away from the inertial frame. Every field of the conservative state
 //! is compared, for each term alone (so a failure names the term) and for all terms
-//! together. `cargo test --release --test step_reference -- --nocapture` prints the
+//! together, with the rows stored in φ order and run-interleaved
+//! (`hydro::layout`). `cargo test --release --test step_reference -- --nocapture` prints the
 //! measured differences.
 //!
 //! Tolerances, as max |GPU − CPU| over max |field| per plane:
@@ -20,6 +21,7 @@
 
 use lindblad::config::{Config, Planet, Precision, ORBIT};
 use lindblad::gpu::Gpu;
+use lindblad::hydro::layout::Layout;
 use lindblad::hydro::reference::{self, Terms};
 use lindblad::hydro::{body_at, Ensemble};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -124,7 +126,7 @@ fn plane_errors(gpu: &[f64], cpu: &[f64]) -> [f64; 5] {
 
 const PLANES: [&str; 5] = ["Σ", "Σv_r⁻", "Σv_r⁺", "Σδℓ⁻", "Σδℓ⁺"];
 
-fn compare(precision: Precision, tol: f64) {
+fn compare(precision: Precision, layout: Layout, tol: f64) {
     let _g = gpu_lock();
     let gpu = gpu();
     if precision == Precision::F64 {
@@ -132,6 +134,9 @@ fn compare(precision: Precision, tol: f64) {
     }
     let cfg = config(precision);
     let mut e = Ensemble::new(gpu, vec![cfg.clone()]).unwrap_or_else(|err| panic!("{err}"));
+    // Runs of 16 cells, three per row: the run boundaries and the wrap in φ fall
+    // inside the grid in both layouts.
+    e.set_runs(16, layout).unwrap();
     // Away from t = 0: the grid has turned by Ω_f t and the planets have moved.
     e.advance(37, &mut |_| Ok(())).unwrap();
     let state = perturbed_state(&e);
@@ -175,7 +180,7 @@ fn compare(precision: Precision, tol: f64) {
             "{name}: the step changed the state by only {change:.1e} (tolerance {tol:.0e})"
         );
         println!(
-            "{precision:?} {name:>22} (changed {change:.1e}): {}",
+            "{precision:?} {layout:?} {name:>22} (changed {change:.1e}): {}",
             PLANES
                 .iter()
                 .zip(err)
@@ -189,17 +194,60 @@ fn compare(precision: Precision, tol: f64) {
     }
     assert!(
         failures.is_empty(),
-        "{precision:?}: GPU step differs from the reference beyond {tol:.0e} in: {}",
+        "{precision:?} {layout:?}: GPU step differs from the reference beyond {tol:.0e} in: {}",
         failures.join(", ")
     );
 }
 
 #[test]
 fn gpu_step_matches_the_reference_f64() {
-    compare(Precision::F64, 1e-12);
+    compare(Precision::F64, Layout::Natural, 1e-12);
 }
 
 #[test]
 fn gpu_step_matches_the_reference_f32() {
-    compare(Precision::F32, 2e-6);
+    compare(Precision::F32, Layout::Natural, 2e-6);
+}
+
+#[test]
+fn gpu_step_matches_the_reference_f64_interleaved() {
+    compare(Precision::F64, Layout::Interleaved, 1e-12);
+}
+
+#[test]
+fn gpu_step_matches_the_reference_f32_interleaved() {
+    compare(Precision::F32, Layout::Interleaved, 2e-6);
+}
+
+/// The layout moves cells in memory, not the arithmetic: a run of many steps (the
+/// paper's pair on a 48×96 grid, an eighth of an orbit) gives the same bits in
+/// either layout, fields and torques alike.
+#[test]
+fn both_layouts_give_the_same_bits_over_many_steps() {
+    let _g = gpu_lock();
+    let mut cfg = lindblad::config::ConfigArgs {
+        preset: Some("paper-2to1".into()),
+        grid: Some("48x96".into()),
+        ..Default::default()
+    }
+    .resolve()
+    .unwrap_or_else(|e| panic!("{e}"));
+    cfg.run.torque_samples_per_orbit = 80;
+    let run = |layout: Layout| {
+        let mut e = Ensemble::new(gpu(), vec![cfg.clone()]).unwrap_or_else(|err| panic!("{err}"));
+        e.set_runs(16, layout).unwrap();
+        let mut torques = Vec::new();
+        e.advance(10, &mut |r| {
+            torques.extend(r.bodies[0].iter().map(|b| b.torque_dt));
+            Ok(())
+        })
+        .unwrap();
+        assert!(e.steps > 50, "{} steps", e.steps);
+        (e.download_cons(), torques)
+    };
+    let (a, ta) = run(Layout::Natural);
+    let (b, tb) = run(Layout::Interleaved);
+    assert!(ta.iter().all(|t| *t != 0.0));
+    assert_eq!(ta, tb, "torques differ between layouts");
+    assert!(a == b, "fields differ between layouts");
 }

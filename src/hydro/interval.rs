@@ -24,7 +24,7 @@ impl Ensemble {
                 g,
                 self.members.len(),
                 self.nobj,
-                self.nchunk,
+                self.placement.nchunk,
                 self.precision,
                 cap,
             ),
@@ -69,7 +69,7 @@ impl Ensemble {
 
     /// Wait for everything submitted; discard nothing (reports are lost only if
     /// the caller drains without a callback, which `advance` never does).
-    fn drain(&mut self) -> Result<()> {
+    pub(super) fn drain(&mut self) -> Result<()> {
         while !self.pending.is_empty() {
             self.complete_oldest()?;
         }
@@ -208,7 +208,14 @@ impl Ensemble {
             .map(|&b| f32::from_bits(b))
             .collect();
         self.cfl.record(p.index, &cflv, 1);
-        let bodies = torque::reduce(&torque, nm, self.nobj, g.nr, self.nchunk, &self.members);
+        let bodies = torque::reduce(
+            &torque,
+            nm,
+            self.nobj,
+            g.nr,
+            self.placement.nchunk,
+            &self.members,
+        );
         self.interval = p.index + 1;
         Ok(IntervalReport {
             index: p.index,

@@ -46,9 +46,11 @@ uniform_struct! {
         nchunk: u32,
         /// Cells per run.
         seg_len: u32,
+        /// log2 of seg_len where the rows are run-interleaved (layout.rs).
+        seg_shift: u32,
         /// The terms applied (`Terms`): all but in tests.
         terms: u32,
-        /// Bit 0: orbital advection.
+        /// Bit 0: orbital advection; bit 1: rows run-interleaved (layout.rs).
         flags: u32,
         dr: f32,
         dphi: f32,
@@ -76,10 +78,10 @@ pub const STEP_STRIDE: u64 = 256;
 /// The fields of one body at one step (`Object`, all `real`), in the grid's frame
 /// at the step's start; `BodyStep::gpu` writes them in this order.
 pub const OBJECT_FIELDS: [&str; 8] = [
-    "x", "y", "vx", "vy", // G M_p / (G M): 0 for passive particles
-    "mu", // softening length squared
+    "x", "y", "vx", "vy",   // G M_p / (G M): 0 for passive particles
+    "mu",   // softening length squared
     "eps2", // μ / |r_p|³, the indirect term's coefficient
-    "ind", // 1 if the slot is used
+    "ind",  // 1 if the slot is used
     "present",
 ];
 /// Reals per body in `objects`.

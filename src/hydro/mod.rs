@@ -36,6 +36,7 @@ mod bodies;
 mod buffers;
 mod interval;
 pub mod kernels;
+pub mod layout;
 pub mod profile;
 pub mod profiles;
 pub mod reference;
@@ -124,9 +125,8 @@ pub struct Ensemble {
     pub precision: Precision,
     /// Bodies per member held by the kernels (the largest member's count).
     pub nobj: usize,
-    /// Runs per row (each thread marches along one run of `seg_len` cells).
-    pub nchunk: usize,
-    pub seg_len: usize,
+    /// The runs the kernels' threads march along and the order of a row's cells.
+    pub placement: layout::Placement,
     pub wg: u32,
     /// Code time (f64, host).
     pub t: f64,
@@ -195,13 +195,9 @@ impl Ensemble {
             )));
         }
         let radii = Radii::of(&first);
-        // Each thread marches along a run of cells of one row: long runs on a CPU
-        // adapter (the transport's three stages cost ten columns of warm-up per run:
-        // 128 cells run 5% faster than 64 at 384×640), short ones on a GPU (more
-        // threads).
         let wg: u32 = 64;
-        let seg_len = if gpu.is_software() { 128 } else { 16 }.min(radii.nphi);
-        let nchunk = radii.nphi.div_ceil(seg_len);
+        let placement = layout::Placement::for_adapter(gpu.is_software(), radii.nphi);
+        let nchunk = placement.nchunk;
         let step_layout = kernels::step_layout(&gpu);
         let source = kernels::SOURCE.pipeline(&gpu, &step_layout, precision, wg, nobj);
         let transport = kernels::TRANSPORT.pipeline(&gpu, &step_layout, precision, wg, nobj);
@@ -217,8 +213,7 @@ impl Ensemble {
             members,
             precision,
             nobj,
-            nchunk,
-            seg_len,
+            placement,
             wg,
             t: 0.0,
             steps: 0,
@@ -250,10 +245,12 @@ impl Ensemble {
             nphi: g.nphi as u32,
             nmem: nm as u32,
             nobj: self.nobj as u32,
-            nchunk: self.nchunk as u32,
-            seg_len: self.seg_len as u32,
+            nchunk: self.placement.nchunk as u32,
+            seg_len: self.placement.seg_len as u32,
+            seg_shift: self.placement.seg_shift(),
             terms: self.terms.0,
-            flags: self.members[0].cfg.numerics.orbital_advection as u32,
+            flags: self.members[0].cfg.numerics.orbital_advection as u32
+                | ((self.placement.layout == layout::Layout::Interleaved) as u32) << 1,
             dr: g.dr as f32,
             dphi: g.dphi as f32,
             cfl: self.members[0].cfg.numerics.cfl as f32,
@@ -278,6 +275,46 @@ impl Ensemble {
     pub fn set_terms(&mut self, terms: reference::Terms) {
         self.terms = terms;
         self.upload_static();
+    }
+
+    /// March runs of `seg_len` cells and store the rows in `layout` from now on (the
+    /// state is carried over): tests of both layouts on one adapter, benchmarks of
+    /// run lengths. An error if the runs do not tile the rows as `layout` needs.
+    pub fn set_runs(&mut self, seg_len: usize, layout: layout::Layout) -> Result<()> {
+        let nphi = self.radii.nphi;
+        if seg_len == 0 || seg_len > nphi {
+            return Err(Error::Input(format!(
+                "runs of {seg_len} cells: allowed 1 to nphi = {nphi}"
+            )));
+        }
+        let p = layout::Placement {
+            layout: layout::Layout::Natural,
+            seg_len,
+            nchunk: nphi.div_ceil(seg_len),
+            nphi,
+        }
+        .with_layout(layout)
+        .ok_or_else(|| {
+            Error::Input(format!(
+                "layout {layout:?} needs runs of a power-of-two length tiling nphi = {nphi}, not {seg_len}"
+            ))
+        })?;
+        self.drain()?;
+        let cons = self.download_cons();
+        self.placement = p;
+        self.bufs = Buffers::new(
+            &self.gpu,
+            &self.radii,
+            self.members.len(),
+            self.nobj,
+            p.nchunk,
+            self.precision,
+            self.capacity,
+        );
+        self.rebind();
+        self.upload_static();
+        self.upload_cons(&cons);
+        Ok(())
     }
 
     /// Cells of one field plane (all members).
@@ -314,7 +351,7 @@ impl Ensemble {
         offset: u32,
     ) {
         // One thread per run of cells of two rows: ⌈nr/2⌉ × nchunk per member.
-        let threads = (self.radii.nr.div_ceil(ROWS_PER_THREAD) * self.nchunk) as u32;
+        let threads = (self.radii.nr.div_ceil(ROWS_PER_THREAD) * self.placement.nchunk) as u32;
         let groups = (threads.div_ceil(self.wg), 1, self.members.len() as u32);
         pass.set_pipeline(&kernel.pipeline);
         pass.set_bind_group(0, bind, &[]);

@@ -31,6 +31,11 @@ impl Ensemble {
     pub fn upload_cons(&self, cons: &[f64]) {
         let n = self.plane();
         assert_eq!(cons.len(), 5 * n);
+        let placed: Vec<f64> = cons
+            .chunks(n)
+            .flat_map(|f| self.placement.place(f))
+            .collect();
+        let cons = &placed;
         let packed: Vec<f64> = (0..n)
             .flat_map(|c| (0..4).map(move |f| cons[c + f * n]))
             .collect();
@@ -62,7 +67,9 @@ impl Ensemble {
             }
         }
         cons[4 * n..].copy_from_slice(&last);
-        cons
+        cons.chunks(n)
+            .flat_map(|f| self.placement.unplace(f))
+            .collect()
     }
 
     /// Σ, v_r (inner faces) and v_φ (azimuthal faces) of every member, in f64.

@@ -1,0 +1,150 @@
+//! Where a cell lives in a field buffer, and how long the runs of cells are that the
+//! kernels' threads march along.
+//!
+//! Every field is a plane of members × rows × `nphi` slots. Within a row the cells
+//! sit either in φ order (`Natural`) or run-interleaved (`Interleaved`): the k-th
+//! cell of every run side by side, slot k·nchunk + run. A thread marches along its
+//! run one cell per step, and neighbouring threads own neighbouring runs, so with the
+//! interleaved order a warp's loads and stores at each step of the march — the
+//! whole-cell shift's included, since it moves every run by the same amount — fall
+//! on neighbouring addresses, the coalesced pattern a GPU's memory wants (FARGO3D's
+//! and Idefix's kernels put neighbouring threads on neighbouring cells for the same
+//! reason). The physics sees φ indices only: the kernels map them through `cell`
+//! (common.wgsl) and the host through `Placement::slot`.
+
+/// The order of the cells within a row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    Natural,
+    Interleaved,
+}
+
+/// Runs and layout of one ensemble's rows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Placement {
+    pub layout: Layout,
+    /// Cells per run.
+    pub seg_len: usize,
+    /// Runs per row.
+    pub nchunk: usize,
+    pub nphi: usize,
+}
+
+impl Placement {
+    /// Runs for this adapter. A software adapter runs each invocation on a CPU lane
+    /// and pays for every run's warm-up (ten columns in the transport): long runs
+    /// (128 cells run 5% faster than 64 at 384×640). A GPU wants many threads:
+    /// short runs, interleaved wherever the runs tile the row exactly with a
+    /// power-of-two length (the kernels then split φ indices with a mask and a
+    /// shift), otherwise natural. A software adapter runs a workgroup's lanes eight
+    /// at a time over the whole march, and there each lane streaming its own run
+    /// is the faster order: natural (interleaved measured 0.7× at 384×640 on
+    /// lavapipe).
+    pub fn for_adapter(software: bool, nphi: usize) -> Placement {
+        let target: usize = if software { 128 } else { 16 };
+        let seg_len = target.min(nphi);
+        let nchunk = nphi.div_ceil(seg_len);
+        let tiles = seg_len.is_power_of_two() && nchunk * seg_len == nphi;
+        let layout = if tiles && !software {
+            Layout::Interleaved
+        } else {
+            Layout::Natural
+        };
+        Placement {
+            layout,
+            seg_len,
+            nchunk,
+            nphi,
+        }
+    }
+
+    /// The same runs in another layout, if the runs allow it.
+    pub fn with_layout(self, layout: Layout) -> Option<Placement> {
+        let ok = match layout {
+            Layout::Natural => true,
+            Layout::Interleaved => {
+                self.seg_len.is_power_of_two() && self.nchunk * self.seg_len == self.nphi
+            }
+        };
+        ok.then_some(Placement { layout, ..self })
+    }
+
+    /// log2 of the run length (the kernels' shift), 0 when not interleaved.
+    pub fn seg_shift(&self) -> u32 {
+        match self.layout {
+            Layout::Natural => 0,
+            Layout::Interleaved => self.seg_len.trailing_zeros(),
+        }
+    }
+
+    /// The slot of column i within its row.
+    pub fn slot(&self, i: usize) -> usize {
+        match self.layout {
+            Layout::Natural => i,
+            Layout::Interleaved => (i % self.seg_len) * self.nchunk + i / self.seg_len,
+        }
+    }
+
+    /// Reorder a plane of whole rows from φ order into this layout.
+    pub fn place(&self, plane: &[f64]) -> Vec<f64> {
+        if self.layout == Layout::Natural {
+            return plane.to_vec();
+        }
+        let mut out = vec![0.0; plane.len()];
+        for (row_in, row_out) in plane.chunks(self.nphi).zip(out.chunks_mut(self.nphi)) {
+            for (i, &v) in row_in.iter().enumerate() {
+                row_out[self.slot(i)] = v;
+            }
+        }
+        out
+    }
+
+    /// Back from this layout into φ order.
+    pub fn unplace(&self, stored: &[f64]) -> Vec<f64> {
+        if self.layout == Layout::Natural {
+            return stored.to_vec();
+        }
+        let mut out = vec![0.0; stored.len()];
+        for (row_in, row_out) in stored.chunks(self.nphi).zip(out.chunks_mut(self.nphi)) {
+            for (i, v) in row_out.iter_mut().enumerate() {
+                *v = row_in[self.slot(i)];
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interleaving_is_a_permutation_that_puts_neighbouring_runs_side_by_side() {
+        let p = Placement::for_adapter(false, 640);
+        assert_eq!(
+            (p.layout, p.seg_len, p.nchunk),
+            (Layout::Interleaved, 16, 40)
+        );
+        let mut seen = vec![false; 640];
+        for i in 0..640 {
+            assert!(!std::mem::replace(&mut seen[p.slot(i)], true));
+        }
+        // The k-th cell of runs r and r + 1 are neighbours in memory.
+        assert_eq!(p.slot(3 * 16 + 5) + 1, p.slot(4 * 16 + 5));
+        let plane: Vec<f64> = (0..3 * 640).map(|v| v as f64).collect();
+        assert_eq!(p.unplace(&p.place(&plane)), plane);
+    }
+
+    #[test]
+    fn rows_the_runs_do_not_tile_stay_natural_and_software_adapters_march_natural_rows() {
+        let p = Placement::for_adapter(false, 328);
+        assert_eq!((p.layout, p.seg_len, p.nchunk), (Layout::Natural, 16, 21));
+        assert_eq!(p.with_layout(Layout::Interleaved), None);
+        assert_eq!(p.slot(200), 200);
+        // A software adapter marches natural rows; the same runs can interleave.
+        let q = Placement::for_adapter(true, 640);
+        assert_eq!((q.layout, q.seg_len), (Layout::Natural, 128));
+        let q = q.with_layout(Layout::Interleaved).unwrap();
+        assert_eq!(q.seg_shift(), 7);
+    }
+}
