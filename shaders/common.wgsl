@@ -35,6 +35,24 @@ fn grid_dphi() -> real {
     return geom[P_MISC * grid.nr + M_DPHI];
 }
 
+// The radial boundaries (PHYSICS.md), for every kernel: reflecting walls at r_min and
+// r_max, so v_r = 0 on the inner face of row 0 and on every face at or beyond the
+// grid's edges (`vr_face_open`); outside the grid, ghost rows that hold Σ at the
+// host's ratio to the edge row (`ghost_ratios`: the initial power law, or a copy) and
+// the initial rotation (δv = 0, Σδℓ = 0), where `in_grid` is false.
+fn in_grid(row: i32) -> bool {
+    return row >= 0 && row < i32(grid.nr);
+}
+
+fn vr_face_open(row: i32) -> bool {
+    return row > 0 && row < i32(grid.nr);
+}
+
+// Σ of a ghost row over Σ of the edge row next to it: (inside r_min, outside r_max).
+fn ghost_ratios(b: u32) -> vec2<real> {
+    return vec2<real>(prof(b, P_MISC, M_GHOST_IN), prof(b, P_MISC, M_GHOST_OUT));
+}
+
 // 1 if term t is on, else 0 (uniform: the same for every thread).
 fn term(t: u32) -> real {
     return select(real(0.0), real(1.0), (grid.terms & t) != 0u);

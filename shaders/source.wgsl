@@ -24,8 +24,7 @@
 // once for both rows (rows j0−2..j0+2): a software adapter pays per load
 // instruction, and the two rows share their face velocities and corner stresses; the
 // second reuses the first's planet potential and centre stresses. Walls at r_min,
-// r_max reflect (v_r = 0); ghost rows carry Σ as the initial power law (fargo) or a
-// copy (closed), and the initial rotation (δv = 0).
+// r_max reflect and ghost rows lie outside (common.wgsl, "radial boundaries").
 
 // One column (φ index c) around row j: rows j−1, j, j+1 in x, y, z.
 struct Col {
@@ -44,8 +43,8 @@ struct RowC {
     rf: vec2<real>,         // radii of faces j, j+1
     nu_f: vec2<real>,       // ν at faces j, j+1
     shear0: vec2<real>,     // r ∂(v_φ0/r)/∂r at faces j, j+1
-    ghost: vec2<real>,      // Σ ghost ratios inside, outside
     // Reciprocals, so that the per-cell work multiplies instead of dividing:
+    ghost: vec2<real>,      // Σ ghost ratios inside, outside
     inv_rc: vec3<real>,     // 1/r of rows j−1, j, j+1
     inv_rfdphi: vec2<real>, // 1/(r_f Δφ) of faces j, j+1
     inv_dr: real,
@@ -71,7 +70,7 @@ fn row_consts(b: u32, j: i32) -> RowC {
         k.nu_f.y = prof(b, P_NUF, u32(j + 1));
         k.shear0.y = prof(b, P_SHEAR0, u32(j + 1));
     }
-    k.ghost = vec2<real>(prof(b, P_MISC, M_GHOST_IN), prof(b, P_MISC, M_GHOST_OUT));
+    k.ghost = ghost_ratios(b);
     k.inv_rc = real(1.0) / k.rc;
     k.inv_rfdphi = real(1.0) / (k.rf * grid_dphi());
     k.inv_dr = real(1.0) / dr;
@@ -135,10 +134,10 @@ struct ColPair {
 
 fn col_pair(f: Fetch, j0: i32, prev0: Col, prev1: Col, k0: RowC, k1: RowC) -> ColPair {
     let nr = i32(grid.nr);
-    let ok_m1 = j0 >= 1;
-    let ok_p1 = j0 + 1 < nr;
-    let ok_p2 = j0 + 2 < nr;
-    // Σ of rows j0−1..j0+2 (ghost rows extrapolated) and Σδℓ⁺ (0 in ghost rows)
+    let ok_m1 = in_grid(j0 - 1);
+    let ok_p1 = in_grid(j0 + 1);
+    let ok_p2 = in_grid(j0 + 2);
+    // Σ of rows j0−1..j0+2 (ghost rows outside) and Σδℓ⁺ (0 in ghost rows)
     let s_m1 = select(f.q0.x * k0.ghost.x, f.qm1.x, ok_m1);
     let s_0 = f.q0.x;
     let s_p1 = select(f.q0.x * k0.ghost.y, f.qp1.x, ok_p1);
@@ -147,10 +146,10 @@ fn col_pair(f: Fetch, j0: i32, prev0: Col, prev1: Col, k0: RowC, k1: RowC) -> Co
     let l_p1 = select(real(0.0), f.lp1, ok_p1);
     let l_p2 = select(real(0.0), f.lp2, ok_p2);
     // v_r on faces j0−1..j0+2: (Σv_r⁺ below + Σv_r⁻ above)/(Σ below + Σ above); walls 0.
-    let v_m1 = select(real(0.0), (f.qm2.z + f.qm1.y) / (f.qm2.x + s_m1), j0 - 1 >= 1);
-    let v_0 = select(real(0.0), (f.qm1.z + f.q0.y) / (s_m1 + s_0), ok_m1);
-    let v_p1 = select(real(0.0), (f.q0.z + f.qp1.y) / (s_0 + s_p1), ok_p1);
-    let v_p2 = select(real(0.0), (f.qp1.z + f.qp2.y) / (s_p1 + s_p2), ok_p2);
+    let v_m1 = select(real(0.0), (f.qm2.z + f.qm1.y) / (f.qm2.x + s_m1), vr_face_open(j0 - 1));
+    let v_0 = select(real(0.0), (f.qm1.z + f.q0.y) / (s_m1 + s_0), vr_face_open(j0));
+    let v_p1 = select(real(0.0), (f.q0.z + f.qp1.y) / (s_0 + s_p1), vr_face_open(j0 + 1));
+    let v_p2 = select(real(0.0), (f.qp1.z + f.qp2.y) / (s_p1 + s_p2), vr_face_open(j0 + 2));
     // δv on the left face of rows j0−1..j0+2 (0 in ghost rows).
     let lm = vec4<real>(select(real(0.0), f.qm1.w, ok_m1), f.q0.w, select(real(0.0), f.qp1.w, ok_p1),
         select(real(0.0), f.qp2.w, ok_p2));
