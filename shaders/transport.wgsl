@@ -305,16 +305,17 @@ fn ppm_mean4(q: vec4<real>, al0: vec4<real>, ar0: vec4<real>, c: real) -> vec4<r
 }
 
 
-// What one row's march carries: the radial results of columns c−5..c−1; the stage-1
-// results of columns c−6..c−3; the slope of column c−5, the interface value on the
-// left face of column c−5, the upwind mean of column c−6, and stage 2's flux through
-// the left face of column c−6.
+// What one row's march carries: the radial results of columns c−5..c−1; stage 1's
+// flux through the left face of column c−3; the stage-1 results of columns c−6..c−3;
+// the slope of column c−5, the interface value on the left face of column c−5, the
+// upwind mean of column c−6, and stage 2's flux through the left face of column c−6.
 struct TRow {
     w0: RCol,
     w1: RCol,
     w2: RCol,
     w3: RCol,
     w4: RCol,
+    f_res: MassQ,
     e0: MassQ,
     e1: MassQ,
     e2: MassQ,
@@ -339,10 +340,11 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
     // w3 now has both neighbours: its azimuthal slopes, computed once per column
     (*st).w3.ss = van_leer((*st).w2.s, (*st).w3.s, (*st).w4.s);
     (*st).w3.qs = van_leer4((*st).w2.q, (*st).w3.q, (*st).w4.q);
-    // Stage 1 on column x (w2).
+    // Stage 1 on column x (w2): its left face's flux is the previous column's right.
     let w2 = (*st).w2;
-    let fl = residual_face((*st).w1, w2, mo.vres, rk.dt_rdphi);
+    let fl = (*st).f_res;
     let fr = residual_face(w2, (*st).w3, mo.vres, rk.dt_rdphi);
+    (*st).f_res = fr;
     var e: MassQ;
     e.m = w2.s + fl.m - fr.m;
     e.mq = w2.q * w2.s + fl.mq - fr.mq;
