@@ -146,42 +146,47 @@ fn slab(sm: real, s: real, sp: real, qm: vec4<real>, q: vec4<real>, qp: vec4<rea
     return o;
 }
 
-// Radial transport of cell j: fluxes through its inner face (v_r* = v_in) and outer
-// face (v_out), upwind from the slabs below (lo), here (mid) and above (hi); `w` is
-// δv* on the cell's left face, carried on to the azimuthal step.
-fn radial_row(k: RowT, j: i32, lo: Slab, mid: Slab, hi: Slab, v_in: real, v_out: real, w: real) -> RCol {
+// What crosses a radial face in a step per unit face length and Δt/Δr: v Σ_f and
+// v Σ_f q_f, upwind from the slab below (lo, v > 0) or above (hi), with ℓ0 at the face
+// relative to ℓ0 of the upwind row (`l0_lo`, `l0_hi`: dℓ0/dr of the two rows). Shared by
+// the two rows on either side of the face.
+struct RFace {
+    m: real,
+    mq: vec4<real>,
+    from_below: bool,
+}
+
+fn radial_face(v: real, dt_dr: real, lo: Slab, hi: Slab, l0_lo: real, l0_hi: real) -> RFace {
+    let pos = v > real(0.0);
+    let frac = select(-real(0.5) * (real(1.0) + v * dt_dr), real(0.5) * (real(1.0) - v * dt_dr), pos);
+    let sf = select(hi.s + frac * hi.ss, lo.s + frac * lo.ss, pos);
+    let qf = select(hi.q + frac * hi.qs, lo.q + frac * lo.qs, vec4<bool>(pos));
+    let l0 = frac * grid_dr() * select(l0_hi, l0_lo, pos);
+    var f: RFace;
+    f.m = v * sf;
+    f.mq = f.m * (qf + vec4<real>(real(0.0), real(0.0), l0, l0));
+    f.from_below = pos;
+    return f;
+}
+
+// Radial transport of cell j: what its inner face (`fin`) brings and its outer face
+// (`fout`) takes, each scaled by the face's area over the cell's; only the residual
+// δℓ is stored, so ℓ0 carried from the row below loses the jump ℓ0(r_j) − ℓ0(r_{j−1})
+// and from the row above gains the next one. The walls carry nothing. `w` is δv* on
+// the cell's left face, carried on to the azimuthal step.
+fn radial_row(k: RowT, j: i32, mid: Slab, fin: RFace, fout: RFace, w: real) -> RCol {
     let nr = i32(grid.nr);
-    let dr = grid_dr();
     var m = mid.s;
     var mq = mid.q * mid.s;
-    // inner face j: upwind row j−1 (v > 0) or j; the wall (j = 0) carries nothing
     if (j > 0) {
-        let v = v_in;
-        let pos = v > real(0.0);
-        let frac = select(-real(0.5) * (real(1.0) + v * k.dt_dr), real(0.5) * (real(1.0) - v * k.dt_dr), pos);
-        let sf = select(mid.s + frac * mid.ss, lo.s + frac * lo.ss, pos);
-        var qf = select(mid.q + frac * mid.qs, lo.q + frac * lo.qs, vec4<bool>(pos));
-        // ℓ0 at the face relative to ℓ0 of this row: only the residual is stored.
-        let l0 = select(frac * dr * k.lslope.y, frac * dr * k.lslope.x - k.dl0.x, pos);
-        qf.z += l0;
-        qf.w += l0;
-        let flux = v * sf * k.flux.x;
-        m += flux;
-        mq += flux * qf;
+        let jump = select(real(0.0), -k.dl0.x, fin.from_below);
+        m += k.flux.x * fin.m;
+        mq += k.flux.x * (fin.mq + fin.m * vec4<real>(real(0.0), real(0.0), jump, jump));
     }
-    // outer face j+1: upwind row j (v > 0) or j+1
     if (j + 1 < nr) {
-        let v = v_out;
-        let pos = v > real(0.0);
-        let frac = select(-real(0.5) * (real(1.0) + v * k.dt_dr), real(0.5) * (real(1.0) - v * k.dt_dr), pos);
-        let sf = select(hi.s + frac * hi.ss, mid.s + frac * mid.ss, pos);
-        var qf = select(hi.q + frac * hi.qs, mid.q + frac * mid.qs, vec4<bool>(pos));
-        let l0 = select(frac * dr * k.lslope.z + k.dl0.y, frac * dr * k.lslope.y, pos);
-        qf.z += l0;
-        qf.w += l0;
-        let flux = v * sf * k.flux.y;
-        m -= flux;
-        mq -= flux * qf;
+        let jump = select(k.dl0.y, real(0.0), fout.from_below);
+        m -= k.flux.y * fout.m;
+        mq -= k.flux.y * (fout.mq + fout.m * vec4<real>(real(0.0), real(0.0), jump, jump));
     }
     var out: RCol;
     out.s = m;
@@ -433,8 +438,12 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
         let s2 = slab(pf.q1.x, pf.q2.x, pf.q3.x, q1, q2, q3, j0);
         let s3 = slab(pf.q2.x, pf.q3.x, pf.q4.x, q2, q3, q4, j0 + 1);
         let s4 = slab(pf.q3.x, pf.q4.x, pf.q5.x, q3, q4, q5, j0 + 2);
-        let r0 = radial_row(rk0, j0, s1, s2, s3, pf.q2.y, pf.q3.y, pf.q2.z);
-        let r1 = radial_row(rk1, j0 + 1, s2, s3, s4, pf.q3.y, pf.q4.y, pf.q3.z);
+        // Faces j0, j0 + 1 (shared by both rows) and j0 + 2.
+        let fa = radial_face(pf.q2.y, rk0.dt_dr, s1, s2, rk0.lslope.x, rk0.lslope.y);
+        let fb = radial_face(pf.q3.y, rk0.dt_dr, s2, s3, rk0.lslope.y, rk0.lslope.z);
+        let fc = radial_face(pf.q4.y, rk0.dt_dr, s3, s4, rk1.lslope.y, rk1.lslope.z);
+        let r0 = radial_row(rk0, j0, s2, fa, fb, pf.q2.z);
+        let r1 = radial_row(rk1, j0 + 1, s3, fb, fc, pf.q3.z);
         pf = f;
         transport_row(&st0, rk0, mo0, r0, b, j0, c, i0, i1, true);
         transport_row(&st1, rk1, mo1, r1, b, j1, c, i0, i1, has1);
