@@ -7,7 +7,8 @@
 //! - A: μ = 3e-5 at a = 1.5874 (Ω_p = 0.5), the paper's outer planet;
 //! - P: μ = 1e-5 at a = 1 (Ω_p = 1), the `circular-planet` preset.
 //!
-//! Runs take 20 s (CFL 0.44) to 80 s (CFL 0.11) each on lavapipe with two cores.
+//! Runs take 20 s (CFL 0.44) to 80 s (CFL 0.11) each on lavapipe with two cores;
+//! the tests share them (eleven runs in all).
 //! `cargo test --release --test torque_frames -- --nocapture` prints the torques.
 
 use lindblad::config::{preset_text, Config, ORBIT};
@@ -28,7 +29,8 @@ enum Body {
     P,
 }
 
-fn config(body: Body, omega_f: f64, cfl: f64) -> Config {
+/// `offset`: the planet's start λ0 in cells of Δφ (0: on a cell face).
+fn config(body: Body, omega_f: f64, cfl: f64, offset: f64) -> Config {
     let mut c = Config::from_toml_str(preset_text("circular-planet").unwrap(), "circular-planet")
         .unwrap_or_else(|e| panic!("{e}"));
     if let Body::A = body {
@@ -37,20 +39,27 @@ fn config(body: Body, omega_f: f64, cfl: f64) -> Config {
     }
     c.numerics.frame_rotation = omega_f;
     c.numerics.cfl = cfl;
+    c.planets[0].lambda0 = offset * std::f64::consts::TAU / c.grid.nphi as f64;
     c.validate().unwrap_or_else(|e| panic!("{e}"));
     c
 }
 
-/// A run: the planet, and the bits of Ω_f and of the CFL number.
-type Case = (Body, u64, u64);
+/// A run: the planet, and the bits of Ω_f, of the CFL number and of the offset.
+type Case = (Body, u64, u64, u64);
 
 /// Runs already made by another test of this file (the tests share cases).
 static DONE: Mutex<Option<HashMap<Case, f64>>> = Mutex::new(None);
 
-/// Mean torque per unit planet mass over orbits [3, 6] of a 6-orbit run.
+/// Mean torque per unit planet mass over orbits [3, 6] of a 6-orbit run, the planet
+/// starting on a cell face.
 fn torque(body: Body, omega_f: f64, cfl: f64) -> f64 {
+    torque_at(body, omega_f, cfl, 0.0)
+}
+
+/// The same, the planet starting `offset` cells from a face.
+fn torque_at(body: Body, omega_f: f64, cfl: f64, offset: f64) -> f64 {
     let _g = gpu_lock();
-    let key = (body, omega_f.to_bits(), cfl.to_bits());
+    let key = (body, omega_f.to_bits(), cfl.to_bits(), offset.to_bits());
     if let Some(t) = DONE
         .lock()
         .unwrap()
@@ -59,7 +68,7 @@ fn torque(body: Body, omega_f: f64, cfl: f64) -> f64 {
     {
         return *t;
     }
-    let c = config(body, omega_f, cfl);
+    let c = config(body, omega_f, cfl, offset);
     let gpu = Gpu::shared().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
     let mut e = Ensemble::new(gpu, vec![c.clone()]).unwrap_or_else(|err| panic!("{err}"));
     let per_orbit = c.run.torque_samples_per_orbit as u64;
@@ -73,7 +82,7 @@ fn torque(body: Body, omega_f: f64, cfl: f64) -> f64 {
     })
     .unwrap_or_else(|err| panic!("{err}"));
     let t = sum / time;
-    println!("{body:?} Ω_f = {omega_f} CFL {cfl}: torque {t:.4e}");
+    println!("{body:?} Ω_f = {omega_f} CFL {cfl} offset {offset}: torque {t:.4e}");
     DONE.lock()
         .unwrap()
         .get_or_insert_with(HashMap::new)
@@ -148,4 +157,35 @@ fn torque_converges_with_the_timestep() {
     assert!(rel(a05.0, a05.1) < 0.03, "A corotating: {a05:?}");
     assert!(rel(p0.0, p0.1) < 0.08, "P drifting: {p0:?}");
     assert!(rel(a1.0, a1.1) < 0.14, "A drifting: {a1:?}");
+}
+
+/// A corotating planet sits at one place within its cell for the whole run, and at
+/// H = 2.5 cells (softening 1.5 cells) where it sits moves its torque: A's, started
+/// at 0, ¼, ½ and ¾ of a cell from a face, measured −8.14, −7.79, −8.35, −8.58 (×1e-7),
+/// ±5% about the mean. A planet drifting over the grid takes every place in turn, so
+/// its torque is to be compared with that mean, not with one placement: within 5%
+/// at CFL 0.44 (measured 3.8%; what is left is the sub-cell remap's damping of the wake
+/// within H of the planet, carried over the grid at 25 cells per unit time). And the
+/// placements themselves stay within ±8% of their mean, the spread a finer grid
+/// narrows.
+#[test]
+fn drifting_planet_sees_the_mean_over_placements() {
+    let placed: Vec<f64> = [0.0, 0.25, 0.5, 0.75]
+        .iter()
+        .map(|&o| torque_at(Body::A, 0.5, 0.44, o))
+        .collect();
+    let mean = placed.iter().sum::<f64>() / placed.len() as f64;
+    let drifting = torque(Body::A, 1.0, 0.44);
+    let spread = placed.iter().map(|t| rel(*t, mean)).fold(0.0, f64::max);
+    println!(
+        "A corotating by placement {placed:?}: mean {mean:.4e}, spread ±{:.1}%; \
+         drifting {drifting:.4e}, {:.1}% from the mean",
+        100.0 * spread,
+        100.0 * rel(drifting, mean)
+    );
+    assert!(spread < 0.08, "placements {placed:?}");
+    assert!(
+        rel(drifting, mean) < 0.05,
+        "drifting {drifting:.4e} vs mean {mean:.4e}"
+    );
 }
