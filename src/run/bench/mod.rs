@@ -1,6 +1,9 @@
 //! `lindblad bench`: cell updates per second of the production loop, plus where
 //! a step's GPU time goes (timestamps, when the adapter has them). A benchmark,
-//! not a test: it prints JSON and checks nothing.
+//! not a test: it prints JSON and checks nothing. With `--sweep`, the same over
+//! grids × member counts, a table (`sweep`).
+
+pub mod sweep;
 
 use super::summary::precision_name;
 use crate::config::ConfigArgs;
@@ -15,14 +18,34 @@ use std::time::Instant;
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchArgs {
     /// Grid NRxNPHI (default: the preset's).
-    #[arg(long, value_name = "NRxNPHI")]
+    #[arg(long, value_name = "NRxNPHI", conflicts_with = "sweep")]
     pub grid: Option<String>,
     /// Time at least this many steps (whole sample intervals).
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 200, conflicts_with = "sweep")]
     pub steps: u64,
     /// Ensemble members (copies of the preset on one clock).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, conflicts_with = "sweep")]
     pub members: usize,
+    /// Sweep grids × member counts and print a table (docs/run.md#sweep).
+    #[arg(long)]
+    pub sweep: bool,
+    /// With --sweep: the grids [default: 96x160,192x320,384x640,768x1280,1536x3072,2048x4096].
+    #[arg(long, value_name = "NRxNPHI,...", requires = "sweep")]
+    pub grids: Option<String>,
+    /// With --sweep: the member counts [default: 1,2,4].
+    #[arg(long, value_name = "B,...", requires = "sweep")]
+    pub member_counts: Option<String>,
+    /// With --sweep: wall seconds to time per case (whole sample intervals, at least
+    /// one, after one warm-up interval).
+    #[arg(long, default_value_t = 2.0, requires = "sweep")]
+    pub seconds: f64,
+    /// With --sweep: at most this many steps per sample interval; a case whose
+    /// preset interval is longer samples more often (0: the preset's interval).
+    #[arg(long, value_name = "N", default_value_t = 32, requires = "sweep")]
+    pub interval_steps: u32,
+    /// With --sweep: print JSON instead of the table (the rows then go to stderr).
+    #[arg(long, requires = "sweep")]
+    pub json: bool,
     /// Preset to build the members from.
     #[arg(long, default_value = "paper-2to1")]
     pub preset: String,
@@ -34,6 +57,17 @@ pub struct BenchArgs {
 }
 
 pub fn run_bench(a: &BenchArgs) -> Result<()> {
+    if a.sweep {
+        let plan = sweep::SweepPlan::parse(
+            a.grids.as_deref(),
+            a.member_counts.as_deref(),
+            a.seconds,
+            a.interval_steps,
+            a.profile_steps,
+            &a.preset,
+        )?;
+        return sweep::run(a.gpu, &plan, a.json);
+    }
     if a.members == 0 {
         return Err(Error::field("--members", 0, "at least 1"));
     }

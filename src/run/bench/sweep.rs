@@ -1,0 +1,512 @@
+//! `lindblad bench --sweep`: the single benchmark over grids × member counts, each
+//! case timed for a fixed wall budget, printed as an aligned table (or JSON).
+//!
+//! Design:
+//! - Every input is checked before the GPU is touched: lists, member counts, the
+//!   budget, and each grid's configuration, so a bad flag exits 2 at once.
+//! - A case times whole sample intervals for about `--seconds` (at least one, after
+//!   one warm-up interval), then profiles `--profile-steps` steps kernel by kernel.
+//!   Where the preset's sample interval would be longer than `--interval-steps`
+//!   steps (estimated from the CFL limit of the initial state, as the engine plans
+//!   interval 0), the case samples more often, so a big grid costs a few short
+//!   intervals, not minutes per interval; the table says how many steps ran.
+//! - A case that fails (the device cannot hold it, the run blows up) is a row with
+//!   the reason; the sweep goes on. Cases whose field buffer (5 reals per cell per
+//!   member) exceeds the device's `max_storage_buffer_binding_size` or
+//!   `max_buffer_size` are skipped before `Ensemble::new`, which would otherwise
+//!   fail inside wgpu.
+
+use super::super::summary::precision_name;
+use crate::config::{Config, ConfigArgs, Precision, ORBIT};
+use crate::error::{Error, Result};
+use crate::gpu::Gpu;
+use crate::hydro::profile::KERNELS;
+use crate::hydro::profiles::Radii;
+use crate::hydro::timestep::CflHistory;
+use crate::hydro::{Ensemble, Member};
+use serde_json::json;
+use std::io::Write;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The default sweep's grids (NR, NPHI).
+pub const DEFAULT_GRIDS: [(usize, usize); 6] = [
+    (96, 160),
+    (192, 320),
+    (384, 640),
+    (768, 1280),
+    (1536, 3072),
+    (2048, 4096),
+];
+/// The default sweep's member counts.
+pub const DEFAULT_MEMBERS: [usize; 3] = [1, 2, 4];
+
+/// What a sweep runs; built from the flags by [`SweepPlan::parse`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepPlan {
+    pub grids: Vec<(usize, usize)>,
+    /// Increasing, without repeats.
+    pub members: Vec<usize>,
+    pub seconds: f64,
+    /// At most this many steps per sample interval (0: the preset's interval).
+    pub interval_steps: u32,
+    pub profile_steps: u32,
+    pub preset: String,
+}
+
+const GRIDS_ALLOWED: &str =
+    "a comma-separated list of NRxNPHI with positive integers, e.g. 96x160,384x640";
+const MEMBERS_ALLOWED: &str =
+    "a comma-separated list of member counts, each at least 1, e.g. 1,2,4";
+
+/// `96x160,384x640` → [(96, 160), (384, 640)]; repeats kept once, order kept.
+pub fn parse_grids(s: &str) -> Result<Vec<(usize, usize)>> {
+    let bad = || Error::field("--grids", format!("{s:?}"), GRIDS_ALLOWED);
+    let mut out = Vec::new();
+    for item in s.split(',') {
+        let item = item.trim();
+        let (a, b) = item
+            .split_once(['x', 'X', '×'])
+            .ok_or_else(|| Error::field("--grids", format!("{item:?}"), GRIDS_ALLOWED))?;
+        let n = |t: &str| match t.trim().parse::<usize>() {
+            Ok(v) if v > 0 => Ok(v),
+            _ => Err(Error::field("--grids", format!("{item:?}"), GRIDS_ALLOWED)),
+        };
+        let g = (n(a)?, n(b)?);
+        if !out.contains(&g) {
+            out.push(g);
+        }
+    }
+    if out.is_empty() {
+        return Err(bad());
+    }
+    Ok(out)
+}
+
+/// `4,1,2` → [1, 2, 4].
+pub fn parse_members(s: &str) -> Result<Vec<usize>> {
+    let mut out = Vec::new();
+    for item in s.split(',') {
+        let item = item.trim();
+        match item.parse::<usize>() {
+            Ok(v) if v > 0 => out.push(v),
+            _ => {
+                return Err(Error::field(
+                    "--member-counts",
+                    format!("{item:?}"),
+                    MEMBERS_ALLOWED,
+                ))
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    Ok(out)
+}
+
+impl SweepPlan {
+    pub fn parse(
+        grids: Option<&str>,
+        members: Option<&str>,
+        seconds: f64,
+        interval_steps: u32,
+        profile_steps: u32,
+        preset: &str,
+    ) -> Result<SweepPlan> {
+        if !(seconds.is_finite() && seconds > 0.0) {
+            return Err(Error::field(
+                "--seconds",
+                seconds,
+                "a positive number of seconds per case",
+            ));
+        }
+        if profile_steps == 0 || profile_steps > 64 {
+            return Err(Error::field("--profile-steps", profile_steps, "1 to 64"));
+        }
+        Ok(SweepPlan {
+            grids: match grids {
+                Some(s) => parse_grids(s)?,
+                None => DEFAULT_GRIDS.to_vec(),
+            },
+            members: match members {
+                Some(s) => parse_members(s)?,
+                None => DEFAULT_MEMBERS.to_vec(),
+            },
+            seconds,
+            interval_steps,
+            profile_steps,
+            preset: preset.to_string(),
+        })
+    }
+}
+
+/// One grid's configuration, its sample interval shortened to `interval_steps` steps
+/// where the preset's is longer. Returns the config and the planned steps per interval.
+fn case_config(plan: &SweepPlan, (nr, nphi): (usize, usize)) -> Result<(Config, u32)> {
+    let mut cfg = ConfigArgs {
+        preset: Some(plan.preset.clone()),
+        grid: Some(format!("{nr}x{nphi}")),
+        ..ConfigArgs::default()
+    }
+    .resolve()?;
+    let steps = |cfg: &Config| -> Result<u32> {
+        let member = Member::new(cfg.clone())?;
+        let len = ORBIT / cfg.run.torque_samples_per_orbit as f64;
+        let (_, n) = CflHistory::new(1).plan(0, len, &[member], &Radii::of(cfg))?;
+        Ok(n)
+    };
+    let mut n = steps(&cfg)?;
+    if plan.interval_steps > 0 && n > plan.interval_steps {
+        let k = n.div_ceil(plan.interval_steps);
+        cfg.run.torque_samples_per_orbit = cfg.run.torque_samples_per_orbit.saturating_mul(k);
+        n = steps(&cfg)?;
+    }
+    Ok((cfg, n))
+}
+
+/// A measured case.
+#[derive(Debug, Clone)]
+pub struct Measured {
+    pub steps: u64,
+    pub intervals: u64,
+    pub wall_seconds: f64,
+    pub cell_updates_per_second: f64,
+    /// GPU seconds per step of each of [`KERNELS`]; `None` without timestamps.
+    pub kernel_seconds: Option<[f64; 2]>,
+}
+
+impl Measured {
+    pub fn seconds_per_step(&self) -> f64 {
+        self.wall_seconds / self.steps as f64
+    }
+    pub fn kernel_fraction(&self) -> Option<[f64; 2]> {
+        self.kernel_seconds.map(|s| {
+            let total: f64 = s.iter().sum();
+            s.map(|v| if total > 0.0 { v / total } else { 0.0 })
+        })
+    }
+}
+
+/// One row of the sweep.
+#[derive(Debug, Clone)]
+pub struct Case {
+    pub grid: (usize, usize),
+    pub members: usize,
+    pub samples_per_orbit: u32,
+    /// Planned steps per sample interval (from interval 0's CFL limit).
+    pub steps_per_interval: u32,
+    /// The measurement, or why there is none.
+    pub outcome: std::result::Result<Measured, String>,
+    /// Throughput ÷ the 1-member throughput at the same grid (when both exist).
+    pub efficiency: Option<f64>,
+}
+
+/// Bytes of one ensemble's field buffer: 5 reals per cell per member.
+pub fn field_bytes(cfg: &Config, members: usize) -> u64 {
+    let real = match cfg.numerics.precision {
+        Precision::F32 => 4,
+        Precision::F64 => 8,
+    };
+    5 * cfg.grid.nr as u64 * cfg.grid.nphi as u64 * members as u64 * real
+}
+
+/// Why the device cannot hold the case, if it cannot.
+fn exceeds_limits(gpu: &Gpu, cfg: &Config, members: usize) -> Option<String> {
+    let l = gpu.device.limits();
+    let need = field_bytes(cfg, members);
+    let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
+    let limit = l.max_storage_buffer_binding_size.min(l.max_buffer_size);
+    (need > limit).then(|| {
+        format!(
+            "exceeds device limits: fields {:.0} MiB > max storage buffer {:.0} MiB (skipped)",
+            mib(need),
+            mib(limit)
+        )
+    })
+}
+
+fn time_case(gpu: &Arc<Gpu>, plan: &SweepPlan, cfg: &Config, members: usize) -> Result<Measured> {
+    let mut ens = Ensemble::new(gpu.clone(), vec![cfg.clone(); members])?;
+    // Warm-up: pipelines, buffers sized for an interval, first readbacks.
+    ens.advance(1, &mut |_| Ok(()))?;
+    let steps0 = ens.steps;
+    let t0 = Instant::now();
+    let mut intervals = 0u64;
+    loop {
+        let elapsed = t0.elapsed().as_secs_f64();
+        if intervals > 0 && elapsed >= plan.seconds {
+            break;
+        }
+        // First one interval, then as many as the budget's rest holds at the rate so
+        // far (in one call, so consecutive intervals overlap as in a run).
+        let n = if intervals == 0 {
+            1
+        } else {
+            let per = elapsed / intervals as f64;
+            (((plan.seconds - elapsed) / per).ceil() as u64).max(1)
+        };
+        ens.advance(n, &mut |_| Ok(()))?;
+        intervals += n;
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let steps = ens.steps - steps0;
+    let cells = (ens.radii.nr * ens.radii.nphi * members) as f64;
+    let kernel_seconds = ens.profile_kernels(plan.profile_steps)?;
+    Ok(Measured {
+        steps,
+        intervals,
+        wall_seconds: wall,
+        cell_updates_per_second: cells * steps as f64 / wall,
+        kernel_seconds,
+    })
+}
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<String>()
+        .cloned()
+        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// The sweep's header facts.
+#[derive(Debug, Clone)]
+pub struct Header {
+    pub adapter: String,
+    pub backend: String,
+    pub precision: String,
+    pub timestamps: bool,
+    /// The device's largest storage buffer binding (bytes).
+    pub max_storage_buffer: u64,
+}
+
+/// Each grid's configuration and planned steps per interval, in the plan's order:
+/// every input error (a grid the configuration refuses) before any case runs.
+pub fn prepare(plan: &SweepPlan) -> Result<Vec<(Config, u32)>> {
+    plan.grids.iter().map(|&g| case_config(plan, g)).collect()
+}
+
+/// Runs every case in order (grids as given, member counts increasing), calling
+/// `on_case` after each (for a table printed as it goes).
+pub fn run_sweep(
+    gpu: Arc<Gpu>,
+    plan: &SweepPlan,
+    configs: &[(Config, u32)],
+    on_case: &mut dyn FnMut(&Case),
+) -> Result<Vec<Case>> {
+    let mut cases = Vec::new();
+    for (&grid, (cfg, steps_per_interval)) in plan.grids.iter().zip(configs) {
+        let mut one_member_rate = None;
+        for &members in &plan.members {
+            let outcome = match exceeds_limits(&gpu, cfg, members) {
+                Some(reason) => Err(reason),
+                None => {
+                    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        time_case(&gpu, plan, cfg, members)
+                    }));
+                    match r {
+                        Ok(Ok(m)) => Ok(m),
+                        Ok(Err(e)) => Err(e.to_string()),
+                        Err(p) => Err(format!("panicked: {}", panic_message(&*p))),
+                    }
+                }
+            };
+            let rate = outcome.as_ref().ok().map(|m| m.cell_updates_per_second);
+            if members == 1 {
+                one_member_rate = rate;
+            }
+            let efficiency = match (rate, one_member_rate) {
+                (Some(r), Some(r1)) if r1 > 0.0 => Some(r / r1),
+                _ => None,
+            };
+            let case = Case {
+                grid,
+                members,
+                samples_per_orbit: cfg.run.torque_samples_per_orbit,
+                steps_per_interval: *steps_per_interval,
+                outcome,
+                efficiency,
+            };
+            on_case(&case);
+            cases.push(case);
+        }
+    }
+    Ok(cases)
+}
+
+/// The table's columns: (title, width); the last, `note`, is left-aligned and free.
+const COLUMNS: [(&str, usize); 11] = [
+    ("grid", 10),
+    ("members", 7),
+    ("steps", 6),
+    ("intervals", 9),
+    ("wall s", 7),
+    ("s/step", 9),
+    ("cell upd/s", 10),
+    ("efficiency", 10),
+    ("source", 6),
+    ("transport", 9),
+    ("note", 0),
+];
+
+fn row(cells: &[String]) -> String {
+    let mut s = String::new();
+    for (i, (c, (_, w))) in cells.iter().zip(COLUMNS.iter()).enumerate() {
+        if i > 0 {
+            s.push_str("  ");
+        }
+        let pad = w.saturating_sub(c.chars().count());
+        if i == 0 || i == COLUMNS.len() - 1 {
+            s.push_str(c);
+            if i == 0 {
+                s.push_str(&" ".repeat(pad));
+            }
+        } else {
+            s.push_str(&" ".repeat(pad));
+            s.push_str(c);
+        }
+    }
+    s.trim_end().to_string()
+}
+
+/// The header line and the column titles.
+pub fn table_head(h: &Header, plan: &SweepPlan) -> String {
+    let titles: Vec<String> = COLUMNS.iter().map(|(t, _)| t.to_string()).collect();
+    format!(
+        "adapter: {}  backend: {}  precision: {}  preset: {}  budget: {} s per case{}\n{}",
+        h.adapter,
+        h.backend,
+        h.precision,
+        plan.preset,
+        plan.seconds,
+        if h.timestamps {
+            ""
+        } else {
+            "  (no timestamps: kernel shares –)"
+        },
+        row(&titles)
+    )
+}
+
+const NONE: &str = "–";
+
+/// One table line for a case.
+pub fn table_row(c: &Case) -> String {
+    let mut cells = vec![format!("{}x{}", c.grid.0, c.grid.1), c.members.to_string()];
+    match &c.outcome {
+        Ok(m) => {
+            let shares = m.kernel_fraction();
+            cells.extend([
+                m.steps.to_string(),
+                m.intervals.to_string(),
+                format!("{:.2}", m.wall_seconds),
+                format!("{:.3e}", m.seconds_per_step()),
+                format!("{:.3e}", m.cell_updates_per_second),
+                c.efficiency.map_or(NONE.to_string(), |e| format!("{e:.2}")),
+            ]);
+            for k in 0..KERNELS.len() {
+                cells.push(shares.map_or(NONE.to_string(), |f| format!("{:.0}%", 100.0 * f[k])));
+            }
+            cells.push(format!("{} steps/interval", c.steps_per_interval));
+        }
+        Err(reason) => {
+            cells.extend(std::iter::repeat_n(NONE.to_string(), 8));
+            cells.push(reason.clone());
+        }
+    }
+    row(&cells)
+}
+
+/// The whole sweep as JSON: the header facts and one object per case.
+pub fn to_json(h: &Header, plan: &SweepPlan, cases: &[Case]) -> serde_json::Value {
+    let per_kernel = |v: Option<[f64; 2]>| match v {
+        Some(v) => serde_json::Value::Object(
+            KERNELS
+                .iter()
+                .zip(v)
+                .map(|(k, x)| (k.to_string(), json!(x)))
+                .collect(),
+        ),
+        None => serde_json::Value::Null,
+    };
+    let rows: Vec<_> = cases
+        .iter()
+        .map(|c| {
+            let mut o = json!({
+                "grid": [c.grid.0, c.grid.1],
+                "members": c.members,
+                "samples_per_orbit": c.samples_per_orbit,
+                "steps_per_interval": c.steps_per_interval,
+                "ensemble_efficiency": c.efficiency,
+            });
+            let m = o.as_object_mut().expect("an object");
+            match &c.outcome {
+                Ok(r) => {
+                    m.insert("steps".into(), json!(r.steps));
+                    m.insert("intervals".into(), json!(r.intervals));
+                    m.insert("wall_seconds".into(), json!(r.wall_seconds));
+                    m.insert("seconds_per_step".into(), json!(r.seconds_per_step()));
+                    m.insert(
+                        "cell_updates_per_second".into(),
+                        json!(r.cell_updates_per_second),
+                    );
+                    m.insert(
+                        "kernel_seconds_per_step".into(),
+                        per_kernel(r.kernel_seconds),
+                    );
+                    m.insert("kernel_fraction".into(), per_kernel(r.kernel_fraction()));
+                    m.insert("error".into(), serde_json::Value::Null);
+                }
+                Err(e) => {
+                    m.insert("error".into(), json!(e));
+                }
+            }
+            o
+        })
+        .collect();
+    json!({
+        "adapter": h.adapter,
+        "backend": h.backend,
+        "precision": h.precision,
+        "preset": plan.preset,
+        "seconds_per_case": plan.seconds,
+        "interval_steps": plan.interval_steps,
+        "profile_steps": plan.profile_steps,
+        "kernels": KERNELS,
+        "timestamps": h.timestamps,
+        "max_storage_buffer_binding_size": h.max_storage_buffer,
+        "cases": rows,
+    })
+}
+
+/// `lindblad bench --sweep`: the table as it goes (or JSON at the end).
+/// Input is checked before the GPU is opened.
+pub fn run(gpu_args: crate::gpu::GpuArgs, plan: &SweepPlan, as_json: bool) -> Result<()> {
+    let configs = prepare(plan)?;
+    let gpu = Arc::new(Gpu::new(gpu_args)?);
+    let header = Header {
+        adapter: gpu.info.name.clone(),
+        backend: gpu.backend_name(),
+        precision: precision_name(configs[0].0.numerics.precision).to_string(),
+        timestamps: gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY),
+        max_storage_buffer: gpu.device.limits().max_storage_buffer_binding_size,
+    };
+    let mut stdout = std::io::stdout();
+    if !as_json {
+        println!("{}", table_head(&header, plan));
+    }
+    let cases = run_sweep(gpu, plan, &configs, &mut |c| {
+        if as_json {
+            eprintln!("{}", table_row(c));
+        } else {
+            println!("{}", table_row(c));
+            let _ = stdout.flush();
+        }
+    })?;
+    if as_json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&to_json(&header, plan, &cases)).expect("JSON serialises")
+        );
+    }
+    Ok(())
+}
