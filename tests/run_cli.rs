@@ -442,6 +442,148 @@ fn bench_prints_json_with_a_positive_rate() {
     }
 }
 
+const SWEEP: &[&str] = &[
+    "bench",
+    "--sweep",
+    "--grids",
+    "48x80,96x160",
+    "--member-counts",
+    "1,2",
+    "--seconds",
+    "0.2",
+];
+
+/// The table's column titles, in order (`src/run/bench/sweep.rs`).
+const SWEEP_COLUMNS: [&str; 11] = [
+    "grid",
+    "members",
+    "steps",
+    "intervals",
+    "wall s",
+    "s/step",
+    "cell upd/s",
+    "efficiency",
+    "source",
+    "transport",
+    "note",
+];
+
+/// `bench --sweep`: a header line, the column titles, one row per grid × member
+/// count with a positive step count and rate; `--json` has the same cases with the
+/// same fields. The shape, not the speed.
+#[test]
+fn bench_sweep_prints_a_table_and_the_same_cases_as_json() {
+    let _g = gpu_lock();
+    let out = lindblad(SWEEP);
+    ok(&out);
+    let table = text(&out.stdout);
+    let lines: Vec<&str> = table.lines().collect();
+    assert!(lines[0].starts_with("adapter: "), "{table}");
+    for k in ["backend: ", "precision: f32"] {
+        assert!(lines[0].contains(k), "header lacks {k}: {table}");
+    }
+    let mut at = 0;
+    for c in SWEEP_COLUMNS {
+        let i = lines[1][at..]
+            .find(c)
+            .unwrap_or_else(|| panic!("no column {c:?} in order: {table}"));
+        at += i + c.len();
+    }
+    let rows = &lines[2..];
+    assert_eq!(rows.len(), 4, "{table}");
+    let want = [("48x80", 1), ("48x80", 2), ("96x160", 1), ("96x160", 2)];
+    for (row, (grid, members)) in rows.iter().zip(want) {
+        let f: Vec<&str> = row.split_whitespace().collect();
+        assert!(f.len() >= 10, "{row}");
+        assert_eq!(f[0], grid, "{row}");
+        assert_eq!(f[1].parse::<usize>().unwrap(), members, "{row}");
+        assert!(f[2].parse::<u64>().unwrap() > 0, "steps: {row}");
+        assert!(f[3].parse::<u64>().unwrap() >= 1, "intervals: {row}");
+        assert!(f[6].parse::<f64>().unwrap() > 0.0, "rate: {row}");
+        let eff: f64 = f[7].parse().unwrap();
+        assert!(eff > 0.0, "{row}");
+        if members == 1 {
+            assert_eq!(f[7], "1.00", "{row}");
+        }
+        for share in &f[8..10] {
+            assert!(*share == "–" || share.ends_with('%'), "{row}");
+        }
+    }
+
+    let mut args = SWEEP.to_vec();
+    args.push("--json");
+    let out = lindblad(&args);
+    ok(&out);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", text(&out.stdout)));
+    for k in [
+        "adapter",
+        "backend",
+        "precision",
+        "kernels",
+        "seconds_per_case",
+    ] {
+        assert!(v.get(k).is_some(), "sweep JSON lacks `{k}`: {v}");
+    }
+    assert_eq!(v["seconds_per_case"], 0.2);
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 4, "{v}");
+    for (c, (grid, members)) in cases.iter().zip(want) {
+        let (nr, nphi) = grid.split_once('x').unwrap();
+        let g = serde_json::json!([nr.parse::<u64>().unwrap(), nphi.parse::<u64>().unwrap()]);
+        assert_eq!(c["grid"], g, "{c}");
+        assert_eq!(c["members"], members, "{c}");
+        assert!(c["error"].is_null(), "{c}");
+        let steps = c["steps"].as_u64().unwrap();
+        let wall = c["wall_seconds"].as_f64().unwrap();
+        let per = c["seconds_per_step"].as_f64().unwrap();
+        assert!(steps > 0 && wall > 0.0, "{c}");
+        assert!((per * steps as f64 / wall - 1.0).abs() < 1e-9, "{c}");
+        assert!(c["cell_updates_per_second"].as_f64().unwrap() > 0.0, "{c}");
+        let eff = c["ensemble_efficiency"].as_f64().unwrap();
+        if members == 1 {
+            assert_eq!(eff, 1.0, "{c}");
+        }
+        match &c["kernel_fraction"] {
+            serde_json::Value::Null => {}
+            serde_json::Value::Object(m) => {
+                let sum: f64 = m.values().map(|x| x.as_f64().unwrap()).sum();
+                assert!((sum - 1.0).abs() < 1e-9, "{m:?}");
+            }
+            other => panic!("kernel_fraction {other}"),
+        }
+    }
+}
+
+/// Bad sweep flags exit 2 with the flag, the value and what is allowed, before any
+/// case runs (and without a GPU for the lists).
+#[test]
+fn bench_sweep_bad_flags_exit_2() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["--grids", ""], "--grids"),
+        (&["--grids", "96x160,abc"], "--grids"),
+        (&["--grids", "96x0"], "--grids"),
+        (&["--member-counts", "1,0"], "--member-counts"),
+        (&["--member-counts", ""], "--member-counts"),
+        (&["--seconds", "0"], "--seconds"),
+        (&["--seconds", "-1"], "--seconds"),
+        (&["--grid", "96x160"], "--grid"),
+    ];
+    for (extra, flag) in cases {
+        let mut args = vec!["bench", "--sweep"];
+        args.extend_from_slice(extra);
+        let out = lindblad(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(flag), "{args:?}: {err}");
+        assert!(out.stdout.is_empty(), "{args:?}: {}", text(&out.stdout));
+    }
+    // The sweep's flags need --sweep.
+    let out = lindblad(&["bench", "--grids", "96x160"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("--sweep"));
+}
+
 /// On a headless machine (no XDG_RUNTIME_DIR) Mesa's device-select layer made
 /// libwayland print an error for every Vulkan instance; no command may print it. A
 /// real adapter problem is still reported: a backend that this platform lacks exits 2

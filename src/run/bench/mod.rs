@@ -37,7 +37,12 @@ pub struct BenchArgs {
     pub member_counts: Option<String>,
     /// With --sweep: wall seconds to time per case (whole sample intervals, at least
     /// one, after one warm-up interval).
-    #[arg(long, default_value_t = 2.0, requires = "sweep")]
+    #[arg(
+        long,
+        default_value_t = 2.0,
+        requires = "sweep",
+        allow_negative_numbers = true
+    )]
     pub seconds: f64,
     /// With --sweep: at most this many steps per sample interval; a case whose
     /// preset interval is longer samples more often (0: the preset's interval).
