@@ -510,3 +510,62 @@ pub fn run(gpu_args: crate::gpu::GpuArgs, plan: &SweepPlan, as_json: bool) -> Re
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grids_and_member_counts_parse_or_name_the_flag() {
+        assert_eq!(
+            parse_grids("96x160, 384X640,96x160").unwrap(),
+            vec![(96, 160), (384, 640)]
+        );
+        assert_eq!(parse_members("4,1,2,2").unwrap(), vec![1, 2, 4]);
+        for bad in ["", "96", "96x", "x160", "0x160", "96x160,", "96x-1", "ax b"] {
+            let e = parse_grids(bad).unwrap_err();
+            assert_eq!(e.exit_code(), 2);
+            assert!(e.to_string().contains("`--grids`"), "{e}");
+        }
+        for bad in ["", "0", "1,,2", "-1", "two"] {
+            let e = parse_members(bad).unwrap_err();
+            assert!(e.to_string().contains("`--member-counts`"), "{e}");
+        }
+        let e = SweepPlan::parse(None, None, f64::NAN, 32, 16, "demo").unwrap_err();
+        assert!(e.to_string().contains("`--seconds`"), "{e}");
+        let p = SweepPlan::parse(None, None, 2.0, 32, 16, "demo").unwrap();
+        assert_eq!(p.grids, DEFAULT_GRIDS.to_vec());
+        assert_eq!(p.members, DEFAULT_MEMBERS.to_vec());
+    }
+
+    #[test]
+    fn a_long_interval_is_cut_to_the_step_cap() {
+        let plan = SweepPlan::parse(Some("384x640"), Some("1"), 1.0, 8, 16, "paper-2to1").unwrap();
+        let (cfg, n) = case_config(&plan, (384, 640)).unwrap();
+        assert!(n <= 8, "{n} steps per interval");
+        assert!(cfg.run.torque_samples_per_orbit > 20);
+        let keep = SweepPlan {
+            interval_steps: 0,
+            ..plan
+        };
+        let (cfg, n) = case_config(&keep, (384, 640)).unwrap();
+        assert_eq!(cfg.run.torque_samples_per_orbit, 20);
+        assert!(n > 8);
+    }
+
+    #[test]
+    fn the_table_has_a_dash_for_what_was_not_measured() {
+        let c = Case {
+            grid: (2048, 4096),
+            members: 4,
+            samples_per_orbit: 20,
+            steps_per_interval: 32,
+            outcome: Err("exceeds device limits".into()),
+            efficiency: None,
+        };
+        let r = table_row(&c);
+        assert!(r.starts_with("2048x4096"), "{r}");
+        assert!(r.ends_with("exceeds device limits"), "{r}");
+        assert_eq!(r.matches('–').count(), 8, "{r}");
+    }
+}
