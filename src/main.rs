@@ -23,7 +23,8 @@ enum Command {
     Figures(lindblad::dynamics::cli::FiguresArgs),
     /// Hydro run: torques, torque profile, snapshots, frames, checkpoints (docs/run.md).
     Run(lindblad::run::cli::RunArgs),
-    /// Throughput of the hydro loop (JSON: cell updates per second, kernel fractions) (docs/run.md).
+    /// Throughput of the hydro loop (JSON: cell updates per second, kernel fractions;
+    /// --sweep: a table over grids and member counts) (docs/run.md).
     Bench(lindblad::run::bench::BenchArgs),
     /// The GPU adapters wgpu sees (docs/run.md).
     Adapters(lindblad::run::adapters::AdaptersArgs),
