@@ -11,10 +11,14 @@
 //!   interval 0), the case samples more often, so a big grid costs a few short
 //!   intervals, not minutes per interval; the table says how many steps ran.
 //! - A case that fails (the device cannot hold it, the run blows up) is a row with
-//!   the reason; the sweep goes on. Cases whose field buffer (5 reals per cell per
-//!   member) exceeds the device's `max_storage_buffer_binding_size` or
-//!   `max_buffer_size` are skipped before `Ensemble::new`, which would otherwise
-//!   fail inside wgpu.
+//!   the reason; the sweep goes on. Cases whose largest field buffer (the conserved
+//!   fields and their predictor: 4 reals per cell per member, one binding each)
+//!   exceeds the device's `max_storage_buffer_binding_size` or `max_buffer_size` are
+//!   skipped before `Ensemble::new`, which today panics inside wgpu on them
+//!   ("Validation Error", 1536x3072 with 2 members on lavapipe). The 5 reals per cell
+//!   that `scan` budgets are all fields together, not one binding: with them
+//!   2048x4096 (exactly 128 MiB per binding) would be skipped though it runs. A panic
+//!   the check misses is caught and becomes the row's reason.
 
 use super::super::summary::precision_name;
 use crate::config::{Config, ConfigArgs, Precision, ORBIT};
@@ -201,13 +205,13 @@ pub struct Case {
     pub efficiency: Option<f64>,
 }
 
-/// Bytes of one ensemble's field buffer: 5 reals per cell per member.
+/// Bytes of an ensemble's largest storage binding: 4 reals per cell per member.
 pub fn field_bytes(cfg: &Config, members: usize) -> u64 {
     let real = match cfg.numerics.precision {
         Precision::F32 => 4,
         Precision::F64 => 8,
     };
-    5 * cfg.grid.nr as u64 * cfg.grid.nphi as u64 * members as u64 * real
+    4 * cfg.grid.nr as u64 * cfg.grid.nphi as u64 * members as u64 * real
 }
 
 /// Why the device cannot hold the case, if it cannot.
@@ -218,7 +222,7 @@ fn exceeds_limits(gpu: &Gpu, cfg: &Config, members: usize) -> Option<String> {
     let limit = l.max_storage_buffer_binding_size.min(l.max_buffer_size);
     (need > limit).then(|| {
         format!(
-            "exceeds device limits: fields {:.0} MiB > max storage buffer {:.0} MiB (skipped)",
+            "exceeds device limits: a field buffer of {:.0} MiB > {:.0} MiB (skipped)",
             mib(need),
             mib(limit)
         )
