@@ -13,6 +13,7 @@ mod validate;
 
 pub use overrides::{apply_override, apply_shorthands, Shorthands};
 pub use presets::{preset_description, preset_names, preset_text};
+pub use validate::{MIN_NR, NPHI_BLOCK};
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};

@@ -7,6 +7,10 @@ use std::fmt::Display;
 
 /// At most this many planets and passives each (fixed-size GPU uniform arrays).
 pub const MAX_BODIES: usize = 8;
+/// The fewest radial rows a grid may have.
+pub const MIN_NR: u32 = 8;
+/// φ is tiled in blocks of this many cells: NPHI is a multiple of it.
+pub const NPHI_BLOCK: u32 = 16;
 
 fn check(ok: bool, field: &str, value: impl Display, allowed: &str) -> Result<()> {
     if ok {
@@ -59,12 +63,19 @@ impl Config {
 
     fn validate_grid(&self) -> Result<()> {
         let g = &self.grid;
-        check(g.nr >= 8, "grid.nr", g.nr, "an integer ≥ 8")?;
         check(
-            g.nphi >= 16 && g.nphi.is_multiple_of(16),
+            g.nr >= MIN_NR,
+            "grid.nr",
+            g.nr,
+            &format!("an integer ≥ {MIN_NR}"),
+        )?;
+        check(
+            g.nphi >= NPHI_BLOCK && g.nphi.is_multiple_of(NPHI_BLOCK),
             "grid.nphi",
             g.nphi,
-            "an integer ≥ 16 and a multiple of 16 (the GPU kernels tile φ in blocks of 16)",
+            &format!(
+                "an integer ≥ {NPHI_BLOCK} and a multiple of {NPHI_BLOCK} (the GPU kernels tile φ in blocks of {NPHI_BLOCK})"
+            ),
         )?;
         positive("grid.r_min", g.r_min)?;
         check(
