@@ -6,7 +6,7 @@
 //! one (lavapipe on Vulkan, llvmpipe on GL); the same WGSL runs on both.
 
 use crate::error::{Error, Result};
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum AdapterChoice {
@@ -58,6 +58,8 @@ pub struct Gpu {
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
     pub features: wgpu::Features,
+    /// The first error wgpu reported outside an error scope (`take_error`).
+    errors: Arc<Mutex<Option<String>>>,
 }
 
 const HOW_TO_GET_ONE: &str = "install a Vulkan driver; on a CPU-only Debian/Ubuntu machine: \
@@ -155,6 +157,24 @@ pub fn describe_adapters(backend: BackendChoice) -> Vec<serde_json::Value> {
         .collect()
 }
 
+/// The adapter's own limits wherever an ensemble's size meets one (buffers, bindings,
+/// dispatch sizes, workgroups; `hydro::limits` checks against them), wgpu's defaults
+/// elsewhere.
+fn requested_limits(a: &wgpu::Limits) -> wgpu::Limits {
+    wgpu::Limits {
+        max_storage_buffer_binding_size: a.max_storage_buffer_binding_size,
+        max_buffer_size: a.max_buffer_size,
+        max_storage_buffers_per_shader_stage: a.max_storage_buffers_per_shader_stage,
+        max_compute_workgroups_per_dimension: a.max_compute_workgroups_per_dimension,
+        max_compute_workgroup_size_x: a.max_compute_workgroup_size_x,
+        max_compute_workgroup_size_y: a.max_compute_workgroup_size_y,
+        max_compute_workgroup_size_z: a.max_compute_workgroup_size_z,
+        max_compute_invocations_per_workgroup: a.max_compute_invocations_per_workgroup,
+        max_compute_workgroup_storage_size: a.max_compute_workgroup_storage_size,
+        ..Default::default()
+    }
+}
+
 fn rank(info: &wgpu::AdapterInfo) -> u32 {
     // Prefer Vulkan over GL (compute on GL is slower and lacks f64), and discrete GPUs.
     let backend = match info.backend {
@@ -199,17 +219,7 @@ impl Gpu {
         let info = adapter.get_info();
         let wanted = wgpu::Features::SHADER_F64 | wgpu::Features::TIMESTAMP_QUERY;
         let features = adapter.features() & wanted;
-        let alimits = adapter.limits();
-        // Ensembles of large grids need big storage buffers and many workgroups.
-        let limits = wgpu::Limits {
-            max_storage_buffer_binding_size: alimits.max_storage_buffer_binding_size,
-            max_buffer_size: alimits.max_buffer_size,
-            max_storage_buffers_per_shader_stage: alimits
-                .max_storage_buffers_per_shader_stage
-                .min(16),
-            max_compute_workgroups_per_dimension: alimits.max_compute_workgroups_per_dimension,
-            ..Default::default()
-        };
+        let limits = requested_limits(&adapter.limits());
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("lindblad"),
             required_features: features,
@@ -222,12 +232,32 @@ impl Gpu {
                 info.name
             ))
         })?;
+        // Without a handler wgpu panics on an error outside a scope; keep the first
+        // one for `take_error`, which turns it into a run error.
+        let errors: Arc<Mutex<Option<String>>> = Arc::default();
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            let mut first = sink.lock().unwrap_or_else(|p| p.into_inner());
+            first.get_or_insert_with(|| e.to_string());
+        }));
         Ok(Gpu {
             device,
             queue,
             info,
             features,
+            errors,
         })
+    }
+
+    /// The first GPU error since the last call, as a run error (exit code 1): a
+    /// command or resource the device refused after the limits check passed (out of
+    /// memory, a lost device).
+    pub fn take_error(&self) -> Result<()> {
+        let mut first = self.errors.lock().unwrap_or_else(|p| p.into_inner());
+        match first.take() {
+            None => Ok(()),
+            Some(e) => Err(Error::Run(format!("the GPU reported an error: {e}"))),
+        }
     }
 
     /// One device for the whole process (tests): the first call picks it.
