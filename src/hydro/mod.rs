@@ -22,6 +22,7 @@
 //! - Members share dt (the smallest of their limits), so runs compared with each
 //!   other (pair vs single) see the same dt sequence.
 
+pub mod limits;
 pub mod profile;
 pub mod profiles;
 pub mod reference;
@@ -48,6 +49,8 @@ const STEP_STRIDE: u64 = 256;
 const ROWS_PER_THREAD: usize = 2;
 /// Readback buffers in flight.
 const RING: usize = 3;
+/// Threads per workgroup of both kernels (WG_SIZE in the WGSL).
+const WORKGROUP_SIZE: u32 = 64;
 
 /// One run of an ensemble: its configuration and the bodies on fixed orbits.
 #[derive(Debug, Clone)]
@@ -263,6 +266,7 @@ pub fn shader_source(kernel: &str, precision: Precision, wg: u32, nobj: usize) -
 impl Ensemble {
     /// Build an ensemble; every member must share the grid and numerics.
     pub fn new(gpu: Arc<Gpu>, configs: Vec<Config>) -> Result<Ensemble> {
+        let scope = limits::open(&gpu, &configs)?;
         let first = configs
             .first()
             .ok_or_else(|| Error::Input("an ensemble needs at least one member".into()))?
@@ -303,12 +307,8 @@ impl Ensemble {
             )));
         }
         let radii = Radii::of(&first);
-        // Each thread marches along a run of cells of one row: long runs on a CPU
-        // adapter (the transport's three stages cost ten columns of warm-up per run:
-        // 128 cells run 5% faster than 64 at 384×640), short ones on a GPU (more
-        // threads).
-        let wg: u32 = 64;
-        let seg_len = if gpu.is_software() { 128 } else { 16 }.min(radii.nphi);
+        let wg = WORKGROUP_SIZE;
+        let seg_len = seg_len(gpu.is_software(), radii.nphi);
         let nchunk = radii.nphi.div_ceil(seg_len);
         let pipes = Pipelines::new(&gpu, precision, wg, nobj);
         let interval_len = ORBIT / first.run.torque_samples_per_orbit as f64;
@@ -340,6 +340,7 @@ impl Ensemble {
         };
         e.upload_static();
         e.reset_to_initial();
+        scope.close()?;
         Ok(e)
     }
 
@@ -456,12 +457,14 @@ impl Ensemble {
         }
     }
 
-    fn ensure_capacity(&mut self, steps: usize) {
+    fn ensure_capacity(&mut self, steps: usize) -> Result<()> {
+        self.gpu.take_error()?;
         if steps <= self.capacity {
-            return;
+            return Ok(());
         }
         self.drain().ok();
         let cap = steps.next_power_of_two();
+        let scope = limits::open_capacity(self, cap)?;
         let g = &self.radii;
         let old = std::mem::replace(
             &mut self.bufs,
@@ -491,6 +494,7 @@ impl Ensemble {
         self.bg0 = bg0;
         self.bg1 = bg1;
         self.capacity = cap;
+        scope.close()
     }
 
     /// Advance `count` sample intervals; `on_report` sees each interval's measurements
@@ -574,7 +578,7 @@ impl Ensemble {
     /// Planets for every step of an interval, the step uniforms and the per-row
     /// shifts, in one upload each.
     fn upload_interval(&mut self, t_start: f64, dt: f64, nsteps: u32) -> Result<()> {
-        self.ensure_capacity(nsteps as usize);
+        self.ensure_capacity(nsteps as usize)?;
         let dt32 = dt as f32;
         let dt_used = dt;
         let nm = self.members.len();
@@ -693,6 +697,13 @@ impl Ensemble {
     }
 }
 
+/// Cells per run of a row: each thread marches along one. Long runs on a CPU adapter
+/// (the transport's three stages cost ten columns of warm-up per run: 128 cells run
+/// 5% faster than 64 at 384×640), short ones on a GPU (more threads).
+pub(crate) fn seg_len(software: bool, nphi: usize) -> usize {
+    if software { 128 } else { 16 }.min(nphi)
+}
+
 /// A body's inertial state seen in the grid frame, which has turned by Ω_f t.
 pub fn to_grid_frame(s: crate::planets::State, omega_f: f64, t: f64) -> crate::planets::State {
     let (sn, cs) = (-omega_f * t).sin_cos();
@@ -762,11 +773,16 @@ impl Buffers {
         precision: Precision,
         capacity: usize,
     ) -> Buffers {
-        let rs = match precision {
-            Precision::F32 => 4u64,
-            Precision::F64 => 8,
-        };
-        let plane = (nm * g.nr * g.nphi) as u64;
+        let (nr, nphi) = (g.nr as u64, g.nphi as u64);
+        let sz = limits::BufferSizes::of(
+            nr,
+            nphi,
+            nm as u64,
+            nobj as u64,
+            nchunk as u64,
+            precision,
+            capacity as u64,
+        );
         let d = &gpu.device;
         let storage = wgpu::BufferUsages::STORAGE
             | wgpu::BufferUsages::COPY_DST
@@ -774,46 +790,38 @@ impl Buffers {
         let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
             d.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
-                size: size.max(16).next_multiple_of(16),
+                size,
                 usage,
                 mapped_at_creation: false,
             })
         };
-        let torque_len = 6 * (nm * nobj * g.nr * nchunk) as u64 * rs;
-        // status: see common.wgsl (bad step, CFL per member, bad cells).
-        let status_len = ((1 + nm + capacity) as u64 * 4).next_multiple_of(16);
-        let ring_len = torque_len.next_multiple_of(16) + status_len;
         Buffers {
             grid: mk(
                 "grid",
-                std::mem::size_of::<GridUniform>() as u64,
+                sz.grid,
                 wgpu::BufferUsages::UNIFORM
                     | wgpu::BufferUsages::COPY_DST
                     | wgpu::BufferUsages::COPY_SRC,
             ),
-            geom: mk("geom", (nm * NPROF * g.nr) as u64 * rs, storage),
-            cons: mk("cons", 4 * plane * rs, storage),
-            cons_l: mk("cons_l", plane * rs, storage),
-            star: mk("star", 4 * plane * rs, storage),
-            angles: mk("angles", 4 * g.nphi as u64 * rs, storage),
-            objects: mk(
-                "objects",
-                (capacity * nm * MAXOBJ * OBJECT_REALS) as u64 * rs,
-                storage,
-            ),
-            torque: mk("torque", torque_len, storage),
-            rowsum: mk("rowsum", (nm * g.nr * nchunk) as u64 * rs, storage),
-            status: mk("status", status_len, storage),
+            geom: mk("geom", sz.geom, storage),
+            cons: mk("cons", sz.cons, storage),
+            cons_l: mk("cons_l", sz.cons_l, storage),
+            star: mk("star", sz.star, storage),
+            angles: mk("angles", sz.angles, storage),
+            objects: mk("objects", sz.objects, storage),
+            torque: mk("torque", sz.torque, storage),
+            rowsum: mk("rowsum", sz.rowsum, storage),
+            status: mk("status", sz.status, storage),
             steps: mk(
                 "steps",
-                capacity as u64 * STEP_STRIDE,
+                sz.steps,
                 wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             ),
             ring: (0..RING)
                 .map(|_| {
                     mk(
                         "readback",
-                        ring_len,
+                        sz.ring,
                         wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                     )
                 })
