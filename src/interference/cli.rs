@@ -307,6 +307,8 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
     let cfg = Config::from_toml_str(&cfg.to_toml_string(), "config.toml")?;
     let (r, members) = interference_members(&cfg)?;
     let gpu = Arc::new(Gpu::new(a.gpu)?);
+    // Before the folder: an ensemble the device cannot hold writes nothing.
+    crate::hydro::limits::check_ensemble(&gpu, &members)?;
     let names = [
         "pair".to_string(),
         format!("{}_alone", r.b),

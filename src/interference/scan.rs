@@ -196,17 +196,17 @@ fn points(a: &ScanArgs) -> Result<(Vec<Point>, Option<String>)> {
     }
 }
 
-/// Points per ensemble: `--batch` members, and what the device's largest storage
-/// binding holds (5 conservative fields per member).
-fn points_per_batch(gpu: &Gpu, cfg: &Config, batch: usize) -> usize {
-    let cells = cfg.grid.nr as u64 * cfg.grid.nphi as u64;
-    let real = match cfg.numerics.precision {
-        crate::config::Precision::F32 => 4,
-        crate::config::Precision::F64 => 8,
-    };
-    let limit = gpu.device.limits().max_storage_buffer_binding_size;
-    let fit = (limit / (5 * cells * real)).max(2) as usize;
-    (batch.min(fit) / 2).max(1)
+/// Points per ensemble: `--batch` members, and what the device holds (a point is a
+/// pair and its single run). Refused before the folder exists when not even one
+/// point fits.
+fn points_per_batch(gpu: &Gpu, first: &Point, batch: usize) -> Result<usize> {
+    let r = roles(&first.pair)?;
+    let point = [first.pair.clone(), single_inner(&first.pair, &r)?];
+    let fit = crate::hydro::limits::members_on(gpu, &point)? as usize;
+    if fit < point.len() {
+        crate::hydro::limits::check_ensemble(gpu, &point)?;
+    }
+    Ok((batch.min(fit) / 2).max(1))
 }
 
 fn gpu_flags(g: &crate::gpu::GpuArgs) -> Vec<String> {
@@ -264,7 +264,7 @@ fn prepare(
     key: Option<String>,
     gpu: &Gpu,
 ) -> Result<Plan> {
-    let per = points_per_batch(gpu, &pts[0].pair, a.batch);
+    let per = points_per_batch(gpu, &pts[0], a.batch)?;
     let plan = Plan {
         version: PLAN_VERSION,
         vary: key,
