@@ -7,7 +7,7 @@
 //! one member.
 use lindblad::gpu::Gpu;
 use lindblad::hydro::limits::Scope;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::sync::Mutex;
 
@@ -28,8 +28,8 @@ fn fresh_dir(tag: &str) -> PathBuf {
     d
 }
 
-/// Exit code 2, no folder, and the message's parts; returns the message.
-fn refused(args: &[&str], out: &PathBuf, parts: &[&str]) -> String {
+/// Exit code 2, no folder, and the message's parts.
+fn refused(args: &[&str], out: &Path, parts: &[&str]) {
     let o = lindblad(args);
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
     assert_eq!(o.status.code(), Some(2), "stderr:\n{err}");
@@ -38,7 +38,6 @@ fn refused(args: &[&str], out: &PathBuf, parts: &[&str]) -> String {
     for p in parts {
         assert!(err.contains(p), "no `{p}` in:\n{err}");
     }
-    err
 }
 
 #[test]
@@ -144,7 +143,8 @@ fn scan_refuses_a_point_that_does_not_fit_before_its_folder() {
 
 #[test]
 fn bench_refuses_members_past_the_binding_and_says_how_many_fit() {
-    let none = fresh_dir("bench-none");
+    // bench writes no folder; the check is that it refuses before its warm-up.
+    let none = fresh_dir("bench");
     refused(
         &["bench", "--members", "64", "--grid", "384x640"],
         &none,
