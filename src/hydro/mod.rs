@@ -773,10 +773,9 @@ impl Buffers {
         precision: Precision,
         capacity: usize,
     ) -> Buffers {
-        let (nr, nphi) = (g.nr as u64, g.nphi as u64);
         let sz = limits::BufferSizes::of(
-            nr,
-            nphi,
+            g.nr as u64,
+            g.nphi as u64,
             nm as u64,
             nobj as u64,
             nchunk as u64,
