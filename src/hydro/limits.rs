@@ -67,7 +67,7 @@ fn allocated(bytes: u64) -> u64 {
         .unwrap_or(u64::MAX)
 }
 
-pub fn real_size(precision: Precision) -> u64 {
+fn real_size(precision: Precision) -> u64 {
     match precision {
         Precision::F32 => 4,
         Precision::F64 => 8,
@@ -396,6 +396,8 @@ pub fn check(shape: &Shape, limits: &wgpu::Limits) -> Result<()> {
             "this device cannot run the hydro kernels: {asked}"
         )));
     }
+    // The largest grids keep the asked grid's steps per interval: a smaller grid takes
+    // fewer, so what is named fits at least as well as said.
     let precision = match shape.precision {
         Precision::F32 => "f32",
         Precision::F64 => "f64",
