@@ -1,10 +1,9 @@
 //! The ensemble's GPU buffers by name (`kernels::Buf`), their sizes, and the bind
 //! group each kernel gets from its declared bindings.
 
-use super::kernels::{Buf, GridUniform, Kernel, Pipeline, OBJECT_REALS, STEP_STRIDE};
-use super::profiles::{Radii, NPROF};
-use super::torque::TORQUE_PLANES;
-use super::{MAXOBJ, RING};
+use super::kernels::{Buf, Kernel, Pipeline};
+use super::profiles::Radii;
+use super::{limits, RING};
 use crate::config::Precision;
 use crate::gpu::Gpu;
 
@@ -35,11 +34,15 @@ impl Buffers {
         precision: Precision,
         capacity: usize,
     ) -> Buffers {
-        let rs = match precision {
-            Precision::F32 => 4u64,
-            Precision::F64 => 8,
-        };
-        let plane = (nm * g.nr * g.nphi) as u64;
+        let sz = limits::BufferSizes::of(
+            g.nr as u64,
+            g.nphi as u64,
+            nm as u64,
+            nobj as u64,
+            nchunk as u64,
+            precision,
+            capacity as u64,
+        );
         let d = &gpu.device;
         let storage = wgpu::BufferUsages::STORAGE
             | wgpu::BufferUsages::COPY_DST
@@ -47,46 +50,38 @@ impl Buffers {
         let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
             d.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
-                size: size.max(16).next_multiple_of(16),
+                size,
                 usage,
                 mapped_at_creation: false,
             })
         };
-        let torque_len = TORQUE_PLANES.len() as u64 * (nm * nobj * g.nr * nchunk) as u64 * rs;
-        // status: see `kernels::Buf::Status` (bad step, CFL per member, bad cells).
-        let status_len = ((1 + nm + capacity) as u64 * 4).next_multiple_of(16);
-        let ring_len = torque_len.next_multiple_of(16) + status_len;
         Buffers {
             grid: mk(
                 "grid",
-                std::mem::size_of::<GridUniform>() as u64,
+                sz.grid,
                 wgpu::BufferUsages::UNIFORM
                     | wgpu::BufferUsages::COPY_DST
                     | wgpu::BufferUsages::COPY_SRC,
             ),
-            geom: mk("geom", (nm * NPROF * g.nr) as u64 * rs, storage),
-            cons: mk("cons", 4 * plane * rs, storage),
-            cons_l: mk("cons_l", plane * rs, storage),
-            star: mk("star", 4 * plane * rs, storage),
-            angles: mk("angles", 4 * g.nphi as u64 * rs, storage),
-            objects: mk(
-                "objects",
-                (capacity * nm * MAXOBJ * OBJECT_REALS) as u64 * rs,
-                storage,
-            ),
-            torque: mk("torque", torque_len, storage),
-            rowsum: mk("rowsum", (nm * g.nr * nchunk) as u64 * rs, storage),
-            status: mk("status", status_len, storage),
+            geom: mk("geom", sz.geom, storage),
+            cons: mk("cons", sz.cons, storage),
+            cons_l: mk("cons_l", sz.cons_l, storage),
+            star: mk("star", sz.star, storage),
+            angles: mk("angles", sz.angles, storage),
+            objects: mk("objects", sz.objects, storage),
+            torque: mk("torque", sz.torque, storage),
+            rowsum: mk("rowsum", sz.rowsum, storage),
+            status: mk("status", sz.status, storage),
             steps: mk(
                 "steps",
-                capacity as u64 * STEP_STRIDE,
+                sz.steps,
                 wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             ),
             ring: (0..RING)
                 .map(|_| {
                     mk(
                         "readback",
-                        ring_len,
+                        sz.ring,
                         wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                     )
                 })

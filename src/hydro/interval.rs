@@ -5,17 +5,19 @@
 use super::bodies::body_at;
 use super::buffers::{real_bytes, real_values, Buffers};
 use super::kernels::{StepUniform, OBJECT_REALS, STEP_STRIDE};
-use super::{torque, Ensemble, IntervalReport, Pending, MAXOBJ, RING};
+use super::{limits, torque, Ensemble, IntervalReport, Pending, MAXOBJ, RING};
 use crate::config::ORBIT;
 use crate::error::{Error, Result};
 
 impl Ensemble {
-    fn ensure_capacity(&mut self, steps: usize) {
+    fn ensure_capacity(&mut self, steps: usize) -> Result<()> {
+        self.gpu.take_error()?;
         if steps <= self.capacity {
-            return;
+            return Ok(());
         }
         self.drain().ok();
         let cap = steps.next_power_of_two();
+        let scope = limits::open_capacity(self, cap)?;
         let g = &self.radii;
         let old = std::mem::replace(
             &mut self.bufs,
@@ -43,6 +45,7 @@ impl Ensemble {
         self.gpu.queue.submit([enc.finish()]);
         self.rebind();
         self.capacity = cap;
+        scope.close()
     }
 
     /// Advance `count` sample intervals; `on_report` sees each interval's measurements
@@ -126,7 +129,7 @@ impl Ensemble {
     /// Planets for every step of an interval, the step uniforms and the per-row
     /// shifts, in one upload each.
     pub(super) fn upload_interval(&mut self, t_start: f64, dt: f64, nsteps: u32) -> Result<()> {
-        self.ensure_capacity(nsteps as usize);
+        self.ensure_capacity(nsteps as usize)?;
         let dt32 = dt as f32;
         let dt_used = dt;
         let nm = self.members.len();

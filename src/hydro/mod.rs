@@ -37,6 +37,7 @@ mod buffers;
 mod interval;
 pub mod kernels;
 pub mod layout;
+pub mod limits;
 pub mod profile;
 pub mod profiles;
 pub mod reference;
@@ -63,6 +64,8 @@ use timestep::CflHistory;
 pub const MAXOBJ: usize = 16;
 /// Readback buffers in flight.
 const RING: usize = 3;
+/// Threads per workgroup of both kernels (WG_SIZE in the WGSL).
+const WORKGROUP_SIZE: u32 = 64;
 
 /// One run of an ensemble: its configuration and the bodies on fixed orbits.
 #[derive(Debug, Clone)]
@@ -155,6 +158,7 @@ pub struct Ensemble {
 impl Ensemble {
     /// Build an ensemble; every member must share the grid and numerics.
     pub fn new(gpu: Arc<Gpu>, configs: Vec<Config>) -> Result<Ensemble> {
+        let scope = limits::open(&gpu, &configs)?;
         let first = configs
             .first()
             .ok_or_else(|| Error::Input("an ensemble needs at least one member".into()))?
@@ -195,7 +199,7 @@ impl Ensemble {
             )));
         }
         let radii = Radii::of(&first);
-        let wg: u32 = 64;
+        let wg = WORKGROUP_SIZE;
         let placement = layout::Placement::for_adapter(gpu.is_software(), radii.nphi);
         let nchunk = placement.nchunk;
         let step_layout = kernels::step_layout(&gpu);
@@ -234,6 +238,7 @@ impl Ensemble {
         };
         e.upload_static();
         e.reset_to_initial();
+        scope.close()?;
         Ok(e)
     }
 

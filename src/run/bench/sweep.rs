@@ -11,17 +11,11 @@
 //!   interval 0), the case samples more often, so a big grid costs a few short
 //!   intervals, not minutes per interval; the table says how many steps ran.
 //! - A case that fails (the device cannot hold it, the run blows up) is a row with
-//!   the reason; the sweep goes on. Cases whose largest field buffer (the conserved
-//!   fields and their predictor: 4 reals per cell per member, one binding each)
-//!   exceeds the device's `max_storage_buffer_binding_size` or `max_buffer_size` are
-//!   skipped before `Ensemble::new`, which today panics inside wgpu on them
-//!   ("Validation Error", 1536x3072 with 2 members on lavapipe). The 5 reals per cell
-//!   that `scan` budgets are all fields together, not one binding: with them
-//!   2048x4096 (exactly 128 MiB per binding) would be skipped though it runs. A panic
-//!   the check misses is caught and becomes the row's reason.
+//!   the reason; the sweep goes on. The device's limits are checked before anything
+//!   is built (`hydro::limits`), so a case too large for it costs nothing.
 
 use super::super::summary::precision_name;
-use crate::config::{Config, ConfigArgs, Precision, ORBIT};
+use crate::config::{Config, ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::hydro::profile::KERNELS;
@@ -205,28 +199,16 @@ pub struct Case {
     pub efficiency: Option<f64>,
 }
 
-/// Bytes of an ensemble's largest storage binding: 4 reals per cell per member.
-pub fn field_bytes(cfg: &Config, members: usize) -> u64 {
-    let real = match cfg.numerics.precision {
-        Precision::F32 => 4,
-        Precision::F64 => 8,
-    };
-    4 * cfg.grid.nr as u64 * cfg.grid.nphi as u64 * members as u64 * real
-}
-
-/// Why the device cannot hold the case, if it cannot.
+/// Why the device cannot hold the case, if it cannot (the limit, the largest grid
+/// and the members that fit: `hydro::limits`).
 fn exceeds_limits(gpu: &Gpu, cfg: &Config, members: usize) -> Option<String> {
-    let l = gpu.device.limits();
-    let need = field_bytes(cfg, members);
-    let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
-    let limit = l.max_storage_buffer_binding_size.min(l.max_buffer_size);
-    (need > limit).then(|| {
-        format!(
-            "exceeds device limits: a field buffer of {:.0} MiB > {:.0} MiB (skipped)",
-            mib(need),
-            mib(limit)
-        )
-    })
+    crate::hydro::limits::check_ensemble(gpu, &vec![cfg.clone(); members])
+        .err()
+        .map(|e| {
+            // The limit and what was asked; the largest grids that fit follow the ';'.
+            let e = e.to_string();
+            format!("skipped: {}", e.split(';').next().unwrap_or(&e))
+        })
 }
 
 fn time_case(gpu: &Arc<Gpu>, plan: &SweepPlan, cfg: &Config, members: usize) -> Result<Measured> {
@@ -265,13 +247,6 @@ fn time_case(gpu: &Arc<Gpu>, plan: &SweepPlan, cfg: &Config, members: usize) -> 
     })
 }
 
-fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
-    p.downcast_ref::<String>()
-        .cloned()
-        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-        .unwrap_or_else(|| "unknown panic".into())
-}
-
 /// The sweep's header facts.
 #[derive(Debug, Clone)]
 pub struct Header {
@@ -303,16 +278,7 @@ pub fn run_sweep(
         for &members in &plan.members {
             let outcome = match exceeds_limits(&gpu, cfg, members) {
                 Some(reason) => Err(reason),
-                None => {
-                    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        time_case(&gpu, plan, cfg, members)
-                    }));
-                    match r {
-                        Ok(Ok(m)) => Ok(m),
-                        Ok(Err(e)) => Err(e.to_string()),
-                        Err(p) => Err(format!("panicked: {}", panic_message(&*p))),
-                    }
-                }
+                None => time_case(&gpu, plan, cfg, members).map_err(|e| e.to_string()),
             };
             let rate = outcome.as_ref().ok().map(|m| m.cell_updates_per_second);
             if members == 1 {
