@@ -13,11 +13,9 @@
 // split into n_j = round(u_j dt/(rΔφ)) whole cells and a row-uniform fraction
 // c_j ∈ [−1/2, 1/2]; what is left on each face, δv* − ⟨δv*⟩_j, is the residual.
 //   1. the residual, with van Leer (`residual_face`), as the radial step;
-//   2. the uniform fraction, with the piecewise parabolic method and Colella &
-//      Sekora's extremum-preserving limiter (`ppm_face`, `ppm_edges`, `ppm_mean`), as
-//      FARGO3D's PPA but keeping smooth extrema: van Leer's upwinding of the same
-//      sub-cell shift smears and displaces a planet's wake whenever the planet moves
-//      over the grid, and CW84's flattening of every extremum damps it;
+//   2. the uniform fraction, with the piecewise parabolic method (`ppm_mean`), as
+//      FARGO3D's PPA: van Leer's upwinding of the same sub-cell shift smears and
+//      displaces a planet's wake whenever the planet moves over the grid;
 //   3. the whole-cell shift, a re-indexing on write.
 // A shift of any size is exact, so dt does not feel the Keplerian speed.
 //
@@ -249,106 +247,73 @@ fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
 }
 
 // Stage 2, the piecewise parabolic method (Colella & Woodward 1984) for a
-// row-uniform Courant number c, with the extremum-preserving limiter of Colella &
-// Sekora (2008): the second difference of each cell, the face value between two cells
-// (4th-order, limited by the two cells' second differences where it leaves the
-// interval between them), the cell's limited parabola and its mean over the part of
-// the cell that crosses its downstream face in the step. A pure remap: Σ and the
-// momenta Σq are each reconstructed and moved (every limiter is odd and of degree one,
-// so a uniform q stays uniform). Where CW84 flattens every extremum to a constant,
-// this one keeps smooth extrema: a wake a few cells wide carried over the grid loses
-// a quarter as much and nearly independently of c. One copy of each formula for the
-// scalar, one for vec4.
-const PPM_C: f32 = 1.25;    // Colella & Sekora (2008) Eq. (18)
-
-fn d2nd(qm: real, q0: real, qp: real) -> real {
-    return qm - real(2.0) * q0 + qp;
+// row-uniform Courant number c: per cell, the monotonised slope (their Eq. 1.8),
+// the interface value between two cells (Eq. 1.6), and the limited parabola's mean
+// over the part of the cell that crosses its downstream face in the step (Eqs. 1.10,
+// 1.12). A pure remap: Σ and the momenta Σq are each reconstructed and moved (the
+// limiter is odd and of degree one, so a uniform q stays uniform); one copy of each
+// formula for the scalar, one for vec4.
+fn ppm_slope(qm: real, q0: real, qp: real) -> real {
+    let dl = q0 - qm;
+    let dr = qp - q0;
+    let d = min(min(abs(real(0.5) * (qp - qm)), real(2.0) * abs(dl)), real(2.0) * abs(dr));
+    return select(real(0.0), sign(qp - qm) * d, dl * dr > real(0.0));
 }
 
-fn d2nd4(qm: vec4<real>, q0: vec4<real>, qp: vec4<real>) -> vec4<real> {
-    return qm - real(2.0) * q0 + qp;
+fn ppm_slope4(qm: vec4<real>, q0: vec4<real>, qp: vec4<real>) -> vec4<real> {
+    let dl = q0 - qm;
+    let dr = qp - q0;
+    let d = min(min(abs(real(0.5) * (qp - qm)), real(2.0) * abs(dl)), real(2.0) * abs(dr));
+    return select(vec4<real>(0.0), sign(qp - qm) * d, dl * dr > vec4<real>(0.0));
 }
 
-// The face between cells 0 and 1 from cells −1..2 and the second differences d0, d1.
-fn ppm_face(qm: real, q0: real, q1: real, q2: real, d0: real, d1: real) -> real {
-    let f = real(7.0 / 12.0) * (q0 + q1) - real(1.0 / 12.0) * (qm + q2);
-    let d2a = real(3.0) * (q0 - real(2.0) * f + q1);
-    let s = sign(d2a);
-    let same = s * d0 > real(0.0) && s * d1 > real(0.0);
-    let lim = select(real(0.0), s * min(abs(d2a), real(PPM_C) * min(abs(d0), abs(d1))), same);
-    return select(f, real(0.5) * (q0 + q1) - lim * real(1.0 / 6.0), (f - q0) * (q1 - f) < real(0.0));
+fn ppm_face(ql: real, qr: real, dl: real, dr: real) -> real {
+    return real(0.5) * (ql + qr) - (dr - dl) * real(1.0 / 6.0);
 }
 
-fn ppm_face4(qm: vec4<real>, q0: vec4<real>, q1: vec4<real>, q2: vec4<real>, d0: vec4<real>,
-             d1: vec4<real>) -> vec4<real> {
-    let f = real(7.0 / 12.0) * (q0 + q1) - real(1.0 / 12.0) * (qm + q2);
-    let d2a = real(3.0) * (q0 - real(2.0) * f + q1);
-    let s = sign(d2a);
-    let same = (s * d0 > vec4<real>(0.0)) & (s * d1 > vec4<real>(0.0));
-    let lim = select(vec4<real>(0.0), s * min(abs(d2a), real(PPM_C) * min(abs(d0), abs(d1))), same);
-    return select(f, real(0.5) * (q0 + q1) - lim * real(1.0 / 6.0), (f - q0) * (q1 - f) < vec4<real>(0.0));
+fn ppm_face4(ql: vec4<real>, qr: vec4<real>, dl: vec4<real>, dr: vec4<real>) -> vec4<real> {
+    return real(0.5) * (ql + qr) - (dr - dl) * real(1.0 / 6.0);
 }
 
-// The limited edges (al, ar) of a cell of mean q between neighbours qm, qp, with the
-// second differences dm, d0, dp of the three cells: at an extremum of the parabola
-// or of the means, the parabola's curvature bounded by those of its neighbours
-// (CS08 Eqs. 20–22); elsewhere, a parabola that would overshoot steepened on one side
-// (CW84 Eq. 1.10).
-fn ppm_edges(q: real, al0: real, ar0: real, qm: real, qp: real, dm: real, d0: real, dp: real) -> vec2<real> {
-    let extremum = (ar0 - q) * (q - al0) <= real(0.0) || (qm - q) * (q - qp) <= real(0.0);
-    let d2a = real(6.0) * (al0 + ar0) - real(12.0) * q;
-    let s = sign(d2a);
-    let same = s * dm > real(0.0) && s * d0 > real(0.0) && s * dp > real(0.0);
-    let ratio = select(real(0.0), min(real(1.0), real(PPM_C) * min(min(abs(dm), abs(d0)), abs(dp)) / abs(d2a)), same);
-    let da = ar0 - al0;
-    let mid = da * (q - real(0.5) * (al0 + ar0));
-    let lim_da2 = da * da * real(1.0 / 6.0);
-    let al = select(select(al0, real(3.0) * q - real(2.0) * ar0, mid > lim_da2), q + (al0 - q) * ratio, extremum);
-    let ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -lim_da2 > mid), q + (ar0 - q) * ratio, extremum);
-    return vec2<real>(al, ar);
-}
-
-struct Edges4 {
-    al: vec4<real>,
-    ar: vec4<real>,
-}
-
-fn ppm_edges4(q: vec4<real>, al0: vec4<real>, ar0: vec4<real>, qm: vec4<real>, qp: vec4<real>, dm: vec4<real>,
-              d0: vec4<real>, dp: vec4<real>) -> Edges4 {
-    let zero = vec4<real>(0.0);
-    let extremum = ((ar0 - q) * (q - al0) <= zero) | ((qm - q) * (q - qp) <= zero);
-    let d2a = real(6.0) * (al0 + ar0) - real(12.0) * q;
-    let s = sign(d2a);
-    let same = (s * dm > zero) & (s * d0 > zero) & (s * dp > zero);
-    let ratio = select(zero, min(vec4<real>(1.0), real(PPM_C) * min(min(abs(dm), abs(d0)), abs(dp)) / abs(d2a)), same);
-    let da = ar0 - al0;
-    let mid = da * (q - real(0.5) * (al0 + ar0));
-    let lim_da2 = da * da * real(1.0 / 6.0);
-    var e: Edges4;
-    e.al = select(select(al0, real(3.0) * q - real(2.0) * ar0, mid > lim_da2), q + (al0 - q) * ratio, extremum);
-    e.ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -lim_da2 > mid), q + (ar0 - q) * ratio, extremum);
-    return e;
-}
-
-// Mean of the parabola (mean q, edges al, ar) over the fraction |c| at its downstream
-// edge: the right one for c > 0, the left one for c < 0.
-fn ppm_mean(q: real, al: real, ar: real, c: real) -> real {
+// Mean of the parabola of a cell (mean q, edge values al, ar) over the fraction |c|
+// at its downstream edge: the right one for c > 0, the left one for c < 0. Both edges
+// are taken as (near, far) from that edge, so one formula serves either direction
+// (the limiter is symmetric).
+fn ppm_mean(q: real, al0: real, ar0: real, c: real) -> real {
+    let pos = c > real(0.0);
+    let near0 = select(al0, ar0, pos);
+    let far0 = select(ar0, al0, pos);
+    let flat = (near0 - q) * (q - far0) <= real(0.0);
+    let da0 = near0 - far0;
+    let mid = da0 * (q - real(0.5) * (far0 + near0));
+    let d2 = da0 * da0 * real(1.0 / 6.0);
+    let far = select(select(far0, real(3.0) * q - real(2.0) * near0, mid > d2), q, flat);
+    let near = select(select(near0, real(3.0) * q - real(2.0) * far0, -d2 > mid), q, flat);
     let y = abs(c);
-    let k = (real(1.0) - real(2.0 / 3.0) * y) * (real(6.0) * q - real(3.0) * (al + ar));
-    return select(al + real(0.5) * y * ((ar - al) + k), ar - real(0.5) * y * ((ar - al) - k), c > real(0.0));
+    let a6 = real(6.0) * q - real(3.0) * (far + near);
+    return near - real(0.5) * y * ((near - far) - (real(1.0) - real(2.0 / 3.0) * y) * a6);
 }
 
-fn ppm_mean4(q: vec4<real>, al: vec4<real>, ar: vec4<real>, c: real) -> vec4<real> {
+fn ppm_mean4(q: vec4<real>, al0: vec4<real>, ar0: vec4<real>, c: real) -> vec4<real> {
+    let pos = vec4<bool>(c > real(0.0));
+    let near0 = select(al0, ar0, pos);
+    let far0 = select(ar0, al0, pos);
+    let flat = (near0 - q) * (q - far0) <= vec4<real>(0.0);
+    let da0 = near0 - far0;
+    let mid = da0 * (q - real(0.5) * (far0 + near0));
+    let d2 = da0 * da0 * real(1.0 / 6.0);
+    let far = select(select(far0, real(3.0) * q - real(2.0) * near0, mid > d2), q, flat);
+    let near = select(select(near0, real(3.0) * q - real(2.0) * far0, -d2 > mid), q, flat);
     let y = abs(c);
-    let k = (real(1.0) - real(2.0 / 3.0) * y) * (real(6.0) * q - real(3.0) * (al + ar));
-    return select(al + real(0.5) * y * ((ar - al) + k), ar - real(0.5) * y * ((ar - al) - k), c > real(0.0));
+    let a6 = real(6.0) * q - real(3.0) * (far + near);
+    return near - real(0.5) * y * ((near - far) - (real(1.0) - real(2.0 / 3.0) * y) * a6);
 }
+
 
 // What one row's march carries: the radial results of columns c−5..c−1; stage 1's
 // flux through the left face of column c−3; the stage-1 results of columns c−6..c−3;
-// the second differences of columns c−6 and c−5, the face value on the left face of
-// column c−5, the upwind mean of column c−6, and stage 2's flux through the left face
-// of column c−6.
+// the slope of column c−5, the interface value on the left face of column c−5, the
+// upwind mean of column c−6, and stage 2's flux through the left face of column c−6.
 struct TRow {
     w0: RCol,
     w1: RCol,
@@ -360,7 +325,6 @@ struct TRow {
     e1: MassQ,
     e2: MassQ,
     e3: MassQ,
-    d_prev2: MassQ,
     d_prev: MassQ,
     a_prev: MassQ,
     u_prev: MassQ,
@@ -393,31 +357,26 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
     (*st).e1 = (*st).e2;
     (*st).e2 = (*st).e3;
     (*st).e3 = e;
-    // Stage 2: the second difference of x − 1, the face between x − 2 and x − 1, the
-    // limited parabola of x − 2 and its mean over the fraction, and (below) the flux
-    // through the face between m = x − 3 and x − 2, from upwind.
-    let e0 = (*st).e0;
+    // Stage 2: slope of x − 1, interface value between x − 2 and x − 1, the parabola of
+    // x − 2, and the flux through the face between m = x − 3 and x − 2, from upwind.
     let e1 = (*st).e1;
     let e2 = (*st).e2;
     var d: MassQ;
-    d.m = d2nd(e1.m, e2.m, e.m);
-    d.mq = d2nd4(e1.mq, e2.mq, e.mq);
-    let dp = (*st).d_prev;
-    let dpp = (*st).d_prev2;
+    d.m = ppm_slope(e1.m, e2.m, e.m);
+    d.mq = ppm_slope4(e1.mq, e2.mq, e.mq);
     var a: MassQ;
-    a.m = ppm_face(e0.m, e1.m, e2.m, e.m, dp.m, d.m);
-    a.mq = ppm_face4(e0.mq, e1.mq, e2.mq, e.mq, dp.mq, d.mq);
-    let edge = ppm_edges(e1.m, (*st).a_prev.m, a.m, e0.m, e2.m, dpp.m, dp.m, d.m);
-    let edge4 = ppm_edges4(e1.mq, (*st).a_prev.mq, a.mq, e0.mq, e2.mq, dpp.mq, dp.mq, d.mq);
+    a.m = ppm_face(e1.m, e2.m, (*st).d_prev.m, d.m);
+    a.mq = ppm_face4(e1.mq, e2.mq, (*st).d_prev.mq, d.mq);
     var u: MassQ;
-    u.m = ppm_mean(e1.m, edge.x, edge.y, mo.c);
-    u.mq = ppm_mean4(e1.mq, edge4.al, edge4.ar, mo.c);
+    u.m = ppm_mean(e1.m, (*st).a_prev.m, a.m, mo.c);
+    u.mq = ppm_mean4(e1.mq, (*st).a_prev.mq, a.mq, mo.c);
     let pos = mo.c > real(0.0);
     var fu: MassQ;
     fu.m = mo.c * select(u.m, (*st).u_prev.m, pos);
     fu.mq = mo.c * select(u.mq, (*st).u_prev.mq, vec4<bool>(pos));
     let m = c - 6;
     if (write && m >= i0 && m < i1) {
+        let e0 = (*st).e0;
         let ma = e0.m - fu.m + (*st).f_left.m;
         let mqa = e0.mq - fu.mq + (*st).f_left.mq;
         let dest = cell(b, u32(j), wrap(m + mo.shift));
@@ -434,7 +393,6 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
     (*st).f_left = fu;
     (*st).u_prev = u;
     (*st).a_prev = a;
-    (*st).d_prev2 = dp;
     (*st).d_prev = d;
 }
 

@@ -518,56 +518,33 @@ fn residual(cells: &[Cell], w: &[f64], vres: f64, dt_rdphi: f64) -> Vec<Cell> {
         .collect()
 }
 
-/// Colella & Sekora (2008) Eq. (18): how far a limited curvature may exceed its
-/// neighbours'.
-const PPM_C: f64 = 1.25;
-
-/// The face value between cells i and i+1 (4th-order, CS08 Eq. 16), limited where it
-/// leaves the interval between the two means by their second differences d0, d1
-/// (Eqs. 17–19).
-fn ppm_face(qm: f64, q0: f64, q1: f64, q2: f64, d0: f64, d1: f64) -> f64 {
-    let f = 7.0 / 12.0 * (q0 + q1) - (qm + q2) / 12.0;
-    if (f - q0) * (q1 - f) >= 0.0 {
-        return f;
+/// Colella & Woodward (1984): the monotonised slope (Eq. 1.8).
+fn ppm_slope(qm: f64, q: f64, qp: f64) -> f64 {
+    let (dl, dr) = (q - qm, qp - q);
+    if dl * dr <= 0.0 {
+        return 0.0;
     }
-    let d2a = 3.0 * (q0 - 2.0 * f + q1);
-    let s = d2a.signum();
-    let lim = if d2a != 0.0 && s * d0 > 0.0 && s * d1 > 0.0 {
-        s * d2a.abs().min(PPM_C * d0.abs().min(d1.abs()))
-    } else {
-        0.0
-    };
-    0.5 * (q0 + q1) - lim / 6.0
+    let d = (0.5 * (qp - qm))
+        .abs()
+        .min(2.0 * dl.abs())
+        .min(2.0 * dr.abs());
+    d * (qp - qm).signum()
 }
 
-/// The limited edges of a cell of mean q between qm and qp, the second differences of
-/// the three cells dm, d0, dp: at an extremum, the parabola's curvature bounded by
-/// its neighbours' (CS08 Eqs. 20–22), else CW84's steepening of an overshooting side
-/// (their Eq. 1.10).
-#[allow(clippy::too_many_arguments)]
-fn ppm_edges(q: f64, al: f64, ar: f64, qm: f64, qp: f64, dm: f64, d0: f64, dp: f64) -> (f64, f64) {
-    if (ar - q) * (q - al) <= 0.0 || (qm - q) * (q - qp) <= 0.0 {
-        let d2a = 6.0 * (al + ar) - 12.0 * q;
-        let s = d2a.signum();
-        if d2a != 0.0 && s * dm > 0.0 && s * d0 > 0.0 && s * dp > 0.0 {
-            let ratio = (PPM_C * dm.abs().min(d0.abs()).min(dp.abs()) / d2a.abs()).min(1.0);
-            return (q + (al - q) * ratio, q + (ar - q) * ratio);
+/// The limited parabola of a cell (mean q, interface values al, ar; Eq. 1.10) averaged
+/// over the fraction |c| of the cell at its right edge (c > 0) or left edge (c < 0).
+fn ppm_mean(q: f64, mut al: f64, mut ar: f64, c: f64) -> f64 {
+    if (ar - q) * (q - al) <= 0.0 {
+        al = q;
+        ar = q;
+    } else {
+        let (da, mid) = (ar - al, q - 0.5 * (al + ar));
+        if da * mid > da * da / 6.0 {
+            al = 3.0 * q - 2.0 * ar;
+        } else if -da * da / 6.0 > da * mid {
+            ar = 3.0 * q - 2.0 * al;
         }
-        return (q, q);
     }
-    let (da, mid) = (ar - al, q - 0.5 * (al + ar));
-    if da * mid > da * da / 6.0 {
-        (3.0 * q - 2.0 * ar, ar)
-    } else if -da * da / 6.0 > da * mid {
-        (al, 3.0 * q - 2.0 * al)
-    } else {
-        (al, ar)
-    }
-}
-
-/// The parabola of a cell (mean q, edges al, ar) averaged over the fraction |c| of the
-/// cell at its right edge (c > 0) or left edge (c < 0).
-fn ppm_mean(q: f64, al: f64, ar: f64, c: f64) -> f64 {
     let (da, a6) = (ar - al, 6.0 * (q - 0.5 * (al + ar)));
     let y = c.abs();
     let k = 1.0 - 2.0 * y / 3.0;
@@ -578,8 +555,7 @@ fn ppm_mean(q: f64, al: f64, ar: f64, c: f64) -> f64 {
     }
 }
 
-/// Stage 2 on one row: the row-uniform fraction c with PPM and Colella & Sekora's
-/// extremum-preserving limiter, a remap of Σ and of each
+/// Stage 2 on one row: the row-uniform fraction c with PPM, a remap of Σ and of each
 /// momentum Σq alike. Input and output are (Σ, Σq) per cell.
 fn uniform(cons: &[Cell], c: f64) -> Vec<Cell> {
     let n = cons.len() as i64;
@@ -592,26 +568,11 @@ fn uniform(cons: &[Cell], c: f64) -> Vec<Cell> {
             e.q[k - 1]
         }
     };
-    let d2 = |i: i64, k: usize| val(i - 1, k) - 2.0 * val(i, k) + val(i + 1, k);
-    // the face between cells i and i + 1
+    let slope = |i: i64, k: usize| ppm_slope(val(i - 1, k), val(i, k), val(i + 1, k));
     let iface = |i: i64, k: usize| {
-        let q = |d: i64| val(i + d, k);
-        ppm_face(q(-1), q(0), q(1), q(2), d2(i, k), d2(i + 1, k))
+        0.5 * (val(i, k) + val(i + 1, k)) - (slope(i + 1, k) - slope(i, k)) / 6.0
     };
-    let mean = |i: i64, k: usize| {
-        let q = |d: i64| val(i + d, k);
-        let (al, ar) = ppm_edges(
-            q(0),
-            iface(i - 1, k),
-            iface(i, k),
-            q(-1),
-            q(1),
-            d2(i - 1, k),
-            d2(i, k),
-            d2(i + 1, k),
-        );
-        ppm_mean(q(0), al, ar, c)
-    };
+    let mean = |i: i64, k: usize| ppm_mean(val(i, k), iface(i - 1, k), iface(i, k), c);
     // through the right face of cell i, from the upwind cell
     let flux = |i: i64| -> [f64; 5] {
         let up = if c > 0.0 { i } else { i + 1 };
