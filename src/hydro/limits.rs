@@ -17,7 +17,7 @@ use super::layout::Placement;
 use super::profiles::Radii;
 use super::timestep::CflHistory;
 use super::torque::TORQUE_PLANES;
-use super::{Member, MAXOBJ, WORKGROUP_SIZE};
+use super::{MAXOBJ, WORKGROUP_SIZE};
 use crate::config::{Config, Precision, MIN_NR, NPHI_BLOCK, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
@@ -468,17 +468,7 @@ pub fn shape_of(gpu: &Gpu, configs: &[Config]) -> Result<Option<Shape>> {
     let Some(first) = configs.first() else {
         return Ok(None);
     };
-    let members = configs
-        .iter()
-        .cloned()
-        .map(Member::new)
-        .collect::<Result<Vec<_>>>()?;
-    let nobj = members
-        .iter()
-        .map(|m| m.orbits.len())
-        .max()
-        .unwrap_or(0)
-        .max(1);
+    let (members, nobj) = super::members_of(configs)?;
     let radii = Radii::of(first);
     let interval = ORBIT / first.run.torque_samples_per_orbit.max(1) as f64;
     // The run grows the per-step buffers as the timestep needs; its first interval's

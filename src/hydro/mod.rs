@@ -83,6 +83,23 @@ impl Member {
     }
 }
 
+/// The members of `configs` and the bodies per member the kernels hold (the largest
+/// member's count, at least one).
+pub(crate) fn members_of(configs: &[Config]) -> Result<(Vec<Member>, usize)> {
+    let members = configs
+        .iter()
+        .cloned()
+        .map(Member::new)
+        .collect::<Result<Vec<_>>>()?;
+    let nobj = members
+        .iter()
+        .map(|m| m.orbits.len())
+        .max()
+        .unwrap_or(0)
+        .max(1);
+    Ok((members, nobj))
+}
+
 /// The disc's force on one body, per unit body mass, reduced on the GPU.
 #[derive(Debug, Clone, Default)]
 pub struct BodyForces {
@@ -183,16 +200,7 @@ impl Ensemble {
                 &format!("adapter `{}` has no SHADER_F64; use \"f32\"", gpu.info.name),
             ));
         }
-        let members = configs
-            .into_iter()
-            .map(Member::new)
-            .collect::<Result<Vec<_>>>()?;
-        let nobj = members
-            .iter()
-            .map(|m| m.orbits.len())
-            .max()
-            .unwrap_or(0)
-            .max(1);
+        let (members, nobj) = members_of(&configs)?;
         if nobj > MAXOBJ {
             return Err(Error::Input(format!(
                 "a member has {nobj} planets and passive particles; at most {MAXOBJ}"
