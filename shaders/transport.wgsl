@@ -222,6 +222,7 @@ struct RowMotion {
     shift: i32,             // whole cells, brought into [0, nφ)
     vres: real,             // added to δv* on a face: its residual over the grid
     c: real,                // the fraction of a cell moved by the uniform stage, |c| ≤ 1/2
+    w: vec2<real>,          // c's weights in `ppm_mean`
 }
 
 fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
@@ -243,6 +244,8 @@ fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
     m.shift = ((i32(n) % np) + np) % np;
     m.vres = v0 - u;
     m.c = nt - n;
+    let y = abs(m.c);
+    m.w = real(0.5) * vec2<real>(sign(m.c) * (real(1.0) - y), y * (real(1.0) - real(2.0 / 3.0) * y));
     return m;
 }
 
@@ -275,40 +278,32 @@ fn ppm_face4(ql: vec4<real>, qr: vec4<real>, dl: vec4<real>, dr: vec4<real>) -> 
     return real(0.5) * (ql + qr) - (dr - dl) * real(1.0 / 6.0);
 }
 
-// Mean of the parabola of a cell (mean q, edge values al, ar) over the fraction |c|
-// at its downstream edge: the right one for c > 0, the left one for c < 0. Both edges
-// are taken as (near, far) from that edge, so one formula serves either direction
-// (the limiter is symmetric).
-fn ppm_mean(q: real, al0: real, ar0: real, c: real) -> real {
-    let pos = c > real(0.0);
-    let near0 = select(al0, ar0, pos);
-    let far0 = select(ar0, al0, pos);
-    let flat = (near0 - q) * (q - far0) <= real(0.0);
-    let da0 = near0 - far0;
-    let mid = da0 * (q - real(0.5) * (far0 + near0));
+// Mean of the limited parabola of a cell (mean q, edge values al, ar) over the
+// fraction |c| at its downstream edge (the right one for c > 0, the left one for
+// c < 0): ½(al + ar) + w.x (ar − al) + w.y a6, with the row's constants
+// w = (sign(c)(1 − |c|)/2, |c|(1 − 2|c|/3)/2) (`RowMotion`) in place of a choice of
+// edge per cell. The limiter (CW84 Eq. 1.10) is symmetric in the two edges.
+fn ppm_mean(q: real, al0: real, ar0: real, w: vec2<real>) -> real {
+    let flat = (ar0 - q) * (q - al0) <= real(0.0);
+    let da0 = ar0 - al0;
+    let mid = da0 * (q - real(0.5) * (al0 + ar0));
     let d2 = da0 * da0 * real(1.0 / 6.0);
-    let far = select(select(far0, real(3.0) * q - real(2.0) * near0, mid > d2), q, flat);
-    let near = select(select(near0, real(3.0) * q - real(2.0) * far0, -d2 > mid), q, flat);
-    let y = abs(c);
-    let a6 = real(6.0) * q - real(3.0) * (far + near);
-    return near - real(0.5) * y * ((near - far) - (real(1.0) - real(2.0 / 3.0) * y) * a6);
+    let al = select(select(al0, real(3.0) * q - real(2.0) * ar0, mid > d2), q, flat);
+    let ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -d2 > mid), q, flat);
+    let sum = al + ar;
+    return real(0.5) * sum + w.x * (ar - al) + w.y * (real(6.0) * q - real(3.0) * sum);
 }
 
-fn ppm_mean4(q: vec4<real>, al0: vec4<real>, ar0: vec4<real>, c: real) -> vec4<real> {
-    let pos = vec4<bool>(c > real(0.0));
-    let near0 = select(al0, ar0, pos);
-    let far0 = select(ar0, al0, pos);
-    let flat = (near0 - q) * (q - far0) <= vec4<real>(0.0);
-    let da0 = near0 - far0;
-    let mid = da0 * (q - real(0.5) * (far0 + near0));
+fn ppm_mean4(q: vec4<real>, al0: vec4<real>, ar0: vec4<real>, w: vec2<real>) -> vec4<real> {
+    let flat = (ar0 - q) * (q - al0) <= vec4<real>(0.0);
+    let da0 = ar0 - al0;
+    let mid = da0 * (q - real(0.5) * (al0 + ar0));
     let d2 = da0 * da0 * real(1.0 / 6.0);
-    let far = select(select(far0, real(3.0) * q - real(2.0) * near0, mid > d2), q, flat);
-    let near = select(select(near0, real(3.0) * q - real(2.0) * far0, -d2 > mid), q, flat);
-    let y = abs(c);
-    let a6 = real(6.0) * q - real(3.0) * (far + near);
-    return near - real(0.5) * y * ((near - far) - (real(1.0) - real(2.0 / 3.0) * y) * a6);
+    let al = select(select(al0, real(3.0) * q - real(2.0) * ar0, mid > d2), q, flat);
+    let ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -d2 > mid), q, flat);
+    let sum = al + ar;
+    return real(0.5) * sum + w.x * (ar - al) + w.y * (real(6.0) * q - real(3.0) * sum);
 }
-
 
 // What one row's march carries: the radial results of columns c−5..c−1; stage 1's
 // flux through the left face of column c−3; the stage-1 results of columns c−6..c−3;
@@ -368,8 +363,8 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
     a.m = ppm_face(e1.m, e2.m, (*st).d_prev.m, d.m);
     a.mq = ppm_face4(e1.mq, e2.mq, (*st).d_prev.mq, d.mq);
     var u: MassQ;
-    u.m = ppm_mean(e1.m, (*st).a_prev.m, a.m, mo.c);
-    u.mq = ppm_mean4(e1.mq, (*st).a_prev.mq, a.mq, mo.c);
+    u.m = ppm_mean(e1.m, (*st).a_prev.m, a.m, mo.w);
+    u.mq = ppm_mean4(e1.mq, (*st).a_prev.mq, a.mq, mo.w);
     let pos = mo.c > real(0.0);
     var fu: MassQ;
     fu.m = mo.c * select(u.m, (*st).u_prev.m, pos);
