@@ -653,30 +653,3 @@ fn orbits_alone_fits_the_window_and_says_so_in_one_line() {
     assert_eq!(s["outputs"], 1);
     std::fs::remove_dir_all(&dir).ok();
 }
-
-/// `--quiet` keeps back what `--orbits` alone adjusted (the note is said without it).
-#[test]
-fn quiet_keeps_the_orbits_note_back() {
-    let _g = gpu_lock();
-    let run = |tag: &str, quiet: bool| {
-        let dir = fresh_dir(tag);
-        let mut args = vec![
-            "run", "--preset", "demo", "--grid", "24x48", "--orbits", "0.2",
-        ];
-        if quiet {
-            args.push("--quiet");
-        }
-        args.extend(["--out", dir.to_str().unwrap()]);
-        let out = lindblad(&args);
-        ok(&out);
-        let _ = std::fs::remove_dir_all(&dir);
-        text(&out.stderr)
-    };
-    let loud = run("orbits-note", false);
-    assert!(
-        loud.contains("lindblad: "),
-        "no --orbits note without --quiet: {loud}"
-    );
-    let quiet = run("orbits-note-quiet", true);
-    assert!(!quiet.contains("lindblad: "), "--quiet printed: {quiet}");
-}

@@ -484,17 +484,9 @@ impl ConfigArgs {
     /// What `--orbits` changed on its own (see [`ConfigArgs::resolve_with_notes`]) is
     /// said in one line on stderr.
     pub fn resolve(&self) -> Result<Config> {
-        self.resolve_saying(true)
-    }
-
-    /// As [`ConfigArgs::resolve`], saying the `--orbits` notes only if `say` (a
-    /// command's `--quiet` keeps them back).
-    pub fn resolve_saying(&self, say: bool) -> Result<Config> {
         let (cfg, notes) = self.resolve_with_notes()?;
-        if say {
-            for n in notes {
-                eprintln!("lindblad: {n}");
-            }
+        for n in notes {
+            eprintln!("lindblad: {n}");
         }
         Ok(cfg)
     }

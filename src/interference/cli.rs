@@ -299,7 +299,7 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
     let cfg = if a.resume.resume {
         resume_config("interference", &dir, &a.config)?
     } else {
-        let cfg = a.config.resolve_saying(!a.quiet)?;
+        let cfg = a.config.resolve()?;
         prepare_out(&dir)?;
         cfg
     };

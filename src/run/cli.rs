@@ -116,7 +116,7 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
         let st = checkpoint::load(&dir.join("checkpoint"))?;
         (cfg, st)
     } else {
-        let cfg = a.config.resolve_saying(!a.quiet)?;
+        let cfg = a.config.resolve()?;
         match folder {
             Folder::Absent | Folder::Empty => {}
             Folder::Run => {
