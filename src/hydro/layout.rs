@@ -12,6 +12,8 @@
 //! reason). The physics sees φ indices only: the kernels map them through `cell`
 //! (common.wgsl) and the host through `Placement::slot`.
 
+use super::kernels::ROWS_PER_THREAD;
+
 /// The order of the cells within a row.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Layout {
@@ -28,33 +30,61 @@ pub struct Placement {
     /// Runs per row.
     pub nchunk: usize,
     pub nphi: usize,
+    /// Threads per workgroup of both kernels (`WG` in the WGSL).
+    pub wg: u32,
 }
+
+/// Cells per run a software adapter aims at.
+const SOFTWARE_RUN: usize = 256;
+/// Workgroups per dispatch a software adapter keeps at least, where the grid allows:
+/// two per lavapipe thread on a two-core machine (lindblad asks for two per core).
+const MIN_GROUPS: usize = 8;
 
 impl Placement {
     /// Runs for this adapter. A software adapter runs each invocation on a CPU lane
-    /// and pays for every run's warm-up (ten columns in the transport): long runs
-    /// (128 cells run 5% faster than 64 at 384×640). A GPU wants many threads:
+    /// and pays for every run's warm-up (ten columns in the transport) and set-up
+    /// (the row's profiles, its mean velocity, the bodies): runs of about 256 cells,
+    /// all of one length (a short last run costs a full one's set-up; on one lavapipe
+    /// thread at 384×640, runs of 214 cells give 1.30e7 cell updates/s against 1.09e7
+    /// for 128 + 128 + 128 + 128 + 128, and at 96×160 one run of 160 gives 1.39e7
+    /// against 0.98e7 for 128 + 32), and in φ order: lavapipe runs a workgroup's
+    /// lanes eight at a time over the whole march, and there each lane streaming its
+    /// own run is the faster order (interleaved measured 0.7× at 384×640). Workgroups
+    /// shrink (64 down to 8 threads) until a dispatch has at least `MIN_GROUPS`, so
+    /// that a small grid still keeps every CPU core busy. A GPU wants many threads:
     /// short runs, interleaved wherever the runs tile the row exactly with a
-    /// power-of-two length (the kernels then split φ indices with a mask and a
-    /// shift), otherwise natural. A software adapter runs a workgroup's lanes eight
-    /// at a time over the whole march, and there each lane streaming its own run
-    /// is the faster order: natural (interleaved measured 0.7× at 384×640 on
-    /// lavapipe).
-    pub fn for_adapter(software: bool, nphi: usize) -> Placement {
-        let target: usize = if software { 128 } else { 16 };
-        let seg_len = target.min(nphi);
+    /// power-of-two length (the kernels then split φ indices with a mask and a shift),
+    /// otherwise natural, and workgroups of 64.
+    pub fn for_adapter(software: bool, nr: usize, nphi: usize, members: usize) -> Placement {
+        if software {
+            let nchunk = nphi.div_ceil(SOFTWARE_RUN).max(1);
+            let seg_len = nphi.div_ceil(nchunk);
+            let threads = nr.div_ceil(ROWS_PER_THREAD) * nchunk * members.max(1);
+            let wg = [64u32, 32, 16, 8]
+                .into_iter()
+                .find(|&w| threads.div_ceil(w as usize) >= MIN_GROUPS)
+                .unwrap_or(8);
+            return Placement {
+                layout: Layout::Natural,
+                seg_len,
+                nchunk,
+                nphi,
+                wg,
+            };
+        }
+        let seg_len = 16.min(nphi);
         let nchunk = nphi.div_ceil(seg_len);
         let tiles = seg_len.is_power_of_two() && nchunk * seg_len == nphi;
-        let layout = if tiles && !software {
-            Layout::Interleaved
-        } else {
-            Layout::Natural
-        };
         Placement {
-            layout,
+            layout: if tiles {
+                Layout::Interleaved
+            } else {
+                Layout::Natural
+            },
             seg_len,
             nchunk,
             nphi,
+            wg: 64,
         }
     }
 
@@ -120,7 +150,7 @@ mod tests {
 
     #[test]
     fn interleaving_is_a_permutation_that_puts_neighbouring_runs_side_by_side() {
-        let p = Placement::for_adapter(false, 640);
+        let p = Placement::for_adapter(false, 384, 640, 1);
         assert_eq!(
             (p.layout, p.seg_len, p.nchunk),
             (Layout::Interleaved, 16, 40)
@@ -137,14 +167,29 @@ mod tests {
 
     #[test]
     fn rows_the_runs_do_not_tile_stay_natural_and_software_adapters_march_natural_rows() {
-        let p = Placement::for_adapter(false, 328);
+        let p = Placement::for_adapter(false, 192, 328, 1);
         assert_eq!((p.layout, p.seg_len, p.nchunk), (Layout::Natural, 16, 21));
         assert_eq!(p.with_layout(Layout::Interleaved), None);
         assert_eq!(p.slot(200), 200);
         // A software adapter marches natural rows; the same runs can interleave.
-        let q = Placement::for_adapter(true, 640);
-        assert_eq!((q.layout, q.seg_len), (Layout::Natural, 128));
+        let q = Placement::for_adapter(true, 384, 640, 1);
+        assert_eq!(
+            (q.layout, q.seg_len, q.nchunk, q.wg),
+            (Layout::Natural, 214, 3, 64)
+        );
+        assert_eq!(q.with_layout(Layout::Interleaved), None);
+        let q = Placement {
+            seg_len: 128,
+            nchunk: 5,
+            ..q
+        };
         let q = q.with_layout(Layout::Interleaved).unwrap();
         assert_eq!(q.seg_shift(), 7);
+        // A small grid: one run per row, and the smallest workgroups (48 threads: 6).
+        let s = Placement::for_adapter(true, 96, 160, 1);
+        assert_eq!((s.seg_len, s.nchunk, s.wg), (160, 1, 8));
+        // With four members there are threads enough for 8 workgroups of 16.
+        let s = Placement::for_adapter(true, 96, 160, 4);
+        assert_eq!(s.wg, 16);
     }
 }

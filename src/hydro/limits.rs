@@ -150,13 +150,23 @@ impl BufferSizes {
 }
 
 impl Shape {
+    /// The runs and workgroups `Ensemble::new` would choose.
+    pub fn placement(&self) -> Placement {
+        let size = |v: u64| v.min(usize::MAX as u64) as usize;
+        Placement::for_adapter(
+            self.software,
+            size(self.nr),
+            size(self.nphi),
+            size(self.members),
+        )
+    }
+
     pub fn seg_len(&self) -> u64 {
-        Placement::for_adapter(self.software, self.nphi.min(usize::MAX as u64) as usize).seg_len
-            as u64
+        self.placement().seg_len as u64
     }
 
     pub fn nchunk(&self) -> u64 {
-        self.nphi.div_ceil(self.seg_len().max(1))
+        self.placement().nchunk as u64
     }
 
     pub fn sizes(&self) -> BufferSizes {
@@ -175,7 +185,7 @@ impl Shape {
     /// members (`Ensemble::dispatch`).
     pub fn workgroups(&self) -> (u64, u64) {
         let threads = mul(&[self.nr.div_ceil(ROWS_PER_THREAD as u64), self.nchunk()]);
-        (threads.div_ceil(WORKGROUP_SIZE as u64), self.members)
+        (threads.div_ceil(self.placement().wg as u64), self.members)
     }
 
     fn with_grid(&self, nr: u64, nphi: u64) -> Shape {
@@ -695,8 +705,8 @@ mod tests {
             max_compute_workgroups_per_dimension: 100,
             ..lavapipe()
         };
-        // ⌈nr/2⌉ · nphi/128 threads, 64 per workgroup.
-        let s = shape(1024, 128 * 13, 1, Precision::F32);
+        // ⌈nr/2⌉ · nphi/256 threads, 64 per workgroup.
+        let s = shape(1024, 256 * 13, 1, Precision::F32);
         assert_eq!(s.workgroups(), (104, 1));
         let e = excess(&s, &l).expect("104 workgroups > 100");
         assert_eq!(e.limit, "max_compute_workgroups_per_dimension");

@@ -64,7 +64,7 @@ use timestep::CflHistory;
 pub const MAXOBJ: usize = 16;
 /// Readback buffers in flight.
 const RING: usize = 3;
-/// Threads per workgroup of both kernels (WG_SIZE in the WGSL).
+/// The most threads per workgroup the kernels use (`layout::Placement::wg`).
 const WORKGROUP_SIZE: u32 = 64;
 
 /// One run of an ensemble: its configuration and the bodies on fixed orbits.
@@ -207,8 +207,9 @@ impl Ensemble {
             )));
         }
         let radii = Radii::of(&first);
-        let wg = WORKGROUP_SIZE;
-        let placement = layout::Placement::for_adapter(gpu.is_software(), radii.nphi);
+        let placement =
+            layout::Placement::for_adapter(gpu.is_software(), radii.nr, radii.nphi, members.len());
+        let wg = placement.wg;
         let nchunk = placement.nchunk;
         let step_layout = kernels::step_layout(&gpu);
         let source = kernels::SOURCE.pipeline(&gpu, &step_layout, precision, wg, nobj);
@@ -305,6 +306,7 @@ impl Ensemble {
             seg_len,
             nchunk: nphi.div_ceil(seg_len),
             nphi,
+            wg: self.wg,
         }
         .with_layout(layout)
         .ok_or_else(|| {
