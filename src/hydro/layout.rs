@@ -37,8 +37,10 @@ pub struct Placement {
 /// Cells per run a software adapter aims at.
 const SOFTWARE_RUN: usize = 256;
 /// Workgroups per dispatch a software adapter keeps at least, where the grid allows:
-/// two per lavapipe thread on a two-core machine (lindblad asks for two per core).
-const MIN_GROUPS: usize = 8;
+/// four per lavapipe thread on a two-core machine (lindblad asks for two per core), so
+/// that the last ones to finish leave little idle. At 384×640 with 1 member (576
+/// threads), 16 groups of 32 ran 5% faster than 9 of 64.
+const MIN_GROUPS: usize = 16;
 
 impl Placement {
     /// Runs for this adapter. A software adapter runs each invocation on a CPU lane
@@ -175,7 +177,7 @@ mod tests {
         let q = Placement::for_adapter(true, 384, 640, 1);
         assert_eq!(
             (q.layout, q.seg_len, q.nchunk, q.wg),
-            (Layout::Natural, 214, 3, 64)
+            (Layout::Natural, 214, 3, 32)
         );
         assert_eq!(q.with_layout(Layout::Interleaved), None);
         let q = Placement {
@@ -188,8 +190,8 @@ mod tests {
         // A small grid: one run per row, and the smallest workgroups (48 threads: 6).
         let s = Placement::for_adapter(true, 96, 160, 1);
         assert_eq!((s.seg_len, s.nchunk, s.wg), (160, 1, 8));
-        // With four members there are threads enough for 8 workgroups of 16.
-        let s = Placement::for_adapter(true, 96, 160, 4);
-        assert_eq!(s.wg, 16);
+        // With three members at 384×640 there are threads enough for 27 groups of 64.
+        let s = Placement::for_adapter(true, 384, 640, 3);
+        assert_eq!(s.wg, 64);
     }
 }
