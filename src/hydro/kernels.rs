@@ -171,51 +171,18 @@ pub enum Access {
 }
 
 /// One compute kernel: its entry point (= its file's name) and its bindings of group
-/// 0, numbered in the order listed. Group 1 holds `step` for every kernel.
+/// 0, numbered in the order listed; each is declared next to its host function
+/// (`source::SOURCE`, `transport::TRANSPORT`). Group 1 holds `step` for every kernel.
 pub struct Kernel {
     pub name: &'static str,
-    wgsl: &'static str,
+    pub wgsl: &'static str,
     pub bindings: &'static [(Buf, Access)],
 }
 
 use Access::{Read, ReadWrite, Uniform};
 
-/// Forces, viscosity, damping, the disc's pull on the bodies, the CFL measure and
-/// the row sums of δv* (`source.rs`).
-pub const SOURCE: Kernel = Kernel {
-    name: "source",
-    wgsl: include_str!("../../shaders/source.wgsl"),
-    bindings: &[
-        (Buf::Grid, Uniform),
-        (Buf::Geom, Read),
-        (Buf::Cons, Read),
-        (Buf::ConsL, Read),
-        (Buf::Objects, Read),
-        (Buf::Angles, Read),
-        (Buf::Star, ReadWrite),
-        (Buf::Torque, ReadWrite),
-        (Buf::Rowsum, ReadWrite),
-        (Buf::Status, ReadWrite),
-    ],
-};
-
-/// Radial then azimuthal transport with orbital advection (`transport.rs`).
-pub const TRANSPORT: Kernel = Kernel {
-    name: "transport",
-    wgsl: include_str!("../../shaders/transport.wgsl"),
-    bindings: &[
-        (Buf::Grid, Uniform),
-        (Buf::Geom, Read),
-        (Buf::Star, Read),
-        (Buf::Rowsum, Read),
-        (Buf::Cons, ReadWrite),
-        (Buf::ConsL, ReadWrite),
-        (Buf::Status, ReadWrite),
-    ],
-};
-
 /// The kernels of a step, in order.
-pub const STEP_KERNELS: [&Kernel; 2] = [&SOURCE, &TRANSPORT];
+pub const STEP_KERNELS: [&Kernel; 2] = [&super::source::SOURCE, &super::transport::TRANSPORT];
 
 /// The constants the host and the kernels share, by name.
 fn shared_constants(wg: u32, nobj: usize) -> Vec<(String, usize)> {
@@ -395,7 +362,7 @@ mod tests {
 
     #[test]
     fn the_prelude_declares_each_shared_constant_once() {
-        let src = shader_source(&SOURCE, Precision::F32, 64, 2);
+        let src = shader_source(&super::super::source::SOURCE, Precision::F32, 64, 2);
         for (name, v) in shared_constants(64, 2) {
             let decl = format!("const {name}: u32 = {v}u;");
             assert_eq!(src.matches(&decl).count(), 1, "{decl}");

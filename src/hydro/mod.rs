@@ -212,13 +212,13 @@ impl Ensemble {
         let wg = placement.wg;
         let nchunk = placement.nchunk;
         let step_layout = kernels::step_layout(&gpu);
-        let source = kernels::SOURCE.pipeline(&gpu, &step_layout, precision, wg, nobj);
-        let transport = kernels::TRANSPORT.pipeline(&gpu, &step_layout, precision, wg, nobj);
+        let source = source::SOURCE.pipeline(&gpu, &step_layout, precision, wg, nobj);
+        let transport = transport::TRANSPORT.pipeline(&gpu, &step_layout, precision, wg, nobj);
         let interval_len = ORBIT / first.run.torque_samples_per_orbit as f64;
         let cfl = CflHistory::new(members.len());
         let bufs = Buffers::new(&gpu, &radii, members.len(), nobj, nchunk, precision, 1);
-        let bind_source = bufs.bind_group(&gpu, &kernels::SOURCE, &source);
-        let bind_transport = bufs.bind_group(&gpu, &kernels::TRANSPORT, &transport);
+        let bind_source = bufs.bind_group(&gpu, &source::SOURCE, &source);
+        let bind_transport = bufs.bind_group(&gpu, &transport::TRANSPORT, &transport);
         let bind_step = bufs.bind_step(&gpu, &step_layout);
         let mut e = Ensemble {
             gpu,
@@ -378,10 +378,10 @@ impl Ensemble {
     fn rebind(&mut self) {
         self.bind_source = self
             .bufs
-            .bind_group(&self.gpu, &kernels::SOURCE, &self.source);
-        self.bind_transport = self
-            .bufs
-            .bind_group(&self.gpu, &kernels::TRANSPORT, &self.transport);
+            .bind_group(&self.gpu, &source::SOURCE, &self.source);
+        self.bind_transport =
+            self.bufs
+                .bind_group(&self.gpu, &transport::TRANSPORT, &self.transport);
         self.bind_step = self.bufs.bind_step(&self.gpu, &self.step_layout);
     }
 }

@@ -1,7 +1,27 @@
 //! Host side of `shaders/source.wgsl`: forces, viscosity, artificial viscosity,
-//! damping, and the disc's force on every body (reduced per workgroup).
+//! damping, and the disc's force on every body (summed along each thread's run).
 
+use super::kernels::{Access::*, Buf, Kernel};
 use super::Ensemble;
+
+/// Forces, viscosity, damping, the disc's pull on the bodies, the CFL measure and
+/// the row sums of δv*.
+pub const SOURCE: Kernel = Kernel {
+    name: "source",
+    wgsl: include_str!("../../shaders/source.wgsl"),
+    bindings: &[
+        (Buf::Grid, Uniform),
+        (Buf::Geom, Read),
+        (Buf::Cons, Read),
+        (Buf::ConsL, Read),
+        (Buf::Objects, Read),
+        (Buf::Angles, Read),
+        (Buf::Star, ReadWrite),
+        (Buf::Torque, ReadWrite),
+        (Buf::Rowsum, ReadWrite),
+        (Buf::Status, ReadWrite),
+    ],
+};
 
 impl Ensemble {
     /// Record one `source` dispatch of the step whose uniforms sit at `offset`.

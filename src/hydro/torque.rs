@@ -1,6 +1,6 @@
 //! The disc's torque and power on every body: the host's half of the reduction.
 //!
-//! The `source` kernel sums each workgroup's cells in a fixed tree order and writes
+//! The `source` kernel sums each thread's run of cells in index order and writes
 //! one partial per (member, body, row, chunk); here the chunks of a row and then the
 //! rows are added in f64, in index order, so the result has the same bits for the
 //! same input. `cpu_reference` is the same sum straight from the definition

@@ -2,7 +2,23 @@
 //! transport with FARGO orbital advection (residual with van Leer, row-uniform
 //! fraction with PPM, whole-cell shift).
 
+use super::kernels::{Access::*, Buf, Kernel};
 use super::Ensemble;
+
+/// Radial then azimuthal transport with orbital advection.
+pub const TRANSPORT: Kernel = Kernel {
+    name: "transport",
+    wgsl: include_str!("../../shaders/transport.wgsl"),
+    bindings: &[
+        (Buf::Grid, Uniform),
+        (Buf::Geom, Read),
+        (Buf::Star, Read),
+        (Buf::Rowsum, Read),
+        (Buf::Cons, ReadWrite),
+        (Buf::ConsL, ReadWrite),
+        (Buf::Status, ReadWrite),
+    ],
+};
 
 impl Ensemble {
     /// Record one `transport` dispatch of the step whose uniforms sit at `offset`.
