@@ -8,7 +8,7 @@
 //! - P: μ = 1e-5 at a = 1 (Ω_p = 1), the `circular-planet` preset.
 //!
 //! Runs take 20 s (CFL 0.44) to 80 s (CFL 0.11) each on lavapipe with two cores;
-//! the tests share them (eleven runs in all).
+//! the tests share them (ten runs in all, about 8.5 minutes).
 //! `cargo test --release --test torque_frames -- --nocapture` prints the torques.
 
 use lindblad::config::{preset_text, Config, ORBIT};
