@@ -126,8 +126,8 @@ impl Ensemble {
         Ok(())
     }
 
-    /// Planets for every step of an interval, the step uniforms and the per-row
-    /// shifts, in one upload each.
+    /// Planets for every step of an interval and the step uniforms, in one upload
+    /// each.
     pub(super) fn upload_interval(&mut self, t_start: f64, dt: f64, nsteps: u32) -> Result<()> {
         self.ensure_capacity(nsteps as usize)?;
         let dt32 = dt as f32;
@@ -150,7 +150,8 @@ impl Ensemble {
                 flags: (s == 0) as u32,
             };
             let off = s * STEP_STRIDE as usize;
-            uniforms[off..off + 16].copy_from_slice(bytemuck::bytes_of(&u));
+            uniforms[off..off + std::mem::size_of::<StepUniform>()]
+                .copy_from_slice(bytemuck::bytes_of(&u));
         }
         let q = &self.gpu.queue;
         q.write_buffer(

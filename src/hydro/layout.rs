@@ -13,6 +13,7 @@
 //! (common.wgsl) and the host through `Placement::slot`.
 
 use super::kernels::ROWS_PER_THREAD;
+use std::borrow::Cow;
 
 /// The order of the cells within a row.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,38 +61,42 @@ impl Placement {
     pub fn for_adapter(software: bool, nr: usize, nphi: usize, members: usize) -> Placement {
         if software {
             let nchunk = nphi.div_ceil(SOFTWARE_RUN).max(1);
-            let seg_len = nphi.div_ceil(nchunk);
-            let threads = nr.div_ceil(ROWS_PER_THREAD) * nchunk * members.max(1);
-            let wg = [64u32, 32, 16, 8]
-                .into_iter()
-                .find(|&w| threads.div_ceil(w as usize) >= MIN_GROUPS)
-                .unwrap_or(8);
-            return Placement {
+            let natural = |wg| Placement {
                 layout: Layout::Natural,
-                seg_len,
+                seg_len: nphi.div_ceil(nchunk),
                 nchunk,
                 nphi,
                 wg,
             };
+            let all_groups = |p: &Placement| p.groups(nr as u64) * members.max(1) as u64;
+            return [64u32, 32, 16, 8]
+                .into_iter()
+                .map(natural)
+                .find(|p| all_groups(p) >= MIN_GROUPS as u64)
+                .unwrap_or(natural(8));
         }
         let seg_len = 16.min(nphi);
-        let nchunk = nphi.div_ceil(seg_len);
-        let tiles = seg_len.is_power_of_two() && nchunk * seg_len == nphi;
-        Placement {
-            layout: if tiles {
-                Layout::Interleaved
-            } else {
-                Layout::Natural
-            },
+        let natural = Placement {
+            layout: Layout::Natural,
             seg_len,
-            nchunk,
+            nchunk: nphi.div_ceil(seg_len),
             nphi,
             wg: 64,
-        }
+        };
+        natural.with_layout(Layout::Interleaved).unwrap_or(natural)
+    }
+
+    /// Workgroups of one member's dispatch: one thread per run of `ROWS_PER_THREAD`
+    /// rows (saturating, for the limits check of any grid).
+    pub fn groups(&self, nr: u64) -> u64 {
+        nr.div_ceil(ROWS_PER_THREAD as u64)
+            .saturating_mul(self.nchunk as u64)
+            .div_ceil(self.wg as u64)
     }
 
     /// The same runs in another layout, if the runs allow it.
     pub fn with_layout(self, layout: Layout) -> Option<Placement> {
+        // Interleaving needs runs of a power-of-two length that tile the row exactly.
         let ok = match layout {
             Layout::Natural => true,
             Layout::Interleaved => {
@@ -117,24 +122,25 @@ impl Placement {
         }
     }
 
-    /// Reorder a plane of whole rows from φ order into this layout.
-    pub fn place(&self, plane: &[f64]) -> Vec<f64> {
+    /// Whole rows (any number of planes) from φ order into this layout: borrowed as
+    /// they are in φ order.
+    pub fn place<'a>(&self, rows: &'a [f64]) -> Cow<'a, [f64]> {
         if self.layout == Layout::Natural {
-            return plane.to_vec();
+            return Cow::Borrowed(rows);
         }
-        let mut out = vec![0.0; plane.len()];
-        for (row_in, row_out) in plane.chunks(self.nphi).zip(out.chunks_mut(self.nphi)) {
+        let mut out = vec![0.0; rows.len()];
+        for (row_in, row_out) in rows.chunks(self.nphi).zip(out.chunks_mut(self.nphi)) {
             for (i, &v) in row_in.iter().enumerate() {
                 row_out[self.slot(i)] = v;
             }
         }
-        out
+        Cow::Owned(out)
     }
 
-    /// Back from this layout into φ order.
-    pub fn unplace(&self, stored: &[f64]) -> Vec<f64> {
+    /// Back from this layout into φ order (returned as it is in φ order).
+    pub fn unplace(&self, stored: Vec<f64>) -> Vec<f64> {
         if self.layout == Layout::Natural {
-            return stored.to_vec();
+            return stored;
         }
         let mut out = vec![0.0; stored.len()];
         for (row_in, row_out) in stored.chunks(self.nphi).zip(out.chunks_mut(self.nphi)) {
@@ -164,7 +170,7 @@ mod tests {
         // The k-th cell of runs r and r + 1 are neighbours in memory.
         assert_eq!(p.slot(3 * 16 + 5) + 1, p.slot(4 * 16 + 5));
         let plane: Vec<f64> = (0..3 * 640).map(|v| v as f64).collect();
-        assert_eq!(p.unplace(&p.place(&plane)), plane);
+        assert_eq!(p.unplace(p.place(&plane).into_owned()), plane);
     }
 
     #[test]

@@ -12,7 +12,7 @@
 //! error scopes around resource creation and by the device's uncaptured-error handler
 //! (`Gpu::take_error`), and reaches the user as a run error, never as a panic.
 
-use super::kernels::{GridUniform, OBJECT_REALS, ROWS_PER_THREAD, STEP_STRIDE};
+use super::kernels::{GridUniform, OBJECT_REALS, STEP_STRIDE};
 use super::layout::Placement;
 use super::profiles::Radii;
 use super::timestep::CflHistory;
@@ -184,8 +184,7 @@ impl Shape {
     /// Workgroups of one kernel dispatch: (x, z); x covers a member's threads, z the
     /// members (`Ensemble::dispatch`).
     pub fn workgroups(&self) -> (u64, u64) {
-        let threads = mul(&[self.nr.div_ceil(ROWS_PER_THREAD as u64), self.nchunk()]);
-        (threads.div_ceil(self.placement().wg as u64), self.members)
+        (self.placement().groups(self.nr), self.members)
     }
 
     fn with_grid(&self, nr: u64, nphi: u64) -> Shape {

@@ -55,7 +55,7 @@ use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::planets::{orbits_of, Orbit};
 use buffers::{real_bytes, Buffers};
-use kernels::{GridUniform, Pipeline, ROWS_PER_THREAD};
+use kernels::{GridUniform, Pipeline};
 use profiles::{angle_tables, member_profiles, Disc, Radii, NPROF};
 use std::sync::Arc;
 use timestep::CflHistory;
@@ -147,7 +147,6 @@ pub struct Ensemble {
     pub nobj: usize,
     /// The runs the kernels' threads march along and the order of a row's cells.
     pub placement: layout::Placement,
-    pub wg: u32,
     /// Code time (f64, host).
     pub t: f64,
     /// Steps taken.
@@ -227,7 +226,6 @@ impl Ensemble {
             precision,
             nobj,
             placement,
-            wg,
             t: 0.0,
             steps: 0,
             interval: 0,
@@ -306,7 +304,7 @@ impl Ensemble {
             seg_len,
             nchunk: nphi.div_ceil(seg_len),
             nphi,
-            wg: self.wg,
+            wg: self.placement.wg,
         }
         .with_layout(layout)
         .ok_or_else(|| {
@@ -365,13 +363,12 @@ impl Ensemble {
         bind: &wgpu::BindGroup,
         offset: u32,
     ) {
-        // One thread per run of cells of two rows: ⌈nr/2⌉ × nchunk per member.
-        let threads = (self.radii.nr.div_ceil(ROWS_PER_THREAD) * self.placement.nchunk) as u32;
-        let groups = (threads.div_ceil(self.wg), 1, self.members.len() as u32);
+        // The limits check has held the group count to the device's, far below u32.
+        let groups = self.placement.groups(self.radii.nr as u64) as u32;
         pass.set_pipeline(&kernel.pipeline);
         pass.set_bind_group(0, bind, &[]);
         pass.set_bind_group(1, &self.bind_step, &[offset]);
-        pass.dispatch_workgroups(groups.0, groups.1, groups.2);
+        pass.dispatch_workgroups(groups, 1, self.members.len() as u32);
     }
 
     /// Rebuild every bind group (after the buffers grew).

@@ -31,11 +31,8 @@ impl Ensemble {
     pub fn upload_cons(&self, cons: &[f64]) {
         let n = self.plane();
         assert_eq!(cons.len(), 5 * n);
-        let placed: Vec<f64> = cons
-            .chunks(n)
-            .flat_map(|f| self.placement.place(f))
-            .collect();
-        let cons = &placed;
+        let placed = self.placement.place(cons);
+        let cons: &[f64] = &placed;
         let packed: Vec<f64> = (0..n)
             .flat_map(|c| (0..4).map(move |f| cons[c + f * n]))
             .collect();
@@ -67,9 +64,7 @@ impl Ensemble {
             }
         }
         cons[4 * n..].copy_from_slice(&last);
-        cons.chunks(n)
-            .flat_map(|f| self.placement.unplace(f))
-            .collect()
+        self.placement.unplace(cons)
     }
 
     /// Σ, v_r (inner faces) and v_φ (azimuthal faces) of every member, in f64.
