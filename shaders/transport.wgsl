@@ -13,9 +13,11 @@
 // split into n_j = round(u_j dt/(rΔφ)) whole cells and a row-uniform fraction
 // c_j ∈ [−1/2, 1/2]; what is left on each face, δv* − ⟨δv*⟩_j, is the residual.
 //   1. the residual, with van Leer (`residual_face`), as the radial step;
-//   2. the uniform fraction, with the piecewise parabolic method (`ppm_mean`), as
-//      FARGO3D's PPA: van Leer's upwinding of the same sub-cell shift smears and
-//      displaces a planet's wake whenever the planet moves over the grid;
+//   2. the uniform fraction, a remap by c_j: with the piecewise parabolic method
+//      (`ppm_mean`, FARGO3D's PPA; the default) or with a fifth-order semi-Lagrangian
+//      WENO (`uniform_face`), whose error per cell moved hardly depends on c (PPM's
+//      does), so that the torque on a planet moving over the grid does not depend on
+//      dt once the planet's potential spans a few cells;
 //   3. the whole-cell shift, a re-indexing on write.
 // A shift of any size is exact, so dt does not feel the Keplerian speed.
 //
@@ -24,8 +26,8 @@
 // pays per load instruction) per cell, finishes that column's radial update one cell
 // later (it needs the right neighbour's δv), its residual stage two cells after that
 // (the radial results of two neighbours on each side) and its uniform stage three
-// more cells later (the parabolas of the cells on either side of each face). Bad cells (Σ ≤ 0 or
-// NaN) are recorded in `status`.
+// more cells later (PPM's parabola, or WENO's reconstruction, of each face's upwind
+// cell reaches two cells beyond it). Bad cells (Σ ≤ 0 or NaN) are recorded in `status`.
 
 // Radial result of one column: Σ', the four specific quantities, δv*(j) on its left
 // face, and (once both neighbours are known) the azimuthal van Leer slopes of Σ', q.
@@ -223,6 +225,7 @@ struct RowMotion {
     vres: real,             // added to δv* on a face: its residual over the grid
     c: real,                // the fraction of a cell moved by the uniform stage, |c| ≤ 1/2
     w: vec2<real>,          // c's weights in `ppm_mean`
+    weno: WenoRow,          // c's weights in `weno_mean`
 }
 
 fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
@@ -246,10 +249,12 @@ fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
     m.c = nt - n;
     let y = abs(m.c);
     m.w = real(0.5) * vec2<real>(sign(m.c) * (real(1.0) - y), y * (real(1.0) - real(2.0 / 3.0) * y));
+    m.weno = weno_row(m.c);
     return m;
 }
 
-// Stage 2, the piecewise parabolic method (Colella & Woodward 1984) for a
+// Stage 2 with `subcell_remap = "ppm"`: the piecewise parabolic method (Colella &
+// Woodward 1984, FARGO3D's PPA) for a
 // row-uniform Courant number c: per cell, the monotonised slope (their Eq. 1.8),
 // the interface value between two cells (Eq. 1.6), and the limited parabola's mean
 // over the part of the cell that crosses its downstream face in the step (Eqs. 1.10,
@@ -305,10 +310,100 @@ fn ppm_mean4(q: vec4<real>, al0: vec4<real>, ar0: vec4<real>, w: vec2<real>) -> 
     return real(0.5) * sum + w.x * (ar - al) + w.y * (real(6.0) * q - real(3.0) * sum);
 }
 
+// Stage 2 with `subcell_remap = "weno"`: a semi-Lagrangian WENO remap (Qiu &
+// Christlieb 2010) of a row-uniform
+// fraction c: what crosses a face is the mean over the fraction |c| of the upwind cell
+// at that face of a fifth-order reconstruction from the cell and two neighbours on
+// each side, blended from the three quadratics through three of those five cells
+// with WENO-Z weights (Borges et al. 2008). A fraction of a cell carried n times
+// is then nearly the same as n·c carried once: the remap's error per cell moved
+// hardly depends on c, hence on dt (PPM's, at 10 cells per wavelength, loses 38–43%
+// of a wave over 50 cells, more at smaller c; this, 5%). A pure remap: Σ and the
+// momenta Σq are each reconstructed (the weights are of degree 0 in the values, so a
+// uniform q stays uniform); one copy of each formula for the scalar, one for vec4.
+//
+// v = (v₋₂, v₋₁, v₀, v₁, v₂): the upwind cell v₀ and its neighbours, numbered from the
+// face inwards. `WenoRow` holds the row's linear weights γ_k(|c|), which make the
+// blend fifth order for that fraction, and the fraction's moments of a quadratic.
+struct WenoRow {
+    g: vec3<real>,          // γ_k = ((1+y)(2+y)/20, (3−y)(2+y)/10, (2−y)(3−y)/20), y = |c|
+    p: vec2<real>,          // mean over the fraction of ξ and ξ² − 1/12 (ξ ∈ [−½, ½])
+}
+
+fn weno_row(c: real) -> WenoRow {
+    let y = abs(c);
+    var w: WenoRow;
+    w.g = vec3<real>((real(1.0) + y) * (real(2.0) + y) * real(0.05),
+        (real(3.0) - y) * (real(2.0) + y) * real(0.1),
+        (real(2.0) - y) * (real(3.0) - y) * real(0.05));
+    w.p = vec2<real>(real(0.5) * (real(1.0) - y), real(1.0 / 6.0) - y * (real(0.5) - y * real(1.0 / 3.0)));
+    return w;
+}
+
+// WENO-Z's ε: below any squared difference of a field that matters, above underflow.
+const WENO_EPS: f32 = 1e-30;
+
+fn weno_mean(vm2: real, vm1: real, v0: real, v1: real, v2: real, w: WenoRow) -> real {
+    // Each quadratic as v₀ + b ξ + d (ξ² − 1/12) on the upwind cell.
+    let b0 = real(0.5) * (vm2 - real(4.0) * vm1 + real(3.0) * v0);
+    let d0 = real(0.5) * (vm2 - real(2.0) * vm1 + v0);
+    let b1 = real(0.5) * (v1 - vm1);
+    let d1 = real(0.5) * (v1 - real(2.0) * v0 + vm1);
+    let b2 = real(0.5) * (real(4.0) * v1 - real(3.0) * v0 - v2);
+    let d2 = real(0.5) * (v0 - real(2.0) * v1 + v2);
+    // Jiang & Shu's smoothness indicators, β = b² + 13/3 d².
+    let be = vec3<real>(b0 * b0, b1 * b1, b2 * b2) + real(13.0 / 3.0) * vec3<real>(d0 * d0, d1 * d1, d2 * d2);
+    let tau = abs(be.x - be.z);
+    let a = w.g * (vec3<real>(real(1.0)) + tau / (be + vec3<real>(real(WENO_EPS))));
+    let bb = dot(a, vec3<real>(b0, b1, b2));
+    let dd = dot(a, vec3<real>(d0, d1, d2));
+    return v0 + (bb * w.p.x + dd * w.p.y) / (a.x + a.y + a.z);
+}
+
+fn weno_mean4(vm2: vec4<real>, vm1: vec4<real>, v0: vec4<real>, v1: vec4<real>, v2: vec4<real>,
+              w: WenoRow) -> vec4<real> {
+    let b0 = real(0.5) * (vm2 - real(4.0) * vm1 + real(3.0) * v0);
+    let d0 = real(0.5) * (vm2 - real(2.0) * vm1 + v0);
+    let b1 = real(0.5) * (v1 - vm1);
+    let d1 = real(0.5) * (v1 - real(2.0) * v0 + vm1);
+    let b2 = real(0.5) * (real(4.0) * v1 - real(3.0) * v0 - v2);
+    let d2 = real(0.5) * (v0 - real(2.0) * v1 + v2);
+    let be0 = b0 * b0 + real(13.0 / 3.0) * d0 * d0;
+    let be1 = b1 * b1 + real(13.0 / 3.0) * d1 * d1;
+    let be2 = b2 * b2 + real(13.0 / 3.0) * d2 * d2;
+    let tau = abs(be0 - be2);
+    let eps = vec4<real>(real(WENO_EPS));
+    let a0 = w.g.x * (vec4<real>(real(1.0)) + tau / (be0 + eps));
+    let a1 = w.g.y * (vec4<real>(real(1.0)) + tau / (be1 + eps));
+    let a2 = w.g.z * (vec4<real>(real(1.0)) + tau / (be2 + eps));
+    let bb = a0 * b0 + a1 * b1 + a2 * b2;
+    let dd = a0 * d0 + a1 * d1 + a2 * d2;
+    return v0 + (bb * w.p.x + dd * w.p.y) / (a0 + a1 + a2);
+}
+
+// Stage 2's flux through the face between e2 and e3 of the window e0..e5 (stage-1
+// results of six neighbouring columns): c times the upwind mean, from e2 and its
+// neighbours for c > 0, from e3 and its neighbours, numbered the other way, for c < 0.
+fn uniform_face(e0: MassQ, e1: MassQ, e2: MassQ, e3: MassQ, e4: MassQ, e5: MassQ, c: real,
+                w: WenoRow) -> MassQ {
+    var f: MassQ;
+    if (c > real(0.0)) {
+        f.m = weno_mean(e0.m, e1.m, e2.m, e3.m, e4.m, w);
+        f.mq = weno_mean4(e0.mq, e1.mq, e2.mq, e3.mq, e4.mq, w);
+    } else {
+        f.m = weno_mean(e5.m, e4.m, e3.m, e2.m, e1.m, w);
+        f.mq = weno_mean4(e5.mq, e4.mq, e3.mq, e2.mq, e1.mq, w);
+    }
+    f.m *= c;
+    f.mq *= c;
+    return f;
+}
+
 // What one row's march carries: the radial results of columns c−5..c−1; stage 1's
-// flux through the left face of column c−3; the stage-1 results of columns c−6..c−3;
-// the slope of column c−5, the interface value on the left face of column c−5, the
-// upwind mean of column c−6, and stage 2's flux through the left face of column c−6.
+// flux through the left face of column c−3; the stage-1 results of columns c−8..c−3;
+// PPM's slope of column c−5, its interface value on the left face of column c−5 and
+// its upwind mean of column c−6; and stage 2's flux through the left face of column
+// c−6.
 struct TRow {
     w0: RCol,
     w1: RCol,
@@ -320,6 +415,8 @@ struct TRow {
     e1: MassQ,
     e2: MassQ,
     e3: MassQ,
+    e4: MassQ,
+    e5: MassQ,
     d_prev: MassQ,
     a_prev: MassQ,
     u_prev: MassQ,
@@ -327,9 +424,9 @@ struct TRow {
 }
 
 // One column step of row j: the radial result of column c − 1 joins the window; stage
-// 1 on column x = c − 3; stage 2's reconstruction of column x − 2 and its flux through
-// the right face of m = x − 3; and, if m is in the run [i0, i1), m's update and write,
-// shifted by whole cells (stage 3, if `write`).
+// 1 on column x = c − 3; stage 2's flux through the right face of m = x − 3; and, if m
+// is in the run [i0, i1), m's update and write, shifted by whole cells (stage 3, if
+// `write`).
 fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol, b: u32, j: i32, c: i32,
                  i0: i32, i1: i32, write: bool) {
     (*st).w0 = (*st).w1;
@@ -351,29 +448,39 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
     (*st).e0 = (*st).e1;
     (*st).e1 = (*st).e2;
     (*st).e2 = (*st).e3;
-    (*st).e3 = e;
-    // Stage 2: slope of x − 1, interface value between x − 2 and x − 1, the parabola of
-    // x − 2, and the flux through the face between m = x − 3 and x − 2, from upwind.
-    let e1 = (*st).e1;
-    let e2 = (*st).e2;
-    var d: MassQ;
-    d.m = ppm_slope(e1.m, e2.m, e.m);
-    d.mq = ppm_slope4(e1.mq, e2.mq, e.mq);
-    var a: MassQ;
-    a.m = ppm_face(e1.m, e2.m, (*st).d_prev.m, d.m);
-    a.mq = ppm_face4(e1.mq, e2.mq, (*st).d_prev.mq, d.mq);
-    var u: MassQ;
-    u.m = ppm_mean(e1.m, (*st).a_prev.m, a.m, mo.w);
-    u.mq = ppm_mean4(e1.mq, (*st).a_prev.mq, a.mq, mo.w);
-    let pos = mo.c > real(0.0);
+    (*st).e3 = (*st).e4;
+    (*st).e4 = (*st).e5;
+    (*st).e5 = e;
+    // Stage 2: the flux through the face between m = x − 3 (e2) and x − 2 (e3).
     var fu: MassQ;
-    fu.m = mo.c * select(u.m, (*st).u_prev.m, pos);
-    fu.mq = mo.c * select(u.mq, (*st).u_prev.mq, vec4<bool>(pos));
+    if (SUBCELL_REMAP == REMAP_WENO) {
+        fu = uniform_face((*st).e0, (*st).e1, (*st).e2, (*st).e3, (*st).e4, e, mo.c, mo.weno);
+    } else {
+        // PPM: slope of x − 1, interface value between x − 2 and x − 1, the parabola
+        // of x − 2, and the flux from upwind.
+        let e3 = (*st).e3;
+        let e4 = (*st).e4;
+        var d: MassQ;
+        d.m = ppm_slope(e3.m, e4.m, e.m);
+        d.mq = ppm_slope4(e3.mq, e4.mq, e.mq);
+        var a: MassQ;
+        a.m = ppm_face(e3.m, e4.m, (*st).d_prev.m, d.m);
+        a.mq = ppm_face4(e3.mq, e4.mq, (*st).d_prev.mq, d.mq);
+        var u: MassQ;
+        u.m = ppm_mean(e3.m, (*st).a_prev.m, a.m, mo.w);
+        u.mq = ppm_mean4(e3.mq, (*st).a_prev.mq, a.mq, mo.w);
+        let pos = mo.c > real(0.0);
+        fu.m = mo.c * select(u.m, (*st).u_prev.m, pos);
+        fu.mq = mo.c * select(u.mq, (*st).u_prev.mq, vec4<bool>(pos));
+        (*st).u_prev = u;
+        (*st).a_prev = a;
+        (*st).d_prev = d;
+    }
     let m = c - 6;
     if (write && m >= i0 && m < i1) {
-        let e0 = (*st).e0;
-        let ma = e0.m - fu.m + (*st).f_left.m;
-        let mqa = e0.mq - fu.mq + (*st).f_left.mq;
+        let em = (*st).e2;
+        let ma = em.m - fu.m + (*st).f_left.m;
+        let mqa = em.mq - fu.mq + (*st).f_left.mq;
         let dest = cell(b, u32(j), wrap(m + mo.shift));
         cons[dest] = vec4<real>(ma, mqa.x, mqa.y, mqa.z);
         cons_l[dest] = mqa.w;
@@ -386,9 +493,6 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
         }
     }
     (*st).f_left = fu;
-    (*st).u_prev = u;
-    (*st).a_prev = a;
-    (*st).d_prev = d;
 }
 
 @compute @workgroup_size(WG)

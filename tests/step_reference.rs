@@ -19,7 +19,7 @@
 //!
 //! A term is compared only if it changed the state by more than 20 tolerances.
 
-use lindblad::config::{Config, Planet, Precision, ORBIT};
+use lindblad::config::{Config, Planet, Precision, SubcellRemap, ORBIT};
 use lindblad::gpu::Gpu;
 use lindblad::hydro::layout::Layout;
 use lindblad::hydro::reference::{self, Terms};
@@ -126,13 +126,14 @@ fn plane_errors(gpu: &[f64], cpu: &[f64]) -> [f64; 5] {
 
 const PLANES: [&str; 5] = ["Σ", "Σv_r⁻", "Σv_r⁺", "Σδℓ⁻", "Σδℓ⁺"];
 
-fn compare(precision: Precision, layout: Layout, tol: f64) {
+fn compare(precision: Precision, layout: Layout, remap: SubcellRemap, tol: f64) {
     let _g = gpu_lock();
     let gpu = gpu();
     if precision == Precision::F64 {
         assert!(gpu.has_f64(), "adapter has no SHADER_F64");
     }
-    let cfg = config(precision);
+    let mut cfg = config(precision);
+    cfg.numerics.subcell_remap = remap;
     let mut e = Ensemble::new(gpu, vec![cfg.clone()]).unwrap_or_else(|err| panic!("{err}"));
     // Runs of 16 cells, three per row: the run boundaries and the wrap in φ fall
     // inside the grid in both layouts.
@@ -180,7 +181,7 @@ fn compare(precision: Precision, layout: Layout, tol: f64) {
             "{name}: the step changed the state by only {change:.1e} (tolerance {tol:.0e})"
         );
         println!(
-            "{precision:?} {layout:?} {name:>22} (changed {change:.1e}): {}",
+            "{precision:?} {layout:?} {remap:?} {name:>22} (changed {change:.1e}): {}",
             PLANES
                 .iter()
                 .zip(err)
@@ -194,29 +195,47 @@ fn compare(precision: Precision, layout: Layout, tol: f64) {
     }
     assert!(
         failures.is_empty(),
-        "{precision:?} {layout:?}: GPU step differs from the reference beyond {tol:.0e} in: {}",
+        "{precision:?} {layout:?} {remap:?}: GPU step differs from the reference beyond {tol:.0e} in: {}",
         failures.join(", ")
     );
 }
 
 #[test]
 fn gpu_step_matches_the_reference_f64() {
-    compare(Precision::F64, Layout::Natural, 1e-12);
+    compare(Precision::F64, Layout::Natural, SubcellRemap::Ppm, 1e-12);
 }
 
 #[test]
 fn gpu_step_matches_the_reference_f32() {
-    compare(Precision::F32, Layout::Natural, 2e-6);
+    compare(Precision::F32, Layout::Natural, SubcellRemap::Ppm, 2e-6);
 }
 
 #[test]
 fn gpu_step_matches_the_reference_f64_interleaved() {
-    compare(Precision::F64, Layout::Interleaved, 1e-12);
+    compare(
+        Precision::F64,
+        Layout::Interleaved,
+        SubcellRemap::Ppm,
+        1e-12,
+    );
+}
+
+/// The WENO remap of the sub-cell fraction, in both layouts and precisions.
+#[test]
+fn gpu_step_matches_the_reference_weno() {
+    compare(Precision::F64, Layout::Natural, SubcellRemap::Weno, 1e-12);
+    compare(
+        Precision::F64,
+        Layout::Interleaved,
+        SubcellRemap::Weno,
+        1e-12,
+    );
+    compare(Precision::F32, Layout::Natural, SubcellRemap::Weno, 2e-6);
 }
 
 #[test]
 fn gpu_step_matches_the_reference_f32_interleaved() {
-    compare(Precision::F32, Layout::Interleaved, 2e-6);
+    compare(Precision::F32, Layout::Interleaved, SubcellRemap::Ppm, 2e-6);
 }
 
 /// The layout moves cells in memory, not the arithmetic: a run of many steps (the

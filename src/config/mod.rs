@@ -136,6 +136,19 @@ pub enum Boundary {
     Closed,
 }
 
+/// How the orbital advection moves the row-uniform fraction of a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SubcellRemap {
+    /// The piecewise parabolic method (Colella & Woodward 1984), as FARGO3D's PPA.
+    Ppm,
+    /// Fifth-order semi-Lagrangian WENO (Qiu & Christlieb 2010; WENO-Z weights):
+    /// its error per cell moved hardly depends on the fraction, so the torque on a
+    /// planet moving over the grid does not depend on dt once the planet's potential
+    /// spans a few cells (docs/validation.md).
+    Weno,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Numerics {
@@ -148,6 +161,8 @@ pub struct Numerics {
     /// for any Ω_f; the numerical diffusion is least where the gas corotates with the
     /// grid, so put it at the planet whose corotation region matters (1 = r0).
     pub frame_rotation: f64,
+    /// The remap of the row-uniform fraction of a cell in the orbital advection.
+    pub subcell_remap: SubcellRemap,
     pub precision: Precision,
     pub boundary: Boundary,
     /// Fixed timestep in code time (tests); `None` = CFL timestep.
@@ -266,6 +281,7 @@ impl Default for Numerics {
             frame_rotation: 1.0,
             precision: Precision::F32,
             boundary: Boundary::Fargo,
+            subcell_remap: SubcellRemap::Ppm,
             fixed_dt: None,
             disc_indirect_term: false,
         }

@@ -64,6 +64,7 @@ pub(super) const SCHEMA: &[(&str, &[(&str, Kind)])] = &[
             ("frame_rotation", Float),
             ("precision", Str),
             ("boundary", Str),
+            ("subcell_remap", Str),
             ("fixed_dt", Float),
             ("disc_indirect_term", Bool),
         ],

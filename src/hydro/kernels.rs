@@ -8,7 +8,7 @@ use super::profiles::{MISC, NPROF, PLANES};
 use super::reference::Terms;
 use super::torque::TORQUE_PLANES;
 use super::MAXOBJ;
-use crate::config::Precision;
+use crate::config::{Precision, SubcellRemap};
 use crate::gpu::Gpu;
 use std::fmt::Write;
 
@@ -184,8 +184,27 @@ use Access::{Read, ReadWrite, Uniform};
 /// The kernels of a step, in order.
 pub const STEP_KERNELS: [&Kernel; 2] = [&super::source::SOURCE, &super::transport::TRANSPORT];
 
+/// What a pipeline is built for: fixed per ensemble, so the kernels' loops over
+/// bodies unroll and the unused sub-cell remap compiles away.
+#[derive(Debug, Clone, Copy)]
+pub struct Variant {
+    pub precision: Precision,
+    /// Threads per workgroup (layout.rs).
+    pub wg: u32,
+    /// Bodies per member.
+    pub nobj: usize,
+    pub remap: SubcellRemap,
+}
+
+/// The sub-cell remaps as the kernels name them.
+const REMAPS: [(SubcellRemap, &str); 2] = [
+    (SubcellRemap::Ppm, "REMAP_PPM"),
+    (SubcellRemap::Weno, "REMAP_WENO"),
+];
+
 /// The constants the host and the kernels share, by name.
-fn shared_constants(wg: u32, nobj: usize) -> Vec<(String, usize)> {
+fn shared_constants(v: Variant) -> Vec<(String, usize)> {
+    let (wg, nobj) = (v.wg, v.nobj);
     let mut c: Vec<(String, usize)> = vec![
         ("WG".into(), wg as usize),
         ("MAXOBJ".into(), MAXOBJ),
@@ -196,6 +215,14 @@ fn shared_constants(wg: u32, nobj: usize) -> Vec<(String, usize)> {
         ("NPROF".into(), NPROF),
         ("TORQUE_PLANES".into(), TORQUE_PLANES.len()),
     ];
+    c.extend(
+        REMAPS
+            .iter()
+            .enumerate()
+            .map(|(i, &(_, n))| (n.to_string(), i)),
+    );
+    let remap = REMAPS.iter().position(|&(r, _)| r == v.remap).unwrap_or(0);
+    c.push(("SUBCELL_REMAP".into(), remap));
     for list in [PLANES, MISC, TORQUE_PLANES] {
         c.extend(list.iter().map(|&(n, v)| (n.to_string(), v)));
     }
@@ -209,7 +236,7 @@ fn shared_constants(wg: u32, nobj: usize) -> Vec<(String, usize)> {
 
 /// WGSL source of one kernel: the prelude emitted from this module, the shared
 /// functions of `common.wgsl`, then the kernel's own file.
-pub fn shader_source(k: &Kernel, precision: Precision, wg: u32, nobj: usize) -> String {
+pub fn shader_source(k: &Kernel, v: Variant) -> String {
     let common = include_str!("../../shaders/common.wgsl");
     // Development aid: LINDBLAD_SHADER_DIR=shaders reads the WGSL at run time.
     let (common, body) = match std::env::var_os("LINDBLAD_SHADER_DIR") {
@@ -220,7 +247,7 @@ pub fn shader_source(k: &Kernel, precision: Precision, wg: u32, nobj: usize) -> 
         }
         None => (common.to_string(), k.wgsl.to_string()),
     };
-    let real = match precision {
+    let real = match v.precision {
         Precision::F32 => "f32",
         Precision::F64 => "f64",
     };
@@ -231,8 +258,8 @@ pub fn shader_source(k: &Kernel, precision: Precision, wg: u32, nobj: usize) -> 
         k.name
     );
     let _ = writeln!(s, "alias real = {real};");
-    for (name, v) in shared_constants(wg, nobj) {
-        let _ = writeln!(s, "const {name}: u32 = {v}u;");
+    for (name, value) in shared_constants(v) {
+        let _ = writeln!(s, "const {name}: u32 = {value}u;");
     }
     s.push_str(GridUniform::WGSL);
     s.push_str(StepUniform::WGSL);
@@ -283,14 +310,7 @@ pub fn step_layout(gpu: &Gpu) -> wgpu::BindGroupLayout {
 
 impl Kernel {
     /// Build the kernel's pipeline for this ensemble.
-    pub fn pipeline(
-        &self,
-        gpu: &Gpu,
-        step_layout: &wgpu::BindGroupLayout,
-        precision: Precision,
-        wg: u32,
-        nobj: usize,
-    ) -> Pipeline {
+    pub fn pipeline(&self, gpu: &Gpu, step_layout: &wgpu::BindGroupLayout, v: Variant) -> Pipeline {
         let d = &gpu.device;
         let entries: Vec<wgpu::BindGroupLayoutEntry> = self
             .bindings
@@ -322,7 +342,7 @@ impl Kernel {
         });
         let desc = wgpu::ShaderModuleDescriptor {
             label: Some(self.name),
-            source: wgpu::ShaderSource::Wgsl(shader_source(self, precision, wg, nobj).into()),
+            source: wgpu::ShaderSource::Wgsl(shader_source(self, v).into()),
         };
         let module = if std::env::var_os("LINDBLAD_CHECKED").is_some() {
             d.create_shader_module(desc)
@@ -362,8 +382,14 @@ mod tests {
 
     #[test]
     fn the_prelude_declares_each_shared_constant_once() {
-        let src = shader_source(&super::super::source::SOURCE, Precision::F32, 64, 2);
-        for (name, v) in shared_constants(64, 2) {
+        let v = Variant {
+            precision: Precision::F32,
+            wg: 64,
+            nobj: 2,
+            remap: SubcellRemap::Weno,
+        };
+        let src = shader_source(&super::super::source::SOURCE, v);
+        for (name, v) in shared_constants(v) {
             let decl = format!("const {name}: u32 = {v}u;");
             assert_eq!(src.matches(&decl).count(), 1, "{decl}");
             // ... and neither WGSL file declares it again

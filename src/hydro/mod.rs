@@ -8,9 +8,9 @@
 //!   damping, plus the disc's force on every planet and passive particle and the CFL
 //!   measure, and each row's sum of the new δv) and `transport` (radial van Leer
 //!   transport, then azimuthal in FARGO3D's three stages: the residual from the row's
-//!   mean with van Leer, the row-uniform fraction of a cell with PPM, the whole-cell
-//!   shift). One host function per kernel, same name, in the module of the same
-//!   name; `reference` is the same step as plain per-cell loops, the kernels'
+//!   mean with van Leer, the row-uniform fraction of a cell with PPM or a
+//!   semi-Lagrangian WENO remap (`numerics.subcell_remap`), the whole-cell shift).
+//!   One host function per kernel, same name, in the module of the same name; `reference` is the same step as plain per-cell loops, the kernels'
 //!   specification. A kernel thread marches along φ over a run of cells of two rows,
 //!   loading each column once for both (a software adapter pays per load).
 //! - The host owns time (f64) and the planets: it writes the planets' positions for
@@ -211,8 +211,14 @@ impl Ensemble {
         let wg = placement.wg;
         let nchunk = placement.nchunk;
         let step_layout = kernels::step_layout(&gpu);
-        let source = source::SOURCE.pipeline(&gpu, &step_layout, precision, wg, nobj);
-        let transport = transport::TRANSPORT.pipeline(&gpu, &step_layout, precision, wg, nobj);
+        let variant = kernels::Variant {
+            precision,
+            wg,
+            nobj,
+            remap: first.numerics.subcell_remap,
+        };
+        let source = source::SOURCE.pipeline(&gpu, &step_layout, variant);
+        let transport = transport::TRANSPORT.pipeline(&gpu, &step_layout, variant);
         let interval_len = ORBIT / first.run.torque_samples_per_orbit as f64;
         let cfl = CflHistory::new(members.len());
         let bufs = Buffers::new(&gpu, &radii, members.len(), nobj, nchunk, precision, 1);

@@ -12,7 +12,7 @@
 
 use super::profiles::{damping_rate, ell0_slope, Disc, Radii};
 use super::BodyStep;
-use crate::config::{Boundary, Config};
+use crate::config::{Boundary, Config, SubcellRemap};
 use glam::DVec2;
 
 /// The terms of one step, as bits (the kernels' `grid.terms`).
@@ -34,7 +34,7 @@ impl Terms {
     pub const DAMPING: Terms = Terms(32);
     /// Radial van Leer transport.
     pub const RADIAL: Terms = Terms(64);
-    /// Azimuthal transport: residual (van Leer), uniform fraction (PPM), shift.
+    /// Azimuthal transport: residual (van Leer), uniform fraction (PPM or WENO), shift.
     pub const AZIMUTHAL: Terms = Terms(128);
     pub const ALL: Terms = Terms(255);
     /// Each term with its name and its constant in the kernels, in the order of the
@@ -555,9 +555,52 @@ fn ppm_mean(q: f64, mut al: f64, mut ar: f64, c: f64) -> f64 {
     }
 }
 
+/// WENO-Z's ε (Borges et al. 2008), the kernel's f32 value.
+const WENO_EPS: f64 = 1e-30_f32 as f64;
+
+/// The fifth-order semi-Lagrangian WENO mean (Qiu & Christlieb 2010) of the upwind
+/// cell v[2] over the fraction y = |c| at the face it shares with v[3]: the three
+/// quadratics through v[0..3], v[1..4], v[2..5], each integrated over the fraction,
+/// blended with WENO-Z weights around the linear weights γ_k(y) that make the blend
+/// the fraction's mean of the quartic through all five.
+fn weno_mean(v: [f64; 5], y: f64) -> f64 {
+    let gamma = [
+        (1.0 + y) * (2.0 + y) / 20.0,
+        (3.0 - y) * (2.0 + y) / 10.0,
+        (2.0 - y) * (3.0 - y) / 20.0,
+    ];
+    // Each quadratic as v[2] + b ξ + d (ξ² − 1/12), ξ ∈ [−½, ½] across the cell.
+    let quad = |u: [f64; 3], k: usize| -> (f64, f64) {
+        let [a, m, z] = u;
+        let d = 0.5 * (a - 2.0 * m + z);
+        let b = match k {
+            0 => 0.5 * (a - 4.0 * m + 3.0 * z),
+            1 => 0.5 * (z - a),
+            _ => 0.5 * (4.0 * m - 3.0 * a - z),
+        };
+        (b, d)
+    };
+    let bd = [
+        quad([v[0], v[1], v[2]], 0),
+        quad([v[1], v[2], v[3]], 1),
+        quad([v[2], v[3], v[4]], 2),
+    ];
+    // Jiang & Shu's smoothness indicator of each.
+    let beta = bd.map(|(b, d)| b * b + 13.0 / 3.0 * d * d);
+    let tau = (beta[0] - beta[2]).abs();
+    let alpha = [0, 1, 2].map(|k| gamma[k] * (1.0 + tau / (beta[k] + WENO_EPS)));
+    let total: f64 = alpha.iter().sum();
+    let omega = alpha.map(|a| a / total);
+    // Over ξ ∈ [½ − y, ½]: the mean of ξ and of ξ² − 1/12.
+    let (p1, p2) = (0.5 * (1.0 - y), 1.0 / 6.0 - 0.5 * y + y * y / 3.0);
+    v[2] + (0..3)
+        .map(|k| omega[k] * (bd[k].0 * p1 + bd[k].1 * p2))
+        .sum::<f64>()
+}
+
 /// Stage 2 on one row: the row-uniform fraction c with PPM, a remap of Σ and of each
 /// momentum Σq alike. Input and output are (Σ, Σq) per cell.
-fn uniform(cons: &[Cell], c: f64) -> Vec<Cell> {
+fn uniform_ppm(cons: &[Cell], c: f64) -> Vec<Cell> {
     let n = cons.len() as i64;
     // component k = 0 is Σ, 1..=4 the momenta
     let val = |i: i64, k: usize| {
@@ -590,8 +633,48 @@ fn uniform(cons: &[Cell], c: f64) -> Vec<Cell> {
         .collect()
 }
 
+/// Stage 2 on one row: the row-uniform fraction c with the semi-Lagrangian WENO
+/// remap, of Σ and of each momentum Σq alike. Input and output are (Σ, Σq) per cell.
+fn uniform_weno(cons: &[Cell], c: f64) -> Vec<Cell> {
+    let n = cons.len() as i64;
+    // component k = 0 is Σ, 1..=4 the momenta
+    let val = |i: i64, k: usize| {
+        let e = cons[i.rem_euclid(n) as usize];
+        if k == 0 {
+            e.s
+        } else {
+            e.q[k - 1]
+        }
+    };
+    // through the right face of cell i: c times the mean over the fraction of the
+    // upwind cell, its neighbours numbered from the face inwards
+    let flux = |i: i64| -> [f64; 5] {
+        let (up, dir) = if c > 0.0 { (i, 1) } else { (i + 1, -1) };
+        [0, 1, 2, 3, 4]
+            .map(|k| c * weno_mean([-2, -1, 0, 1, 2].map(|o| val(up + dir * o, k)), c.abs()))
+    };
+    (0..n)
+        .map(|i| {
+            let (fl, fr) = (flux(i - 1), flux(i));
+            let e = cons[i as usize];
+            Cell {
+                s: e.s - fr[0] + fl[0],
+                q: [0, 1, 2, 3].map(|k| e.q[k] - fr[k + 1] + fl[k + 1]),
+            }
+        })
+        .collect()
+}
+
+/// Stage 2 on one row with the configured remap.
+fn uniform(cons: &[Cell], c: f64, remap: SubcellRemap) -> Vec<Cell> {
+    match remap {
+        SubcellRemap::Ppm => uniform_ppm(cons, c),
+        SubcellRemap::Weno => uniform_weno(cons, c),
+    }
+}
+
 /// The transport step: radial, then azimuthal in three stages (residual with van
-/// Leer, uniform fraction with PPM, whole-cell shift). Returns the five conservative
+/// Leer, uniform fraction with PPM or semi-Lagrangian WENO, whole-cell shift). Returns the five conservative
 /// planes.
 pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
     let m = Mesh::new(cfg);
@@ -613,7 +696,7 @@ pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
         };
         let dt_az = if terms.has(Terms::AZIMUTHAL) { dt } else { 0.0 };
         let stage1 = residual(row, w, vres, dt_az / (m.rc(j as i64) * m.g.dphi));
-        let stage2 = uniform(&stage1, c);
+        let stage2 = uniform(&stage1, c, m.cfg.numerics.subcell_remap);
         for (i, e) in stage2.iter().enumerate() {
             let dest = j * nphi + (i as i64 + shift).rem_euclid(nphi as i64) as usize;
             out[dest] = e.s;
@@ -629,4 +712,97 @@ pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
 pub fn step(cfg: &Config, cons: &[f64], bodies: &[BodyStep], dt: f64, terms: Terms) -> Vec<f64> {
     let star = source(cfg, cons, bodies, dt, terms);
     transport(cfg, &star, dt, terms)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A wave of `len` cells (amplitude 0.1 on 1) carried `dist` cells by `n` remaps of
+    /// the fraction dist/n: the amplitude kept, from the wave's Fourier coefficient.
+    fn kept(remap: SubcellRemap, len: f64, dist: f64, c: f64) -> f64 {
+        let n = 200;
+        let k = std::f64::consts::TAU / len;
+        let mut row: Vec<Cell> = (0..n)
+            .map(|i| {
+                // the cell mean of 1 + 0.1 sin(k x) over [i, i + 1]
+                let x = i as f64;
+                let s = 1.0 + 0.1 * ((k * x).cos() - (k * (x + 1.0)).cos()) / k;
+                Cell { s, q: [s; 4] }
+            })
+            .collect();
+        for _ in 0..(dist / c).round() as usize {
+            row = uniform(&row, c, remap);
+        }
+        let (mut re, mut im) = (0.0, 0.0);
+        for (i, e) in row.iter().enumerate() {
+            let x = i as f64 + 0.5 - dist;
+            re += (e.s - 1.0) * (k * x).sin();
+            im += (e.s - 1.0) * (k * x).cos();
+        }
+        // a cell mean of sin has the amplitude sinc(k/2) of the point value
+        let sinc = (k / 2.0).sin() / (k / 2.0);
+        (re * re + im * im).sqrt() / (0.1 * sinc * n as f64 / 2.0)
+    }
+
+    /// The remaps on a smooth wave of 10 cells (a planet's wake at H = 2.5 cells)
+    /// carried 50 cells in fractions of 0.167 and 0.042 (CFL 0.44 and 0.11 for planet
+    /// A drifting at Ω_f = 1, 192×320): PPM keeps 62% and 57% (its limiter clips
+    /// every extremum in every remap, so more remaps lose more); WENO keeps 95%
+    /// whatever the fraction, within 0.5%.
+    #[test]
+    fn weno_remap_keeps_a_wave_whatever_the_fraction() {
+        let ppm = [0.167, 0.042].map(|c| kept(SubcellRemap::Ppm, 10.0, 50.0, c));
+        let weno = [0.167, 0.042].map(|c| kept(SubcellRemap::Weno, 10.0, 50.0, c));
+        println!("PPM {ppm:?} WENO {weno:?}");
+        assert!(weno.iter().all(|&a| a > 0.93 && a < 1.0), "WENO {weno:?}");
+        assert!((weno[0] - weno[1]).abs() < 0.005, "WENO {weno:?}");
+        assert!(ppm.iter().all(|&a| a < 0.65), "PPM {ppm:?}");
+        assert!(ppm[0] - ppm[1] > 0.03, "PPM {ppm:?}");
+    }
+
+    /// Both remaps conserve each row's mass to round-off and move a uniform row not at
+    /// all, for either sign of the fraction.
+    #[test]
+    fn remaps_conserve_and_keep_a_uniform_row() {
+        for remap in [SubcellRemap::Ppm, SubcellRemap::Weno] {
+            for c in [0.3, -0.45] {
+                let row: Vec<Cell> = (0..64)
+                    .map(|i| {
+                        let s = 1.0 + (-((i as f64 - 20.0) / 2.0).powi(2)).exp();
+                        Cell {
+                            s,
+                            q: [s * 0.25; 4],
+                        }
+                    })
+                    .collect();
+                let out = uniform(&row, c, remap);
+                let (m0, m1): (f64, f64) =
+                    (row.iter().map(|e| e.s).sum(), out.iter().map(|e| e.s).sum());
+                assert!(
+                    (m1 - m0).abs() < 1e-13 * m0,
+                    "{remap:?} c = {c}: mass {m0} → {m1}"
+                );
+                // q uniform (0.25): the momenta stay 0.25 Σ
+                for e in &out {
+                    assert!((e.q[0] - 0.25 * e.s).abs() < 1e-14, "{remap:?} c = {c}");
+                }
+                let flat = uniform(
+                    &vec![
+                        Cell {
+                            s: 2.0,
+                            q: [1.0; 4]
+                        };
+                        16
+                    ],
+                    c,
+                    remap,
+                );
+                assert!(
+                    flat.iter().all(|e| (e.s - 2.0).abs() < 1e-15),
+                    "{remap:?} c = {c}"
+                );
+            }
+        }
+    }
 }

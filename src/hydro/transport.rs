@@ -1,6 +1,6 @@
 //! Host side of `shaders/transport.wgsl`: radial van Leer transport, then azimuthal
 //! transport with FARGO orbital advection (residual with van Leer, row-uniform
-//! fraction with PPM, whole-cell shift).
+//! fraction with PPM or a semi-Lagrangian WENO remap, whole-cell shift).
 
 use super::kernels::{Access::*, Buf, Kernel};
 use super::Ensemble;
