@@ -54,6 +54,9 @@ pub struct BenchArgs {
     /// Preset to build the members from.
     #[arg(long, default_value = "paper-2to1")]
     pub preset: String,
+    /// Override a field of the preset, as `run --set` (numerics.subcell_remap=weno).
+    #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "sweep")]
+    pub set: Vec<String>,
     /// Steps of the per-kernel timestamp profile (at most 64).
     #[arg(long, default_value_t = 16)]
     pub profile_steps: u32,
@@ -82,6 +85,7 @@ pub fn run_bench(a: &BenchArgs) -> Result<()> {
     let cfg = ConfigArgs {
         preset: Some(a.preset.clone()),
         grid: a.grid.clone(),
+        set: a.set.clone(),
         ..ConfigArgs::default()
     }
     .resolve()?;
