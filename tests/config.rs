@@ -769,6 +769,12 @@ fn validation_rules() {
             "output.frame_range",
             "0",
         ),
+        (
+            "paper-2to1",
+            &["numerics.subcell_remap=spectral"],
+            "numerics.subcell_remap",
+            "\"spectral\": unknown variant `spectral`, expected `ppm` or `weno`",
+        ),
     ];
     for (p, set, field, value) in cases {
         let e = err(p, set);

@@ -7,11 +7,11 @@
 //! - A: μ = 3e-5 at a = 1.5874 (Ω_p = 0.5), the paper's outer planet;
 //! - P: μ = 1e-5 at a = 1 (Ω_p = 1), the `circular-planet` preset.
 //!
-//! Runs take 20 s (CFL 0.44) to 80 s (CFL 0.11) each on lavapipe with two cores;
-//! the tests share them (ten runs in all, about 8.5 minutes).
+//! Runs take 20 s (CFL 0.44) to 80 s (CFL 0.11) each at 192×320 on lavapipe with two
+//! cores, 1 to 4 minutes at 384×640; the tests share them (sixteen runs in all).
 //! `cargo test --release --test torque_frames -- --nocapture` prints the torques.
 
-use lindblad::config::{preset_text, Config, ORBIT};
+use lindblad::config::{preset_text, Config, SubcellRemap, ORBIT};
 use lindblad::gpu::Gpu;
 use lindblad::hydro::Ensemble;
 use std::collections::HashMap;
@@ -29,8 +29,26 @@ enum Body {
     P,
 }
 
+/// The numerics beyond frame and CFL number: the sub-cell remap and the planet's
+/// softening (in H at the planet).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Setup {
+    remap: SubcellRemap,
+    softening: f64,
+    /// 384×640 for 3 orbits, the mean over orbits [1, 3] (the reference file's finer
+    /// runs), instead of 192×320 for 6, [3, 6].
+    fine: bool,
+}
+
+/// The preset's: PPM, softening 0.6 (1.5 cells).
+const PRESET: Setup = Setup {
+    remap: SubcellRemap::Ppm,
+    softening: 0.6,
+    fine: false,
+};
+
 /// `offset`: the planet's start λ0 in cells of Δφ (0: on a cell face).
-fn config(body: Body, omega_f: f64, cfl: f64, offset: f64) -> Config {
+fn config(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) -> Config {
     let mut c = Config::from_toml_str(preset_text("circular-planet").unwrap(), "circular-planet")
         .unwrap_or_else(|e| panic!("{e}"));
     if let Body::A = body {
@@ -39,13 +57,20 @@ fn config(body: Body, omega_f: f64, cfl: f64, offset: f64) -> Config {
     }
     c.numerics.frame_rotation = omega_f;
     c.numerics.cfl = cfl;
+    c.numerics.subcell_remap = setup.remap;
+    c.planets[0].softening = setup.softening;
+    if setup.fine {
+        c.grid.nr = 384;
+        c.grid.nphi = 640;
+    }
     c.planets[0].lambda0 = offset * std::f64::consts::TAU / c.grid.nphi as f64;
     c.validate().unwrap_or_else(|e| panic!("{e}"));
     c
 }
 
-/// A run: the planet, and the bits of Ω_f, of the CFL number and of the offset.
-type Case = (Body, u64, u64, u64);
+/// A run: the planet, the bits of Ω_f, of the CFL number, of the offset and of the
+/// softening, the remap and the grid.
+type Case = (Body, u64, u64, u64, u64, SubcellRemap, bool);
 
 /// Runs already made by another test of this file (the tests share cases).
 static DONE: Mutex<Option<HashMap<Case, f64>>> = Mutex::new(None);
@@ -53,13 +78,26 @@ static DONE: Mutex<Option<HashMap<Case, f64>>> = Mutex::new(None);
 /// Mean torque per unit planet mass over orbits [3, 6] of a 6-orbit run, the planet
 /// starting on a cell face.
 fn torque(body: Body, omega_f: f64, cfl: f64) -> f64 {
-    torque_at(body, omega_f, cfl, 0.0)
+    torque_with(body, omega_f, cfl, 0.0, PRESET)
 }
 
 /// The same, the planet starting `offset` cells from a face.
 fn torque_at(body: Body, omega_f: f64, cfl: f64, offset: f64) -> f64 {
+    torque_with(body, omega_f, cfl, offset, PRESET)
+}
+
+/// The same, with other numerics.
+fn torque_with(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) -> f64 {
     let _g = gpu_lock();
-    let key = (body, omega_f.to_bits(), cfl.to_bits(), offset.to_bits());
+    let key = (
+        body,
+        omega_f.to_bits(),
+        cfl.to_bits(),
+        offset.to_bits(),
+        setup.softening.to_bits(),
+        setup.remap,
+        setup.fine,
+    );
     if let Some(t) = DONE
         .lock()
         .unwrap()
@@ -68,13 +106,14 @@ fn torque_at(body: Body, omega_f: f64, cfl: f64, offset: f64) -> f64 {
     {
         return *t;
     }
-    let c = config(body, omega_f, cfl, offset);
+    let c = config(body, omega_f, cfl, offset, setup);
     let gpu = Gpu::shared().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
     let mut e = Ensemble::new(gpu, vec![c.clone()]).unwrap_or_else(|err| panic!("{err}"));
     let per_orbit = c.run.torque_samples_per_orbit as u64;
     let (mut sum, mut time) = (0.0, 0.0);
-    e.advance(6 * per_orbit, &mut |r| {
-        if r.t_start >= 3.0 * ORBIT - 1e-9 {
+    let (orbits, from) = if setup.fine { (3, 1.0) } else { (6, 3.0) };
+    e.advance(orbits * per_orbit, &mut |r| {
+        if r.t_start >= from * ORBIT - 1e-9 {
             sum += r.bodies[0][0].torque_dt;
             time += r.t_end - r.t_start;
         }
@@ -82,7 +121,7 @@ fn torque_at(body: Body, omega_f: f64, cfl: f64, offset: f64) -> f64 {
     })
     .unwrap_or_else(|err| panic!("{err}"));
     let t = sum / time;
-    println!("{body:?} Ω_f = {omega_f} CFL {cfl} offset {offset}: torque {t:.4e}");
+    println!("{body:?} Ω_f = {omega_f} CFL {cfl} offset {offset} {setup:?}: torque {t:.4e}");
     DONE.lock()
         .unwrap()
         .get_or_insert_with(HashMap::new)
@@ -187,5 +226,85 @@ fn drifting_planet_sees_the_mean_over_placements() {
     assert!(
         rel(drifting, mean) < 0.05,
         "drifting {drifting:.4e} vs mean {mean:.4e}"
+    );
+}
+
+/// Where the planet's potential spans a few cells, the WENO remap of the sub-cell
+/// fraction takes the timestep out of the torque on a planet drifting over the grid:
+/// A with softening 1.2 (3 cells at 192×320) at Ω_f = 1, CFL 0.44 against 0.11 within
+/// 3% (measured 1.9%; PPM on the same runs: 7.3%), and within 10% of the same planet
+/// corotating (measured 6.6% and 8.3%; PPM 9.6% and 18%). At the preset's 1.5 cells
+/// neither remap gets there (docs/validation.md): the remaining error is that of the
+/// under-resolved flow within a cell or two of the planet.
+#[test]
+fn weno_takes_the_timestep_out_of_a_resolved_planet() {
+    let weno = Setup {
+        remap: SubcellRemap::Weno,
+        softening: 1.2,
+        fine: false,
+    };
+    let fast = torque_with(Body::A, 1.0, 0.44, 0.0, weno);
+    let small = torque_with(Body::A, 1.0, 0.11, 0.0, weno);
+    let corotating = torque_with(Body::A, 0.5, 0.44, 0.0, weno);
+    println!(
+        "WENO, softening 1.2: A drifting CFL 0.44 {fast:.4e}, 0.11 {small:.4e} ({:.1}%), \
+         corotating {corotating:.4e}",
+        100.0 * rel(fast, small)
+    );
+    assert!(
+        rel(fast, small) < 0.03,
+        "CFL 0.44 {fast:.4e}, 0.11 {small:.4e}"
+    );
+    assert!(
+        rel(fast, corotating) < 0.10,
+        "drifting {fast:.4e}, corotating {corotating:.4e}"
+    );
+    assert!(
+        rel(small, corotating) < 0.10,
+        "drifting {small:.4e}, corotating {corotating:.4e}"
+    );
+}
+
+/// At 384×640 (H = 5 cells, the preset's softening 3 cells) with the WENO remap, A's
+/// torque is the same in both frames and at both CFL numbers, within 3% (measured:
+/// drifting −9.181e-7 at CFL 0.44 and −9.025e-7 at 0.11, 1.7% apart; corotating
+/// −9.367e-7, 2.0% and 3.7% from them: the frames at CFL 0.11 are held to 5%),
+/// and each within 3% of FARGO3D's (−9.142e-7 drifting, −9.350e-7 corotating, CFL 0.44;
+/// measured 0.4% and 0.2%). PPM on the same grid moves by 15% between the CFL numbers.
+#[test]
+fn weno_at_384x640_matches_in_frames_timesteps_and_fargo3d() {
+    let weno = Setup {
+        remap: SubcellRemap::Weno,
+        softening: 0.6,
+        fine: true,
+    };
+    let drift = torque_with(Body::A, 1.0, 0.44, 0.0, weno);
+    let drift_small = torque_with(Body::A, 1.0, 0.11, 0.0, weno);
+    let corot = torque_with(Body::A, 0.5, 0.44, 0.0, weno);
+    println!(
+        "WENO 384×640: A drifting {drift:.4e} (CFL 0.11 {drift_small:.4e}), corotating {corot:.4e}: \
+         CFL {:.1}%, frames {:.1}%",
+        100.0 * rel(drift, drift_small),
+        100.0 * rel(drift, corot)
+    );
+    assert!(
+        rel(drift, drift_small) < 0.03,
+        "CFL: {drift:.4e} vs {drift_small:.4e}"
+    );
+    assert!(
+        rel(drift, corot) < 0.03,
+        "frames: {drift:.4e} vs {corot:.4e}"
+    );
+    assert!(
+        rel(drift_small, corot) < 0.05,
+        "frames at CFL 0.11: {drift_small:.4e} vs {corot:.4e}"
+    );
+    assert!(
+        rel(drift, -9.142e-7) < 0.03,
+        "drifting vs FARGO3D: {drift:.4e}"
+    );
+    assert!(
+        rel(corot, -9.350e-7) < 0.03,
+        "corotating vs FARGO3D: {corot:.4e}"
     );
 }
