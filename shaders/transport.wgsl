@@ -254,13 +254,12 @@ fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
 }
 
 // Stage 2 with `subcell_remap = "ppm"`: the piecewise parabolic method (Colella &
-// Woodward 1984, FARGO3D's PPA) for a
-// row-uniform Courant number c: per cell, the monotonised slope (their Eq. 1.8),
-// the interface value between two cells (Eq. 1.6), and the limited parabola's mean
-// over the part of the cell that crosses its downstream face in the step (Eqs. 1.10,
-// 1.12). A pure remap: Σ and the momenta Σq are each reconstructed and moved (the
-// limiter is odd and of degree one, so a uniform q stays uniform); one copy of each
-// formula for the scalar, one for vec4.
+// Woodward 1984, FARGO3D's PPA) for a row-uniform Courant number c: per cell, the
+// monotonised slope (their Eq. 1.8), the interface value between two cells (Eq. 1.6),
+// and the limited parabola's mean over the part of the cell that crosses its downstream
+// face in the step (Eqs. 1.10, 1.12). A pure remap: Σ and the momenta Σq are each
+// reconstructed and moved (the limiter is odd and of degree one, so a uniform q stays
+// uniform); one copy of each formula for the scalar, one for vec4.
 fn ppm_slope(qm: real, q0: real, qp: real) -> real {
     let dl = q0 - qm;
     let dr = qp - q0;
@@ -310,17 +309,16 @@ fn ppm_mean4(q: vec4<real>, al0: vec4<real>, ar0: vec4<real>, w: vec2<real>) -> 
     return real(0.5) * sum + w.x * (ar - al) + w.y * (real(6.0) * q - real(3.0) * sum);
 }
 
-// Stage 2 with `subcell_remap = "weno"`: a semi-Lagrangian WENO remap (Qiu &
-// Christlieb 2010) of a row-uniform
-// fraction c: what crosses a face is the mean over the fraction |c| of the upwind cell
-// at that face of a fifth-order reconstruction from the cell and two neighbours on
-// each side, blended from the three quadratics through three of those five cells
-// with WENO-Z weights (Borges et al. 2008). A fraction of a cell carried n times
-// is then nearly the same as n·c carried once: the remap's error per cell moved
-// hardly depends on c, hence on dt (PPM's, at 10 cells per wavelength, loses 38–43%
-// of a wave over 50 cells, more at smaller c; this, 5%). A pure remap: Σ and the
-// momenta Σq are each reconstructed (the weights are of degree 0 in the values, so a
-// uniform q stays uniform); one copy of each formula for the scalar, one for vec4.
+// Stage 2 with `subcell_remap = "weno"`: a semi-Lagrangian WENO remap (Qiu & Christlieb
+// 2010) of a row-uniform fraction c: what crosses a face is the mean over the fraction
+// |c| of the upwind cell at that face of a fifth-order reconstruction from the cell and
+// two neighbours on each side, blended from the three quadratics through three of those
+// five cells with WENO-Z weights (Borges et al. 2008). A fraction of a cell carried n
+// times is then nearly the same as n·c carried once: the remap's error per cell moved
+// hardly depends on c, hence on dt (PPM's, at 10 cells per wavelength, loses 38–43% of
+// a wave over 50 cells, more at smaller c; this, 5%). A pure remap: Σ and the momenta
+// Σq are each reconstructed (the weights are of degree 0 in the values, so a uniform q
+// stays uniform); one copy of each formula for the scalar, one for vec4.
 //
 // v = (v₋₂, v₋₁, v₀, v₁, v₂): the upwind cell v₀ and its neighbours, numbered from the
 // face inwards. `WenoRow` holds the row's linear weights γ_k(|c|), which make the
