@@ -215,14 +215,8 @@ fn shared_constants(v: Variant) -> Vec<(String, usize)> {
         ("NPROF".into(), NPROF),
         ("TORQUE_PLANES".into(), TORQUE_PLANES.len()),
     ];
-    c.extend(
-        REMAPS
-            .iter()
-            .enumerate()
-            .map(|(i, &(_, n))| (n.to_string(), i)),
-    );
-    let remap = REMAPS.iter().position(|&(r, _)| r == v.remap).unwrap_or(0);
-    c.push(("SUBCELL_REMAP".into(), remap));
+    c.extend(REMAPS.iter().map(|&(r, n)| (n.to_string(), r as usize)));
+    c.push(("SUBCELL_REMAP".into(), v.remap as usize));
     for list in [PLANES, MISC, TORQUE_PLANES] {
         c.extend(list.iter().map(|&(n, v)| (n.to_string(), v)));
     }

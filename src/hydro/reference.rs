@@ -598,9 +598,9 @@ fn weno_mean(v: [f64; 5], y: f64) -> f64 {
         .sum::<f64>()
 }
 
-/// Stage 2 on one row: the row-uniform fraction c with PPM, a remap of Σ and of each
-/// momentum Σq alike. Input and output are (Σ, Σq) per cell.
-fn uniform_ppm(cons: &[Cell], c: f64) -> Vec<Cell> {
+/// Stage 2 on one row: the row-uniform fraction c with the configured remap, of Σ and
+/// of each momentum Σq alike. Input and output are (Σ, Σq) per cell.
+fn uniform(cons: &[Cell], c: f64, remap: SubcellRemap) -> Vec<Cell> {
     let n = cons.len() as i64;
     // component k = 0 is Σ, 1..=4 the momenta
     let val = |i: i64, k: usize| {
@@ -615,44 +615,20 @@ fn uniform_ppm(cons: &[Cell], c: f64) -> Vec<Cell> {
     let iface = |i: i64, k: usize| {
         0.5 * (val(i, k) + val(i + 1, k)) - (slope(i + 1, k) - slope(i, k)) / 6.0
     };
-    let mean = |i: i64, k: usize| ppm_mean(val(i, k), iface(i - 1, k), iface(i, k), c);
-    // through the right face of cell i, from the upwind cell
-    let flux = |i: i64| -> [f64; 5] {
-        let up = if c > 0.0 { i } else { i + 1 };
-        [0, 1, 2, 3, 4].map(|k| c * mean(up, k))
-    };
-    (0..n)
-        .map(|i| {
-            let (fl, fr) = (flux(i - 1), flux(i));
-            let e = cons[i as usize];
-            Cell {
-                s: e.s - fr[0] + fl[0],
-                q: [0, 1, 2, 3].map(|k| e.q[k] - fr[k + 1] + fl[k + 1]),
-            }
-        })
-        .collect()
-}
-
-/// Stage 2 on one row: the row-uniform fraction c with the semi-Lagrangian WENO
-/// remap, of Σ and of each momentum Σq alike. Input and output are (Σ, Σq) per cell.
-fn uniform_weno(cons: &[Cell], c: f64) -> Vec<Cell> {
-    let n = cons.len() as i64;
-    // component k = 0 is Σ, 1..=4 the momenta
-    let val = |i: i64, k: usize| {
-        let e = cons[i.rem_euclid(n) as usize];
-        if k == 0 {
-            e.s
-        } else {
-            e.q[k - 1]
+    // The upwind cell's mean over the fraction at the right face of cell i: PPM's
+    // parabola, or WENO's reconstruction from its neighbours numbered from the face
+    // inwards.
+    let upwind_mean = |i: i64, k: usize| match remap {
+        SubcellRemap::Ppm => {
+            let up = if c > 0.0 { i } else { i + 1 };
+            ppm_mean(val(up, k), iface(up - 1, k), iface(up, k), c)
+        }
+        SubcellRemap::Weno => {
+            let (up, dir) = if c > 0.0 { (i, 1) } else { (i + 1, -1) };
+            weno_mean([-2, -1, 0, 1, 2].map(|o| val(up + dir * o, k)), c.abs())
         }
     };
-    // through the right face of cell i: c times the mean over the fraction of the
-    // upwind cell, its neighbours numbered from the face inwards
-    let flux = |i: i64| -> [f64; 5] {
-        let (up, dir) = if c > 0.0 { (i, 1) } else { (i + 1, -1) };
-        [0, 1, 2, 3, 4]
-            .map(|k| c * weno_mean([-2, -1, 0, 1, 2].map(|o| val(up + dir * o, k)), c.abs()))
-    };
+    let flux = |i: i64| -> [f64; 5] { [0, 1, 2, 3, 4].map(|k| c * upwind_mean(i, k)) };
     (0..n)
         .map(|i| {
             let (fl, fr) = (flux(i - 1), flux(i));
@@ -663,19 +639,11 @@ fn uniform_weno(cons: &[Cell], c: f64) -> Vec<Cell> {
             }
         })
         .collect()
-}
-
-/// Stage 2 on one row with the configured remap.
-fn uniform(cons: &[Cell], c: f64, remap: SubcellRemap) -> Vec<Cell> {
-    match remap {
-        SubcellRemap::Ppm => uniform_ppm(cons, c),
-        SubcellRemap::Weno => uniform_weno(cons, c),
-    }
 }
 
 /// The transport step: radial, then azimuthal in three stages (residual with van
-/// Leer, uniform fraction with PPM or semi-Lagrangian WENO, whole-cell shift). Returns the five conservative
-/// planes.
+/// Leer, uniform fraction with PPM or semi-Lagrangian WENO, whole-cell shift).
+/// Returns the five conservative planes.
 pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
     let m = Mesh::new(cfg);
     let (nr, nphi) = (m.g.nr, m.g.nphi);
