@@ -108,6 +108,31 @@ fn cell(b: u32, j: u32, i: u32) -> u32 {
     return (b * grid.nr + j) * grid.nphi + slot;
 }
 
+// Row j's row-uniform speed over the grid this step, u_j = v_φ0 − Ω_f r + ⟨δv*⟩_j
+// (Masset 2000), from the source step's per-run sums of δv*, added in run order (the
+// same bits in every thread and kernel); 0 without orbital advection.
+fn row_speed(b: u32, j: u32) -> real {
+    let base = (b * grid.nr + j) * grid.nchunk;
+    var sum = real(0.0);
+    for (var r = 0u; r < grid.nchunk; r++) {
+        sum += rowsum[base + r];
+    }
+    let v0 = prof(b, P_VROW0, j);
+    let oa = (grid.flags & 1u) != 0u;
+    return select(real(0.0), v0 + sum * (real(1.0) / real(f32(grid.nphi))), oa);
+}
+
+// Record cell (b, j, i) if its new Σ is not positive or not finite: the first bad
+// step and, for it, the first bad cell (atomicMax of complements; `status`).
+fn check_cell(s: real, b: u32, j: u32, i: u32) {
+    let bits = bitcast<u32>(f32(s));
+    if (!(s > real(0.0)) || (bits & 0x7f800000u) == 0x7f800000u) {
+        atomicMax(&status[0], 0xffffffffu - step.slot);
+        atomicMax(&status[1u + grid.nmem + step.slot],
+            0xffffffffu - ((b * grid.nr + j) * grid.nphi + i));
+    }
+}
+
 // Torque buffer: planes TQ_* (torque.rs), each [member][body][row][run].
 fn torque_index(b: u32, k: u32, j: u32, c: u32) -> u32 {
     return ((b * grid.nobj + k) * grid.nr + j) * grid.nchunk + c;

@@ -19,7 +19,9 @@
 //      does), so that the torque on a planet moving over the grid does not depend on
 //      dt once the planet's potential spans a few cells;
 //   3. the whole-cell shift, a re-indexing on write.
-// A shift of any size is exact, so dt does not feel the Keplerian speed.
+// A shift of any size is exact, so dt does not feel the Keplerian speed. With
+// `subcell_remap = "spectral"` this kernel stops after stage 1 and `spectral_shift`
+// moves each row by its whole uniform motion, fraction and whole cells at once.
 //
 // Marching: a thread owns a run of cells of rows j0 and j0 + 1 and walks along φ: it
 // loads one column (rows j0−2..j0+3, seven loads for both rows: a software adapter
@@ -229,22 +231,15 @@ struct RowMotion {
 }
 
 fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
-    // ⟨δv*⟩_j from the source step's per-run sums, added in run order (the same bits
-    // in every thread of the row).
-    let base = (b * grid.nr + u32(j)) * grid.nchunk;
-    var sum = real(0.0);
-    for (var r = 0u; r < grid.nchunk; r++) {
-        sum += rowsum[base + r];
-    }
     let v0 = prof(b, P_VROW0, u32(j));
-    // Without orbital advection nothing is uniform: the residual is the whole velocity.
-    let oa = (grid.flags & 1u) != 0u;
-    let u = select(real(0.0), v0 + sum * (real(1.0) / real(f32(grid.nphi))), oa);
+    let u = row_speed(b, u32(j));
     let nt = u * k.dt_rdphi;
     let n = floor(nt + real(0.5));
     var m: RowMotion;
     let np = i32(grid.nphi);
-    m.shift = ((i32(n) % np) + np) % np;
+    // The spectral remap moves the whole uniform part in its own kernel.
+    let moved = SUBCELL_REMAP != REMAP_SPECTRAL;
+    m.shift = select(0, ((i32(n) % np) + np) % np, moved);
     m.vres = v0 - u;
     m.c = nt - n;
     let y = abs(m.c);
@@ -451,7 +446,10 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
     (*st).e5 = e;
     // Stage 2: the flux through the face between m = x − 3 (e2) and x − 2 (e3).
     var fu: MassQ;
-    if (SUBCELL_REMAP == REMAP_WENO) {
+    if (SUBCELL_REMAP == REMAP_SPECTRAL) {
+        fu.m = real(0.0);
+        fu.mq = vec4<real>(real(0.0));
+    } else if (SUBCELL_REMAP == REMAP_WENO) {
         fu = uniform_face((*st).e0, (*st).e1, (*st).e2, (*st).e3, (*st).e4, e, mo.c, mo.weno);
     } else {
         // PPM: slope of x − 1, interface value between x − 2 and x − 1, the parabola
@@ -482,13 +480,7 @@ fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol,
         let dest = cell(b, u32(j), wrap(m + mo.shift));
         cons[dest] = vec4<real>(ma, mqa.x, mqa.y, mqa.z);
         cons_l[dest] = mqa.w;
-        let bits = bitcast<u32>(f32(ma));
-        if (!(ma > real(0.0)) || (bits & 0x7f800000u) == 0x7f800000u) {
-            // atomicMax of the complement = the first step, then the first cell (cleared to 0).
-            atomicMax(&status[0], 0xffffffffu - step.slot);
-            atomicMax(&status[1u + grid.nmem + step.slot],
-                0xffffffffu - ((b * grid.nr + u32(j)) * grid.nphi + u32(m)));
-        }
+        check_cell(ma, b, u32(j), u32(m));
     }
     (*st).f_left = fu;
 }

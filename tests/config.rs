@@ -771,9 +771,16 @@ fn validation_rules() {
         ),
         (
             "paper-2to1",
-            &["numerics.subcell_remap=spectral"],
+            &["numerics.subcell_remap=fourier"],
             "numerics.subcell_remap",
-            "\"spectral\": unknown variant `spectral`, expected `ppm` or `weno`",
+            "\"fourier\": unknown variant `fourier`, expected one of `ppm`, `weno`, `spectral`",
+        ),
+        (
+            "paper-2to1",
+            &["numerics.subcell_remap=spectral", "grid.nphi=176"],
+            "grid.nphi",
+            "176: with numerics.subcell_remap = \"spectral\", a product of 2, 3, 5 and 7 in \
+             at most 12 FFT stages; 176 has the prime factor 11",
         ),
     ];
     for (p, set, field, value) in cases {

@@ -127,12 +127,18 @@ fn plane_errors(gpu: &[f64], cpu: &[f64]) -> [f64; 5] {
 const PLANES: [&str; 5] = ["Σ", "Σv_r⁻", "Σv_r⁺", "Σδℓ⁻", "Σδℓ⁺"];
 
 fn compare(precision: Precision, layout: Layout, remap: SubcellRemap, tol: f64) {
+    compare_at(48, precision, layout, remap, tol);
+}
+
+/// `compare` on a grid of `nphi` columns.
+fn compare_at(nphi: u32, precision: Precision, layout: Layout, remap: SubcellRemap, tol: f64) {
     let _g = gpu_lock();
     let gpu = gpu();
     if precision == Precision::F64 {
         assert!(gpu.has_f64(), "adapter has no SHADER_F64");
     }
     let mut cfg = config(precision);
+    cfg.grid.nphi = nphi;
     cfg.numerics.subcell_remap = remap;
     let mut e = Ensemble::new(gpu, vec![cfg.clone()]).unwrap_or_else(|err| panic!("{err}"));
     // Runs of 16 cells, three per row: the run boundaries and the wrap in φ fall
@@ -231,6 +237,43 @@ fn gpu_step_matches_the_reference_weno() {
         1e-12,
     );
     compare(Precision::F32, Layout::Natural, SubcellRemap::Weno, 2e-6);
+}
+
+/// The spectral shift of each row's uniform motion (an FFT on the GPU, the textbook
+/// DFT here), on rows of 48 = 8·2·3, 64 = 8·8, 80 = 8·2·5, 96 = 8·4·3 and 112 = 8·2·7
+/// cells: every radix of the kernel. f32: the FFT's round-off, per stored value about
+/// ε·log₂N·|row| for the forward and inverse transforms together (Higham 2002,
+/// §24.1): with N = 48 and ε = 6e-8, about 2 × 6 × 6e-8 = 7e-7 on top of the other
+/// terms' 6e-7, within 2e-6.
+#[test]
+fn gpu_step_matches_the_reference_spectral() {
+    for nphi in [64, 80, 96, 112] {
+        compare_at(
+            nphi,
+            Precision::F64,
+            Layout::Natural,
+            SubcellRemap::Spectral,
+            1e-12,
+        );
+    }
+    compare(
+        Precision::F64,
+        Layout::Natural,
+        SubcellRemap::Spectral,
+        1e-12,
+    );
+    compare(
+        Precision::F64,
+        Layout::Interleaved,
+        SubcellRemap::Spectral,
+        1e-12,
+    );
+    compare(
+        Precision::F32,
+        Layout::Natural,
+        SubcellRemap::Spectral,
+        2e-6,
+    );
 }
 
 #[test]

@@ -308,3 +308,53 @@ fn weno_at_384x640_matches_in_frames_timesteps_and_fargo3d() {
         "corotating vs FARGO3D: {corot:.4e}"
     );
 }
+
+/// The spectral shift (`subcell_remap = "spectral"`) at the preset's 192×320 and
+/// softening (1.5 cells): A's torque is the same in both frames and at both CFL
+/// numbers, and P's in both frames. Measured: A drifting at Ω_f = 1 −8.035e-7 at CFL
+/// 0.44 and −8.038e-7 at 0.11 (0.04% apart; PPM 11%, FARGO3D 13%), corotating
+/// −8.040e-7 (0.07%; PPM 2.9%); P drifting at Ω_f = 0 −2.645e-7, corotating
+/// −2.636e-7 (0.35%; PPM 12.6%, FARGO3D 15%). Shifts of a trigonometric interpolant compose exactly, so the steps a planet
+/// takes over the grid leave no trace; what is left is the rest of the step, whose
+/// corotating torque moves by 0.05% with the CFL number. Tolerances: 1% between CFL
+/// numbers and between frames (twenty times what is measured, a tenth of PPM's), and
+/// 5% from FARGO3D's corotating torques (A −8.053e-7, measured 0.2%; P −2.555e-7,
+/// measured 3.1%), as `corotating_torques_match_fargo3d`.
+#[test]
+fn spectral_shift_takes_out_frame_and_timestep() {
+    let spectral = Setup {
+        remap: SubcellRemap::Spectral,
+        softening: 0.6,
+        fine: false,
+    };
+    let a1 = torque_with(Body::A, 1.0, 0.44, 0.0, spectral);
+    let a1_small = torque_with(Body::A, 1.0, 0.11, 0.0, spectral);
+    let a05 = torque_with(Body::A, 0.5, 0.44, 0.0, spectral);
+    let p0 = torque_with(Body::P, 0.0, 0.44, 0.0, spectral);
+    let p1 = torque_with(Body::P, 1.0, 0.44, 0.0, spectral);
+    println!(
+        "spectral: A drifting {a1:.4e} (CFL 0.11 {a1_small:.4e}, {:.2}%), corotating {a05:.4e} \
+         ({:.2}%); P drifting {p0:.4e}, corotating {p1:.4e} ({:.2}%)",
+        100.0 * rel(a1, a1_small),
+        100.0 * rel(a1, a05),
+        100.0 * rel(p0, p1)
+    );
+    assert!(
+        rel(a1, a1_small) < 0.01,
+        "A CFL: {a1:.4e} vs {a1_small:.4e}"
+    );
+    assert!(rel(a1, a05) < 0.01, "A frames: {a1:.4e} vs {a05:.4e}");
+    assert!(
+        rel(a1_small, a05) < 0.01,
+        "A frames at CFL 0.11: {a1_small:.4e} vs {a05:.4e}"
+    );
+    assert!(rel(p0, p1) < 0.01, "P frames: {p0:.4e} vs {p1:.4e}");
+    assert!(
+        rel(a05, -8.053e-7) < 0.05,
+        "A corotating vs FARGO3D: {a05:.4e}"
+    );
+    assert!(
+        rel(p1, -2.555e-7) < 0.05,
+        "P corotating vs FARGO3D: {p1:.4e}"
+    );
+}

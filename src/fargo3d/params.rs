@@ -498,7 +498,13 @@ pub fn not_expressible(cfg: &Config) -> Vec<String> {
         out.push("boundary = closed (the fargo setup's boundaries are the other choice)".into());
     }
     if n.subcell_remap != crate::config::SubcellRemap::Ppm {
-        out.push("subcell_remap = weno (FARGO3D moves the sub-cell fraction with PPA)".into());
+        let name = match n.subcell_remap {
+            crate::config::SubcellRemap::Weno => "weno",
+            _ => "spectral",
+        };
+        out.push(format!(
+            "subcell_remap = {name} (FARGO3D moves the sub-cell fraction with PPA)"
+        ));
     }
     if n.fixed_dt.is_some() {
         out.push("fixed_dt (FARGO3D's timestep is always the CFL one)".into());

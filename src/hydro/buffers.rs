@@ -2,7 +2,6 @@
 //! group each kernel gets from its declared bindings.
 
 use super::kernels::{Buf, Kernel, Pipeline};
-use super::profiles::Radii;
 use super::{limits, RING};
 use crate::config::Precision;
 use crate::gpu::Gpu;
@@ -20,29 +19,17 @@ pub(super) struct Buffers {
     /// Σ of δv* per run of each row: the source step's share of the row means.
     pub(super) rowsum: wgpu::Buffer,
     pub(super) status: wgpu::Buffer,
+    /// The spectral shift's banks (`kernels::Buf::Spectrum`, `SpectrumL`).
+    pub(super) spectrum: wgpu::Buffer,
+    pub(super) spectrum_l: wgpu::Buffer,
     pub(super) steps: wgpu::Buffer,
     pub(super) ring: Vec<wgpu::Buffer>,
 }
 
 impl Buffers {
-    pub(super) fn new(
-        gpu: &Gpu,
-        g: &Radii,
-        nm: usize,
-        nobj: usize,
-        nchunk: usize,
-        precision: Precision,
-        capacity: usize,
-    ) -> Buffers {
-        let sz = limits::BufferSizes::of(
-            g.nr as u64,
-            g.nphi as u64,
-            nm as u64,
-            nobj as u64,
-            nchunk as u64,
-            precision,
-            capacity as u64,
-        );
+    /// The buffers of `shape`, marched in runs of `nchunk` per row.
+    pub(super) fn new(gpu: &Gpu, shape: &limits::Shape, nchunk: usize) -> Buffers {
+        let sz = limits::BufferSizes::of(shape, nchunk as u64);
         let d = &gpu.device;
         let storage = wgpu::BufferUsages::STORAGE
             | wgpu::BufferUsages::COPY_DST
@@ -72,6 +59,8 @@ impl Buffers {
             torque: mk("torque", sz.torque, storage),
             rowsum: mk("rowsum", sz.rowsum, storage),
             status: mk("status", sz.status, storage),
+            spectrum: mk("spectrum", sz.spectrum, storage),
+            spectrum_l: mk("spectrum_l", sz.spectrum_l, storage),
             steps: mk(
                 "steps",
                 sz.steps,
@@ -106,6 +95,8 @@ impl Buffers {
             Buf::Rowsum => &self.rowsum,
             Buf::Status => &self.status,
             Buf::Angles => &self.angles,
+            Buf::Spectrum => &self.spectrum,
+            Buf::SpectrumL => &self.spectrum_l,
         }
     }
 

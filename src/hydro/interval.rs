@@ -18,19 +18,8 @@ impl Ensemble {
         self.drain().ok();
         let cap = steps.next_power_of_two();
         let scope = limits::open_capacity(self, cap)?;
-        let g = &self.radii;
-        let old = std::mem::replace(
-            &mut self.bufs,
-            Buffers::new(
-                &self.gpu,
-                g,
-                self.members.len(),
-                self.nobj,
-                self.placement.nchunk,
-                self.precision,
-                cap,
-            ),
-        );
+        let bufs = Buffers::new(&self.gpu, &self.shape(cap), self.placement.nchunk);
+        let old = std::mem::replace(&mut self.bufs, bufs);
         // Carry the state and the static data over.
         let mut enc = self.gpu.device.create_command_encoder(&Default::default());
         for (a, b) in [
@@ -99,6 +88,7 @@ impl Ensemble {
                 let offset = (s as u64 * STEP_STRIDE) as u32;
                 self.source(&mut pass, offset);
                 self.transport(&mut pass, offset);
+                self.spectral_shift(&mut pass, offset);
             }
         }
         // Everything the host needs from this interval, into the next ring buffer.

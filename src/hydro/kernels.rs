@@ -105,6 +105,8 @@ pub enum Buf {
     Rowsum,
     Status,
     Angles,
+    Spectrum,
+    SpectrumL,
 }
 
 impl Buf {
@@ -154,6 +156,18 @@ impl Buf {
                 "array<vec4<real>>",
                 "per column: (cos φ, sin φ) at the cell centre and at the left face φ_i = iΔφ",
             ),
+            Buf::Spectrum => (
+                "spectrum",
+                "array<vec4<real>>",
+                "the spectral shift's two banks between passes, one plane each: \
+                 (Σv_r⁻ + iΣv_r⁺, Σδℓ⁻ + iΣδℓ⁺) per cell",
+            ),
+            Buf::SpectrumL => (
+                "spectrum_l",
+                "array<vec2<real>>",
+                "the spectral shift's two banks between passes, one plane each: Σ per cell \
+                 (complex)",
+            ),
         }
     }
 
@@ -177,12 +191,20 @@ pub struct Kernel {
     pub name: &'static str,
     pub wgsl: &'static str,
     pub bindings: &'static [(Buf, Access)],
+    /// WGSL the kernel's file calls, written for the variant (the FFT schedule of
+    /// `spectral_shift`, unrolled for the row length).
+    pub generated: Option<fn(Variant) -> String>,
 }
 
 use Access::{Read, ReadWrite, Uniform};
 
-/// The kernels of a step, in order.
-pub const STEP_KERNELS: [&Kernel; 2] = [&super::source::SOURCE, &super::transport::TRANSPORT];
+/// The kernels of a step, in order; `spectral_shift` only with
+/// `subcell_remap = "spectral"` and orbital advection.
+pub const STEP_KERNELS: [&Kernel; 3] = [
+    &super::source::SOURCE,
+    &super::transport::TRANSPORT,
+    &super::spectral_shift::SPECTRAL_SHIFT,
+];
 
 /// What a pipeline is built for: fixed per ensemble, so the kernels' loops over
 /// bodies unroll and the unused sub-cell remap compiles away.
@@ -194,13 +216,19 @@ pub struct Variant {
     /// Bodies per member.
     pub nobj: usize,
     pub remap: SubcellRemap,
+    /// Cells per row: the spectral shift's FFT schedule is fixed per pipeline.
+    pub nphi: u32,
 }
 
 /// The sub-cell remaps as the kernels name them.
-const REMAPS: [(SubcellRemap, &str); 2] = [
+const REMAPS: [(SubcellRemap, &str); 3] = [
     (SubcellRemap::Ppm, "REMAP_PPM"),
     (SubcellRemap::Weno, "REMAP_WENO"),
+    (SubcellRemap::Spectral, "REMAP_SPECTRAL"),
 ];
+
+/// Threads per workgroup of `spectral_shift`, one workgroup per row.
+pub const SPECTRAL_WG: u32 = 16;
 
 /// The constants the host and the kernels share, by name.
 fn shared_constants(v: Variant) -> Vec<(String, usize)> {
@@ -217,6 +245,7 @@ fn shared_constants(v: Variant) -> Vec<(String, usize)> {
     ];
     c.extend(REMAPS.iter().map(|&(r, n)| (n.to_string(), r as usize)));
     c.push(("SUBCELL_REMAP".into(), v.remap as usize));
+    c.push(("SPECTRAL_WG".into(), SPECTRAL_WG as usize));
     for list in [PLANES, MISC, TORQUE_PLANES] {
         c.extend(list.iter().map(|&(n, v)| (n.to_string(), v)));
     }
@@ -254,6 +283,9 @@ pub fn shader_source(k: &Kernel, v: Variant) -> String {
     let _ = writeln!(s, "alias real = {real};");
     for (name, value) in shared_constants(v) {
         let _ = writeln!(s, "const {name}: u32 = {value}u;");
+    }
+    if let Some(generate) = k.generated {
+        s.push_str(&generate(v));
     }
     s.push_str(GridUniform::WGSL);
     s.push_str(StepUniform::WGSL);
@@ -381,6 +413,7 @@ mod tests {
             wg: 64,
             nobj: 2,
             remap: SubcellRemap::Weno,
+            nphi: 320,
         };
         let src = shader_source(&super::super::source::SOURCE, v);
         for (name, v) in shared_constants(v) {

@@ -12,13 +12,13 @@
 //! error scopes around resource creation and by the device's uncaptured-error handler
 //! (`Gpu::take_error`), and reaches the user as a run error, never as a panic.
 
-use super::kernels::{GridUniform, OBJECT_REALS, STEP_STRIDE};
+use super::kernels::{Access, GridUniform, OBJECT_REALS, STEP_KERNELS, STEP_STRIDE};
 use super::layout::Placement;
 use super::profiles::Radii;
 use super::timestep::CflHistory;
 use super::torque::TORQUE_PLANES;
 use super::{MAXOBJ, WORKGROUP_SIZE};
-use crate::config::{Config, Precision, MIN_NR, NPHI_BLOCK, ORBIT};
+use crate::config::{Config, Precision, SubcellRemap, MIN_NR, NPHI_BLOCK, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 
@@ -35,6 +35,8 @@ pub struct Shape {
     pub software: bool,
     /// Steps per sample interval the per-step buffers hold.
     pub capacity: u64,
+    /// The spectral shift's banks are allocated (`subcell_remap = "spectral"`).
+    pub spectral: bool,
 }
 
 /// Bytes of every buffer of an ensemble, as allocated (at least 16, a multiple of 16).
@@ -53,6 +55,9 @@ pub struct BufferSizes {
     pub steps: u64,
     /// Each of the `RING` readback buffers: the torques, then the status words.
     pub ring: u64,
+    /// The spectral shift's two banks between passes (16 bytes without it).
+    pub spectrum: u64,
+    pub spectrum_l: u64,
 }
 
 /// Products saturate: a size past u64 is refused like any size past the limit.
@@ -75,16 +80,18 @@ fn real_size(precision: Precision) -> u64 {
 }
 
 impl BufferSizes {
-    /// `nchunk`: runs per row.
-    pub fn of(
-        nr: u64,
-        nphi: u64,
-        members: u64,
-        nobj: u64,
-        nchunk: u64,
-        precision: Precision,
-        capacity: u64,
-    ) -> BufferSizes {
+    /// The buffers of `shape` marched in runs of `nchunk` per row.
+    pub fn of(shape: &Shape, nchunk: u64) -> BufferSizes {
+        let Shape {
+            nr,
+            nphi,
+            members,
+            nobj,
+            precision,
+            capacity,
+            spectral,
+            ..
+        } = *shape;
         let rs = real_size(precision);
         let plane = mul(&[members, nr, nphi]);
         let torque = allocated(mul(&[
@@ -119,11 +126,13 @@ impl BufferSizes {
             status,
             steps: allocated(mul(&[capacity, STEP_STRIDE])),
             ring: torque.saturating_add(status),
+            spectrum: allocated(if spectral { mul(&[8, plane, rs]) } else { 0 }),
+            spectrum_l: allocated(if spectral { mul(&[4, plane, rs]) } else { 0 }),
         }
     }
 
     /// The buffers the kernels bind whole as storage.
-    pub fn storage(&self) -> [(&'static str, u64); 9] {
+    pub fn storage(&self) -> [(&'static str, u64); 11] {
         [
             ("geom", self.geom),
             ("cons", self.cons),
@@ -134,6 +143,8 @@ impl BufferSizes {
             ("rowsum", self.rowsum),
             ("status", self.status),
             ("angles", self.angles),
+            ("spectrum", self.spectrum),
+            ("spectrum_l", self.spectrum_l),
         ]
     }
 
@@ -170,15 +181,7 @@ impl Shape {
     }
 
     pub fn sizes(&self) -> BufferSizes {
-        BufferSizes::of(
-            self.nr,
-            self.nphi,
-            self.members,
-            self.nobj,
-            self.nchunk(),
-            self.precision,
-            self.capacity,
-        )
+        BufferSizes::of(self, self.nchunk())
     }
 
     /// Workgroups of one kernel dispatch: (x, z); x covers a member's threads, z the
@@ -210,6 +213,20 @@ pub struct Excess {
     pub device: bool,
 }
 
+/// The most storage buffers one step kernel binds.
+fn storage_per_kernel() -> u32 {
+    STEP_KERNELS
+        .iter()
+        .map(|k| {
+            k.bindings
+                .iter()
+                .filter(|(_, a)| *a != Access::Uniform)
+                .count() as u32
+        })
+        .max()
+        .unwrap_or(0)
+}
+
 /// The kernels index cells and array elements with 32-bit integers.
 const U32_INDEX: &str = "32-bit kernel index";
 
@@ -231,8 +248,8 @@ pub fn excess(shape: &Shape, limits: &wgpu::Limits) -> Option<Excess> {
         device(
             "max_storage_buffers_per_shader_stage",
             limits.max_storage_buffers_per_shader_stage,
-            storage.len() as u32,
-            "storage buffers of the hydro kernels",
+            storage_per_kernel(),
+            "storage buffers of a hydro kernel",
         ),
         device(
             "max_compute_workgroup_size_x",
@@ -494,6 +511,8 @@ pub fn shape_of(gpu: &Gpu, configs: &[Config]) -> Result<Option<Shape>> {
         precision: first.numerics.precision,
         software: gpu.is_software(),
         capacity: steps.next_power_of_two(),
+        spectral: first.numerics.subcell_remap == SubcellRemap::Spectral
+            && first.numerics.orbital_advection,
     }))
 }
 
@@ -566,15 +585,7 @@ pub fn open(gpu: &Gpu, configs: &[Config]) -> Result<Scope> {
 /// Before the per-step buffers grow to `capacity` steps: the check (a run error now,
 /// the run has begun), then the error scopes around the new buffers.
 pub(crate) fn open_capacity(e: &super::Ensemble, capacity: usize) -> Result<Scope> {
-    let shape = Shape {
-        nr: e.radii.nr as u64,
-        nphi: e.radii.nphi as u64,
-        members: e.members.len() as u64,
-        nobj: e.nobj as u64,
-        precision: e.precision,
-        software: e.gpu.is_software(),
-        capacity: capacity as u64,
-    };
+    let shape = e.shape(capacity);
     check(&shape, &e.gpu.device.limits()).map_err(|err| {
         let err = match err {
             Error::Input(m) | Error::NoAdapter(m) | Error::Run(m) => m,
@@ -612,6 +623,7 @@ mod tests {
             precision,
             software: true,
             capacity: 256,
+            spectral: false,
         }
     }
 

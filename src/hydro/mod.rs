@@ -42,6 +42,7 @@ pub mod profile;
 pub mod profiles;
 pub mod reference;
 mod source;
+mod spectral_shift;
 mod state;
 pub mod timestep;
 pub mod torque;
@@ -50,7 +51,7 @@ mod transport;
 pub use bodies::{body_at, to_grid_frame, BodyStep};
 pub use state::primitives;
 
-use crate::config::{Config, Precision, ORBIT};
+use crate::config::{Config, Precision, SubcellRemap, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::planets::{orbits_of, Orbit};
@@ -166,6 +167,9 @@ pub struct Ensemble {
     bind_source: wgpu::BindGroup,
     bind_transport: wgpu::BindGroup,
     bind_step: wgpu::BindGroup,
+    /// `spectral_shift`'s pipeline and group 0, with `subcell_remap = "spectral"` and
+    /// orbital advection.
+    spectral: Option<(Pipeline, wgpu::BindGroup)>,
     capacity: usize,
     pending: std::collections::VecDeque<Pending>,
     next_ring: usize,
@@ -216,14 +220,33 @@ impl Ensemble {
             wg,
             nobj,
             remap: first.numerics.subcell_remap,
+            nphi: radii.nphi as u32,
         };
         let source = source::SOURCE.pipeline(&gpu, &step_layout, variant);
         let transport = transport::TRANSPORT.pipeline(&gpu, &step_layout, variant);
         let interval_len = ORBIT / first.run.torque_samples_per_orbit as f64;
         let cfl = CflHistory::new(members.len());
-        let bufs = Buffers::new(&gpu, &radii, members.len(), nobj, nchunk, precision, 1);
+        let spectral_on = first.numerics.subcell_remap == SubcellRemap::Spectral
+            && first.numerics.orbital_advection;
+        let shape = limits::Shape {
+            nr: radii.nr as u64,
+            nphi: radii.nphi as u64,
+            members: members.len() as u64,
+            nobj: nobj as u64,
+            precision,
+            software: gpu.is_software(),
+            capacity: 1,
+            spectral: spectral_on,
+        };
+        let bufs = Buffers::new(&gpu, &shape, nchunk);
         let bind_source = bufs.bind_group(&gpu, &source::SOURCE, &source);
         let bind_transport = bufs.bind_group(&gpu, &transport::TRANSPORT, &transport);
+        let spectral = spectral_on.then(|| {
+            let k = &spectral_shift::SPECTRAL_SHIFT;
+            let p = k.pipeline(&gpu, &step_layout, variant);
+            let bind = bufs.bind_group(&gpu, k, &p);
+            (p, bind)
+        });
         let bind_step = bufs.bind_step(&gpu, &step_layout);
         let mut e = Ensemble {
             gpu,
@@ -245,6 +268,7 @@ impl Ensemble {
             bind_source,
             bind_transport,
             bind_step,
+            spectral,
             capacity: 1,
             pending: Default::default(),
             next_ring: 0,
@@ -321,15 +345,7 @@ impl Ensemble {
         self.drain()?;
         let cons = self.download_cons();
         self.placement = p;
-        self.bufs = Buffers::new(
-            &self.gpu,
-            &self.radii,
-            self.members.len(),
-            self.nobj,
-            p.nchunk,
-            self.precision,
-            self.capacity,
-        );
+        self.bufs = Buffers::new(&self.gpu, &self.shape(self.capacity), p.nchunk);
         self.rebind();
         self.upload_static();
         self.upload_cons(&cons);
@@ -352,6 +368,21 @@ impl Ensemble {
                 (o.name.clone(), s.pos.x, s.pos.y)
             })
             .collect()
+    }
+
+    /// What this ensemble's buffers depend on, with per-step buffers for `capacity`
+    /// steps.
+    pub(crate) fn shape(&self, capacity: usize) -> limits::Shape {
+        limits::Shape {
+            nr: self.radii.nr as u64,
+            nphi: self.radii.nphi as u64,
+            members: self.members.len() as u64,
+            nobj: self.nobj as u64,
+            precision: self.precision,
+            software: self.gpu.is_software(),
+            capacity: capacity as u64,
+            spectral: self.spectral.is_some(),
+        }
     }
 
     /// Angle of the grid's x axis in the inertial frame at the current time.
@@ -386,5 +417,10 @@ impl Ensemble {
             self.bufs
                 .bind_group(&self.gpu, &transport::TRANSPORT, &self.transport);
         self.bind_step = self.bufs.bind_step(&self.gpu, &self.step_layout);
+        if let Some((p, bind)) = &mut self.spectral {
+            *bind = self
+                .bufs
+                .bind_group(&self.gpu, &spectral_shift::SPECTRAL_SHIFT, p);
+        }
     }
 }

@@ -627,6 +627,7 @@ fn uniform(cons: &[Cell], c: f64, remap: SubcellRemap) -> Vec<Cell> {
             let (up, dir) = if c > 0.0 { (i, 1) } else { (i + 1, -1) };
             weno_mean([-2, -1, 0, 1, 2].map(|o| val(up + dir * o, k)), c.abs())
         }
+        SubcellRemap::Spectral => unreachable!("the spectral remap is `spectral_shift`"),
     };
     let flux = |i: i64| -> [f64; 5] { [0, 1, 2, 3, 4].map(|k| c * upwind_mean(i, k)) };
     (0..n)
@@ -639,6 +640,56 @@ fn uniform(cons: &[Cell], c: f64, remap: SubcellRemap) -> Vec<Cell> {
             }
         })
         .collect()
+}
+
+/// The row-uniform motion of one row by s cells with `subcell_remap = "spectral"`:
+/// each Fourier mode k of the row's cells (|k| < N/2) times e^{−2πi k s/N}, the
+/// Nyquist mode k = N/2 removed; Σ and each momentum Σq alike. The textbook discrete
+/// Fourier transform, O(N²).
+fn spectral_shift(cons: &[Cell], s: f64) -> Vec<Cell> {
+    use std::f64::consts::TAU;
+    let n = cons.len();
+    let val = |i: usize, k: usize| if k == 0 { cons[i].s } else { cons[i].q[k - 1] };
+    let mut out = vec![
+        Cell {
+            s: 0.0,
+            q: [0.0; 4]
+        };
+        n
+    ];
+    for k in 0..5 {
+        let spectrum: Vec<(f64, f64)> = (0..n)
+            .map(|f| {
+                (0..n).fold((0.0, 0.0), |(re, im), i| {
+                    let a = -TAU * (f * i) as f64 / n as f64;
+                    (re + val(i, k) * a.cos(), im + val(i, k) * a.sin())
+                })
+            })
+            .collect();
+        for (i, cell) in out.iter_mut().enumerate() {
+            let mut y = 0.0;
+            for (f, &(re, im)) in spectrum.iter().enumerate() {
+                if 2 * f == n {
+                    continue;
+                }
+                let signed = if 2 * f > n {
+                    f as f64 - n as f64
+                } else {
+                    f as f64
+                };
+                // the mode's value at cell i after the shift: X_f e^{2πi f (i − s)/N}
+                let a = TAU * signed * (i as f64 - s) / n as f64;
+                y += re * a.cos() - im * a.sin();
+            }
+            let y = y / n as f64;
+            if k == 0 {
+                cell.s = y;
+            } else {
+                cell.q[k - 1] = y;
+            }
+        }
+    }
+    out
 }
 
 /// The transport step: radial, then azimuthal in three stages (residual with van
@@ -664,7 +715,14 @@ pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
         };
         let dt_az = if terms.has(Terms::AZIMUTHAL) { dt } else { 0.0 };
         let stage1 = residual(row, w, vres, dt_az / (m.rc(j as i64) * m.g.dphi));
-        let stage2 = uniform(&stage1, c, m.cfg.numerics.subcell_remap);
+        let numerics = &m.cfg.numerics;
+        let (stage2, shift) = match numerics.subcell_remap {
+            SubcellRemap::Spectral if numerics.orbital_advection => {
+                (spectral_shift(&stage1, shift as f64 + c), 0)
+            }
+            SubcellRemap::Spectral => (stage1, 0),
+            remap => (uniform(&stage1, c, remap), shift),
+        };
         for (i, e) in stage2.iter().enumerate() {
             let dest = j * nphi + (i as i64 + shift).rem_euclid(nphi as i64) as usize;
             out[dest] = e.s;
@@ -771,6 +829,92 @@ mod tests {
                     "{remap:?} c = {c}"
                 );
             }
+        }
+    }
+
+    /// The spectral shift is a group: a row moved by a, then by b, is the row moved by
+    /// a + b (to 1e-12: each O(N²) transform rounds), whatever the fractions, so the
+    /// steps a planet takes over the grid leave no trace. It conserves each row's
+    /// mass, keeps a uniform q uniform, moves a whole cell exactly, and carries the
+    /// 10-cell wave of `weno_remap_keeps_a_wave_whatever_the_fraction` 20 cells in
+    /// fractions of 0.167 or 0.042 to where it should be, to 1e-10 (PPM and WENO lose
+    /// part of it on the way).
+    #[test]
+    fn spectral_shifts_compose_conserve_and_keep_a_wave() {
+        let n = 64;
+        let row: Vec<Cell> = (0..n)
+            .map(|i| {
+                let s = 1.0 + (-((i as f64 - 20.0) / 1.5).powi(2)).exp();
+                Cell {
+                    s,
+                    q: [0.25 * s, -0.5 * s, 0.1 * s, 0.3 * s],
+                }
+            })
+            .collect();
+        let max_diff = |x: &[Cell], y: &[Cell]| {
+            x.iter()
+                .zip(y)
+                .map(|(a, b)| (a.s - b.s).abs().max((a.q[3] - b.q[3]).abs()))
+                .fold(0.0, f64::max)
+        };
+        let once = spectral_shift(&row, 0.7 + 0.45);
+        let twice = spectral_shift(&spectral_shift(&row, 0.7), 0.45);
+        assert!(
+            max_diff(&once, &twice) < 1e-12,
+            "{}",
+            max_diff(&once, &twice)
+        );
+        let (m0, m1): (f64, f64) = (
+            row.iter().map(|e| e.s).sum(),
+            once.iter().map(|e| e.s).sum(),
+        );
+        assert!((m1 - m0).abs() < 1e-12 * m0, "mass {m0} → {m1}");
+        for e in &once {
+            assert!((e.q[0] - 0.25 * e.s).abs() < 1e-12, "q not uniform");
+        }
+        // a whole cell: the row re-indexed, less its Nyquist mode a (−1)^i
+        let one = spectral_shift(&row, 1.0);
+        let alt = |i: usize| if i.is_multiple_of(2) { 1.0 } else { -1.0 };
+        let a = |k: usize| {
+            (0..n)
+                .map(|i| alt(i) * if k == 0 { row[i].s } else { row[i].q[k - 1] })
+                .sum::<f64>()
+                / n as f64
+        };
+        let (a0, a4) = (a(0), a(4));
+        let moved: Vec<Cell> = (0..n)
+            .map(|i| {
+                let e = row[(i + n - 1) % n];
+                let mut q = e.q;
+                q[3] += a4 * alt(i);
+                Cell {
+                    s: e.s + a0 * alt(i),
+                    q,
+                }
+            })
+            .collect();
+        assert!(max_diff(&one, &moved) < 1e-12, "{}", max_diff(&one, &moved));
+        let kept = |c: f64| {
+            let (len, dist, m) = (10.0, 20.0, 60);
+            let k = std::f64::consts::TAU / len;
+            let wave = |x: f64| 0.1 * ((k * x).cos() - (k * (x + 1.0)).cos()) / k;
+            let mut r: Vec<Cell> = (0..m)
+                .map(|i| {
+                    let s = 1.0 + wave(i as f64);
+                    Cell { s, q: [s; 4] }
+                })
+                .collect();
+            let steps = (dist / c).round() as usize;
+            for _ in 0..steps {
+                r = spectral_shift(&r, c);
+            }
+            let moved = steps as f64 * c;
+            (0..m)
+                .map(|i| (r[i].s - 1.0 - wave(i as f64 - moved)).abs())
+                .fold(0.0, f64::max)
+        };
+        for c in [0.167, 0.042] {
+            assert!(kept(c) < 1e-10, "c = {c}: off by {}", kept(c));
         }
     }
 }

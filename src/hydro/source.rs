@@ -21,6 +21,7 @@ pub const SOURCE: Kernel = Kernel {
         (Buf::Rowsum, ReadWrite),
         (Buf::Status, ReadWrite),
     ],
+    generated: None,
 };
 
 impl Ensemble {

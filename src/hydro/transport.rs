@@ -18,6 +18,7 @@ pub const TRANSPORT: Kernel = Kernel {
         (Buf::ConsL, ReadWrite),
         (Buf::Status, ReadWrite),
     ],
+    generated: None,
 };
 
 impl Ensemble {
