@@ -7,7 +7,8 @@
 // Why: a shift of the interpolant is exact, so shifts compose, T(a)·T(b) = T(a + b),
 // whatever the fractions. A planet drifting over the grid then sees the gas moved by
 // the same operator whatever Ω_f and whatever dt: a grid turned by ΔΩ t only adds a
-// shift common to every row, which commutes with the other (row-invariant) stages.
+// shift common to every row, which commutes with the rest of the step up to that
+// step's own discretisation (the residual's limiter, the potential at cell centres).
 // The piecewise remaps (PPM, WENO) lose a little of a feature each time, by an amount
 // that depends on the fraction, hence on dt and on the frame.
 // - Mass and momenta: mode 0 (each row's total) is multiplied by 1, so the scheme is
@@ -72,13 +73,6 @@ fn zconj(z: Z3) -> Z3 {
     var o: Z3;
     o.a = vec4<real>(z.a.x, -z.a.y, z.a.z, -z.a.w);
     o.l = vec2<real>(z.l.x, -z.l.y);
-    return o;
-}
-
-fn zscale(z: Z3, f: real) -> Z3 {
-    var o: Z3;
-    o.a = z.a * f;
-    o.l = z.l * f;
     return o;
 }
 

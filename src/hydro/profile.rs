@@ -8,6 +8,7 @@ use super::kernels::STEP_STRIDE;
 use super::Ensemble;
 use crate::error::{Error, Result};
 
+/// The kernels timed; `transport` includes `spectral_shift` where the scheme has it.
 pub const KERNELS: [&str; 2] = ["source", "transport"];
 
 impl Ensemble {
@@ -55,7 +56,10 @@ impl Ensemble {
                 });
                 match k {
                     0 => self.source(&mut pass, offset),
-                    _ => self.transport(&mut pass, offset),
+                    _ => {
+                        self.transport(&mut pass, offset);
+                        self.spectral_shift(&mut pass, offset);
+                    }
                 }
             }
         }

@@ -66,6 +66,12 @@ fn fft_schedule(v: Variant) -> String {
 }
 
 impl Ensemble {
+    /// Kernel dispatches per step: `source`, `transport` and, with the spectral
+    /// shift, `spectral_shift`.
+    pub fn kernels_per_step(&self) -> usize {
+        2 + self.spectral.is_some() as usize
+    }
+
     /// Record one `spectral_shift` dispatch (one workgroup per row and member) of the
     /// step whose uniforms sit at `offset`, if this ensemble's scheme has one.
     pub(super) fn spectral_shift(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {

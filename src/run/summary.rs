@@ -72,7 +72,7 @@ pub fn summary(ens: &Ensemble, w: &WindowSums, p: &Progress) -> Value {
         "r_range": [g.r_min, g.r_max],
         "members": ens.members.len(),
         "precision": precision_name(ens.precision),
-        "kernels_per_step": crate::hydro::profile::KERNELS.len(),
+        "kernels_per_step": ens.kernels_per_step(),
         "steps": ens.steps,
         "intervals": ens.interval,
         "t": ens.t,

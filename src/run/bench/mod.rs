@@ -134,7 +134,7 @@ pub fn run_bench(a: &BenchArgs) -> Result<()> {
         "adapter": ens.gpu.info.name,
         "backend": ens.gpu.backend_name(),
         "precision": precision_name(ens.precision),
-        "kernels_per_step": KERNELS.len(),
+        "kernels_per_step": ens.kernels_per_step(),
         "kernel_seconds_per_step": per_step,
         "kernel_fraction": fraction,
     });
