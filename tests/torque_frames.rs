@@ -358,3 +358,49 @@ fn spectral_shift_takes_out_frame_and_timestep() {
         "P corotating vs FARGO3D: {p1:.4e}"
     );
 }
+
+/// An eccentric planet is at rest in no frame: B alone (`paper-single-inner`, e = 0.1,
+/// 192×320, CFL 0.44) in the grid that turns with its mean motion (Ω_f = 1) and in the
+/// inertial grid (Ω_f = 0), mean torque over orbits [3, 6]. Its epicycle carries it
+/// ±10 cells over the grid each orbit; PPM's torque over [5, 10] of 10 orbits moves by
+/// 29% between these frames (2.204e-7 and 1.561e-7), the spectral shift's by 0.06%
+/// (2.421e-7 and 2.419e-7); here, over [3, 6], measured 2.4758e-7 and 2.4755e-7
+/// (0.01%). Tolerance 1%, as for the circular planets.
+#[test]
+fn spectral_shift_keeps_an_eccentric_planet_in_any_frame() {
+    let torque_b = |omega_f: f64| {
+        let _g = gpu_lock();
+        let mut c = Config::from_toml_str(
+            preset_text("paper-single-inner").unwrap(),
+            "paper-single-inner",
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        c.grid.nr = 192;
+        c.grid.nphi = 320;
+        c.numerics.frame_rotation = omega_f;
+        c.numerics.subcell_remap = SubcellRemap::Spectral;
+        c.run.torque_samples_per_orbit = 20;
+        c.validate().unwrap_or_else(|e| panic!("{e}"));
+        let gpu = Gpu::shared().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
+        let mut e = Ensemble::new(gpu, vec![c]).unwrap_or_else(|err| panic!("{err}"));
+        let (mut sum, mut time) = (0.0, 0.0);
+        e.advance(6 * 20, &mut |r| {
+            if r.t_start >= 3.0 * ORBIT - 1e-9 {
+                sum += r.bodies[0][0].torque_dt;
+                time += r.t_end - r.t_start;
+            }
+            Ok(())
+        })
+        .unwrap_or_else(|err| panic!("{err}"));
+        sum / time
+    };
+    let (turning, inertial) = (torque_b(1.0), torque_b(0.0));
+    println!(
+        "spectral, B (e = 0.1): Ω_f = 1 {turning:.4e}, Ω_f = 0 {inertial:.4e} ({:.2}%)",
+        100.0 * rel(turning, inertial)
+    );
+    assert!(
+        rel(turning, inertial) < 0.01,
+        "B: Ω_f = 1 {turning:.4e}, Ω_f = 0 {inertial:.4e}"
+    );
+}
