@@ -357,8 +357,9 @@ fn fft_stage(g: Pass, lid: u32, p: u32, ns: u32, kind: u32, sh: Shift) {
 
 // Pass s of the 2 FFT_STAGES − 1 (s a constant at each call in `fft_passes`, so that
 // every branch on it and on the radix folds away when the kernel is compiled: a
-// software adapter would otherwise run every branch under a mask): S_1..S_{K−1}, then S_K with the
-// shift and S_Kᴴ, then S_{K−1}ᴴ..S_1ᴴ. Bank 0 in and out, banks 1 and 2 between.
+// software adapter would otherwise run every branch under a mask): S_1..S_{K−1},
+// then S_K with the shift and S_Kᴴ, then S_{K−1}ᴴ..S_1ᴴ. Bank 0 in and out, banks 1
+// and 2 between; K ≥ 2 (nφ is a multiple of 16), so no pass reads and writes bank 0.
 fn fft_pass(b: u32, j: u32, lid: u32, sh: Shift, s: u32) {
     let k = FFT_STAGES;
     let last = 2u * k - 2u;
