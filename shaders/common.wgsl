@@ -122,6 +122,18 @@ fn row_speed(b: u32, j: u32) -> real {
     return select(real(0.0), v0 + sum * (real(1.0) / real(f32(grid.nphi))), oa);
 }
 
+// Δt/(r_j Δφ): cells per unit azimuthal speed in row j this step (0 without the
+// azimuthal transport term).
+fn row_dt_rdphi(b: u32, j: u32) -> real {
+    return term(T_AZIMUTHAL) * step_dt() / (prof(b, P_RC, j) * grid_dphi());
+}
+
+// A whole number of cells n (any sign) as a shift in [0, nφ).
+fn whole_cells(n: real) -> u32 {
+    let np = i32(grid.nphi);
+    return u32(((i32(n) % np) + np) % np);
+}
+
 // Record cell (b, j, i) if its new Σ is not positive or not finite: the first bad
 // step and, for it, the first bad cell (atomicMax of complements; `status`).
 fn check_cell(s: real, b: u32, j: u32, i: u32) {

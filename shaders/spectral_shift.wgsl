@@ -383,14 +383,11 @@ fn spectral_shift(@builtin(workgroup_id) wid: vec3<u32>,
                   @builtin(local_invocation_index) lid: u32) {
     let b = wid.z;
     let j = wid.x;
-    let n = grid.nphi;
     // s_j in cells, as `transport`'s row_motion: whole cells brought into [0, N).
-    let dt_rdphi = term(T_AZIMUTHAL) * step_dt() / (prof(b, P_RC, j) * grid_dphi());
-    let nt = row_speed(b, j) * dt_rdphi;
+    let nt = row_speed(b, j) * row_dt_rdphi(b, j);
     let whole = floor(nt + real(0.5));
     var sh: Shift;
-    let np = i32(n);
-    sh.whole = u32(((i32(whole) % np) + np) % np);
+    sh.whole = whole_cells(whole);
     sh.c = nt - whole;
     // The passes (`fft_passes`, unrolled by the host for this row length).
     fft_passes(b, j, lid, sh);

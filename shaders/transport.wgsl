@@ -112,7 +112,7 @@ fn row_t(b: u32, j: i32) -> RowT {
     let radial = term(T_RADIAL);
     k.dt_dr = radial * dt / dr;
     k.flux = radial * k.rf * dphi * dt / (k.rc.z * dr * dphi);
-    k.dt_rdphi = term(T_AZIMUTHAL) * dt / (k.rc.z * dphi);
+    k.dt_rdphi = row_dt_rdphi(b, u32(j));
     return k;
 }
 
@@ -236,10 +236,9 @@ fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
     let nt = u * k.dt_rdphi;
     let n = floor(nt + real(0.5));
     var m: RowMotion;
-    let np = i32(grid.nphi);
     // The spectral remap moves the whole uniform part in its own kernel.
     let moved = SUBCELL_REMAP != REMAP_SPECTRAL;
-    m.shift = select(0, ((i32(n) % np) + np) % np, moved);
+    m.shift = select(0, i32(whole_cells(n)), moved);
     m.vres = v0 - u;
     m.c = nt - n;
     let y = abs(m.c);

@@ -182,6 +182,14 @@ pub struct Numerics {
     pub disc_indirect_term: bool,
 }
 
+impl Numerics {
+    /// The spectral shift runs as its own kernel: `subcell_remap = "spectral"` with a
+    /// row-uniform motion to shift (orbital advection on).
+    pub fn spectral_shift(&self) -> bool {
+        self.subcell_remap == SubcellRemap::Spectral && self.orbital_advection
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Planet {

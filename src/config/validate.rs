@@ -16,9 +16,9 @@ pub const NPHI_BLOCK: u32 = 16;
 /// its schedule).
 pub const SPECTRAL_MAX_STAGES: usize = 12;
 
-/// The spectral shift's FFT radices for a row of n cells, in order: 16 while it
-/// divides, then 8, 4, 2, 3, 5, 7; `None` if n has a larger prime factor or needs more than
-/// `SPECTRAL_MAX_STAGES` stages.
+/// The spectral shift's FFT radices for a row of n cells, in order: 8 while it
+/// divides, then 4, 2, 3, 5, 7; `None` if n has a larger prime factor or needs more
+/// than `SPECTRAL_MAX_STAGES` stages.
 pub fn spectral_radices(mut n: u32) -> Option<Vec<u32>> {
     let mut out = Vec::new();
     while n > 1 {

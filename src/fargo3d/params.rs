@@ -498,9 +498,11 @@ pub fn not_expressible(cfg: &Config) -> Vec<String> {
         out.push("boundary = closed (the fargo setup's boundaries are the other choice)".into());
     }
     if n.subcell_remap != crate::config::SubcellRemap::Ppm {
+        use crate::config::SubcellRemap;
         let name = match n.subcell_remap {
-            crate::config::SubcellRemap::Weno => "weno",
-            _ => "spectral",
+            SubcellRemap::Ppm => "ppm",
+            SubcellRemap::Weno => "weno",
+            SubcellRemap::Spectral => "spectral",
         };
         out.push(format!(
             "subcell_remap = {name} (FARGO3D moves the sub-cell fraction with PPA)"

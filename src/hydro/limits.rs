@@ -18,7 +18,7 @@ use super::profiles::Radii;
 use super::timestep::CflHistory;
 use super::torque::TORQUE_PLANES;
 use super::{MAXOBJ, WORKGROUP_SIZE};
-use crate::config::{Config, Precision, SubcellRemap, MIN_NR, NPHI_BLOCK, ORBIT};
+use crate::config::{Config, Precision, MIN_NR, NPHI_BLOCK, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 
@@ -511,8 +511,7 @@ pub fn shape_of(gpu: &Gpu, configs: &[Config]) -> Result<Option<Shape>> {
         precision: first.numerics.precision,
         software: gpu.is_software(),
         capacity: steps.next_power_of_two(),
-        spectral: first.numerics.subcell_remap == SubcellRemap::Spectral
-            && first.numerics.orbital_advection,
+        spectral: first.numerics.spectral_shift(),
     }))
 }
 

@@ -51,7 +51,7 @@ mod transport;
 pub use bodies::{body_at, to_grid_frame, BodyStep};
 pub use state::primitives;
 
-use crate::config::{Config, Precision, SubcellRemap, ORBIT};
+use crate::config::{Config, Precision, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::planets::{orbits_of, Orbit};
@@ -226,8 +226,7 @@ impl Ensemble {
         let transport = transport::TRANSPORT.pipeline(&gpu, &step_layout, variant);
         let interval_len = ORBIT / first.run.torque_samples_per_orbit as f64;
         let cfl = CflHistory::new(members.len());
-        let spectral_on = first.numerics.subcell_remap == SubcellRemap::Spectral
-            && first.numerics.orbital_advection;
+        let spectral_on = first.numerics.spectral_shift();
         let shape = limits::Shape {
             nr: radii.nr as u64,
             nphi: radii.nphi as u64,

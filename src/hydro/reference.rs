@@ -717,7 +717,7 @@ pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
         let stage1 = residual(row, w, vres, dt_az / (m.rc(j as i64) * m.g.dphi));
         let numerics = &m.cfg.numerics;
         let (stage2, shift) = match numerics.subcell_remap {
-            SubcellRemap::Spectral if numerics.orbital_advection => {
+            SubcellRemap::Spectral if numerics.spectral_shift() => {
                 (spectral_shift(&stage1, shift as f64 + c), 0)
             }
             SubcellRemap::Spectral => (stage1, 0),
