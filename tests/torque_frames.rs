@@ -107,11 +107,23 @@ fn torque_with(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) ->
         return *t;
     }
     let c = config(body, omega_f, cfl, offset, setup);
+    let (orbits, from) = if setup.fine { (3, 1.0) } else { (6, 3.0) };
+    let t = mean_torque(&c, orbits, from);
+    println!("{body:?} Ω_f = {omega_f} CFL {cfl} offset {offset} {setup:?}: torque {t:.4e}");
+    DONE.lock()
+        .unwrap()
+        .get_or_insert_with(HashMap::new)
+        .insert(key, t);
+    t
+}
+
+/// A run of `c` for `orbits` orbits: the first planet's mean torque per unit mass
+/// over [from, orbits].
+fn mean_torque(c: &Config, orbits: u64, from: f64) -> f64 {
     let gpu = Gpu::shared().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
     let mut e = Ensemble::new(gpu, vec![c.clone()]).unwrap_or_else(|err| panic!("{err}"));
     let per_orbit = c.run.torque_samples_per_orbit as u64;
     let (mut sum, mut time) = (0.0, 0.0);
-    let (orbits, from) = if setup.fine { (3, 1.0) } else { (6, 3.0) };
     e.advance(orbits * per_orbit, &mut |r| {
         if r.t_start >= from * ORBIT - 1e-9 {
             sum += r.bodies[0][0].torque_dt;
@@ -120,13 +132,7 @@ fn torque_with(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) ->
         Ok(())
     })
     .unwrap_or_else(|err| panic!("{err}"));
-    let t = sum / time;
-    println!("{body:?} Ω_f = {omega_f} CFL {cfl} offset {offset} {setup:?}: torque {t:.4e}");
-    DONE.lock()
-        .unwrap()
-        .get_or_insert_with(HashMap::new)
-        .insert(key, t);
-    t
+    sum / time
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -381,18 +387,7 @@ fn spectral_shift_keeps_an_eccentric_planet_in_any_frame() {
         c.numerics.subcell_remap = SubcellRemap::Spectral;
         c.run.torque_samples_per_orbit = 20;
         c.validate().unwrap_or_else(|e| panic!("{e}"));
-        let gpu = Gpu::shared().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
-        let mut e = Ensemble::new(gpu, vec![c]).unwrap_or_else(|err| panic!("{err}"));
-        let (mut sum, mut time) = (0.0, 0.0);
-        e.advance(6 * 20, &mut |r| {
-            if r.t_start >= 3.0 * ORBIT - 1e-9 {
-                sum += r.bodies[0][0].torque_dt;
-                time += r.t_end - r.t_start;
-            }
-            Ok(())
-        })
-        .unwrap_or_else(|err| panic!("{err}"));
-        sum / time
+        mean_torque(&c, 6, 3.0)
     };
     let (turning, inertial) = (torque_b(1.0), torque_b(0.0));
     println!(
