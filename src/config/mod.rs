@@ -1,7 +1,7 @@
 //! The run configuration: one TOML schema for every hydro command.
 //!
 //! Design: plain serde structs with defaults equal to the paper's fiducial disc
-//! (PHYSICS.md), `deny_unknown_fields` so a typo is an error, then one `validate`
+//! (docs/physics.md), `deny_unknown_fields` so a typo is an error, then one `validate`
 //! pass that names the field, the value and the allowed range. Overrides
 //! (`--set key=value`) edit the TOML tree before deserialisation, so an override
 //! goes through exactly the same parsing and checks as a file. Planets are
@@ -214,7 +214,7 @@ pub struct Planet {
 #[serde(deny_unknown_fields, default)]
 pub struct Passive {
     pub name: String,
-    /// Copy this planet's elements and mean motion exactly (PHYSICS.md).
+    /// Copy this planet's elements and mean motion exactly (docs/physics.md).
     pub shadow: Option<String>,
     /// Free orbit (ignored when `shadow` is set): n = sqrt(G M (1 + mu) / a³).
     pub a: Option<f64>,
@@ -512,12 +512,19 @@ impl ConfigArgs {
     }
 
     /// Resolve to a validated configuration: base, then shorthands, then `--set` in order.
-    /// What `--orbits` changed on its own (see [`ConfigArgs::resolve_with_notes`]) is
-    /// said in one line on stderr.
+    /// Silent: what `--orbits` changed on its own is in [`ConfigArgs::resolve_with_notes`].
     pub fn resolve(&self) -> Result<Config> {
+        Ok(self.resolve_with_notes()?.0)
+    }
+
+    /// As [`ConfigArgs::resolve`], and what `--orbits` changed on its own said in one
+    /// line on stderr, unless `quiet`: a command's own words, which `--quiet` silences.
+    pub fn resolve_telling(&self, quiet: bool) -> Result<Config> {
         let (cfg, notes) = self.resolve_with_notes()?;
-        for n in notes {
-            eprintln!("lindblad: {n}");
+        if !quiet {
+            for n in notes {
+                eprintln!("lindblad: {n}");
+            }
         }
         Ok(cfg)
     }

@@ -8,6 +8,7 @@ use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::frames::{frame_range, side_by_side, write_frames, Frame, Marker};
 use crate::output::lock::lock_folder;
 use crate::output::plot::{save_panels, Panel, Series};
+use crate::run::folder::{self, Kind};
 use crate::run::outputs::perturbation_of;
 use crate::run::provenance;
 use resume::{run_checkpointed, Outcome, StopAfter};
@@ -100,11 +101,17 @@ pub struct ScanArgs {
     pub quiet: bool,
 }
 
-pub(crate) fn prepare_out(dir: &Path) -> Result<()> {
-    if dir.join("config.toml").is_file() {
+/// A new `kind` folder goes where nothing is, or into an empty folder.
+pub(crate) fn prepare_out(dir: &Path, kind: Kind) -> Result<()> {
+    if let Some(k) = folder::kind(dir) {
         return Err(Error::Input(format!(
-            "--out {} already holds a lindblad run; continue it with --resume, or choose another folder",
-            dir.display()
+            "--out {} already holds a lindblad `{k}`; choose another folder{}",
+            dir.display(),
+            if k == kind {
+                ", or continue it with --resume"
+            } else {
+                ""
+            }
         )));
     }
     if dir.exists() {
@@ -250,22 +257,15 @@ pub(crate) fn config_flags_given(c: &ConfigArgs) -> bool {
 }
 
 /// The configuration of a run folder to resume: its config.toml.
-pub(crate) fn resume_config(cmd: &str, dir: &Path, c: &ConfigArgs) -> Result<Config> {
+pub(crate) fn resume_config(kind: Kind, dir: &Path, c: &ConfigArgs) -> Result<Config> {
     if config_flags_given(c) {
         return Err(Error::Input(format!(
-            "{cmd} --resume takes the configuration from DIR/config.toml; drop --preset, \
+            "{kind} --resume takes the configuration from DIR/config.toml; drop --preset, \
              --config, --set, --grid, --orbits and --window"
         )));
     }
-    let p = dir.join("config.toml");
-    if !p.is_file() {
-        return Err(Error::Input(format!(
-            "--resume: {} holds no lindblad {cmd} (no config.toml); if one was started there \
-             and stopped before it wrote anything, start it again with the command that started it",
-            dir.display()
-        )));
-    }
-    Config::from_file(&p)
+    folder::expect(dir, kind, "--resume")?;
+    Config::from_file(&dir.join("config.toml"))
 }
 
 /// A finished run's summary says so; it is written last.
@@ -297,10 +297,10 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         ));
     }
     let cfg = if a.resume.resume {
-        resume_config("interference", &dir, &a.config)?
+        resume_config(Kind::Interference, &dir, &a.config)?
     } else {
-        let cfg = a.config.resolve()?;
-        prepare_out(&dir)?;
+        let cfg = a.config.resolve_telling(a.quiet)?;
+        prepare_out(&dir, Kind::Interference)?;
         cfg
     };
     // Both a new and a resumed run build their members from config.toml's text.

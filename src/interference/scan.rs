@@ -25,6 +25,7 @@ use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::lock::lock_folder;
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::checkpoint::{read_checked_json, write_checked_json};
+use crate::run::folder::{self, Kind};
 use crate::run::provenance;
 use crate::slurm;
 use clap::ValueEnum;
@@ -151,10 +152,11 @@ fn points(a: &ScanArgs) -> Result<(Vec<Point>, Option<String>)> {
                 ))
             })?;
             let mut out = Vec::new();
-            for v in parse_values(vals)? {
+            for (i, v) in parse_values(vals)?.into_iter().enumerate() {
                 let mut c = a.config.clone();
                 c.set.push(format!("{key}={v}"));
-                let pair = c.resolve()?;
+                // What `--orbits` adjusted is the same at every point: said once.
+                let pair = c.resolve_telling(a.quiet || i > 0)?;
                 let q = roles(&pair)?.q;
                 let value = v
                     .parse::<f64>()
@@ -177,7 +179,7 @@ fn points(a: &ScanArgs) -> Result<(Vec<Point>, Option<String>)> {
                     "at least 3 (the n = 1 projection needs three angles)",
                 ));
             }
-            let base = a.config.resolve()?;
+            let base = a.config.resolve_telling(a.quiet)?;
             let r = roles(&base)?;
             let mut out = Vec::new();
             for q in q_points(n) {
@@ -446,7 +448,7 @@ pub fn run(a: &ScanArgs) -> Result<()> {
         return task(&dir, k, a);
     }
     if a.resume.resume {
-        resume_config("scan", &dir, &a.config)?;
+        resume_config(Kind::Scan, &dir, &a.config)?;
         let plan = read_plan(&dir)?;
         if finished(&dir) {
             if !a.quiet {
@@ -470,7 +472,7 @@ pub fn run(a: &ScanArgs) -> Result<()> {
         return Err(Error::field("--array-max", 0, "at least 1 task at once"));
     }
     let (pts, key) = points(a)?;
-    prepare_out(&dir)?;
+    prepare_out(&dir, Kind::Scan)?;
     if a.slurm && !a.dry_run {
         slurm::require_sbatch()?;
     }
@@ -523,6 +525,7 @@ fn run_local(dir: &Path, plan: &Plan, gpu: &Arc<Gpu>, a: &ScanArgs) -> Result<()
 
 /// `--task K`: one batch, as an array task runs it.
 fn task(dir: &Path, k: usize, a: &ScanArgs) -> Result<()> {
+    folder::expect(dir, Kind::Scan, "--task")?;
     let plan = read_plan(dir)?;
     if k >= plan.batches {
         return Err(Error::field(
@@ -548,6 +551,7 @@ fn task(dir: &Path, k: usize, a: &ScanArgs) -> Result<()> {
 
 /// Assemble scan.csv, summary.json and tau_int.png from the batches' results.
 pub fn collect(dir: &Path, quiet: bool) -> Result<()> {
+    folder::expect(dir, Kind::Scan, "--collect")?;
     let plan = read_plan(dir)?;
     let first = Config::from_file(&dir.join("config.toml"))?;
     let r0 = roles(&first)?;

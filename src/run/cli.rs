@@ -1,6 +1,7 @@
 //! `lindblad run`: flags, the output folder, the time loop.
 
 use super::checkpoint::{self, RunState};
+use super::folder::{self, Kind};
 use super::outputs::{self, TorqueLog, WindowSums};
 use super::provenance;
 use super::summary::{summary, Progress};
@@ -47,7 +48,8 @@ pub struct RunArgs {
 enum Folder {
     Absent,
     Empty,
-    Run,
+    /// The output of a lindblad command (`run`, or another command's).
+    Lindblad(Kind),
     Foreign,
 }
 
@@ -63,18 +65,11 @@ fn inspect(dir: &Path) -> Result<Folder> {
     }
     let mut names = std::fs::read_dir(dir)
         .map_err(|e| Error::Input(format!("--out {}: {e}", dir.display())))?
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned());
-    let Some(_) = names.next() else {
+        .flatten();
+    if names.next().is_none() {
         return Ok(Folder::Empty);
-    };
-    if dir.join("config.toml").is_file()
-        && (dir.join("torques.csv").is_file() || dir.join("checkpoint").is_dir())
-    {
-        Ok(Folder::Run)
-    } else {
-        Ok(Folder::Foreign)
     }
+    Ok(folder::kind(dir).map_or(Folder::Foreign, Folder::Lindblad))
 }
 
 fn config_flags_given(c: &ConfigArgs) -> bool {
@@ -106,24 +101,23 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
                     .into(),
             ));
         }
-        if !matches!(folder, Folder::Run) {
-            return Err(Error::Input(format!(
-                "--resume: {} holds no lindblad run (no config.toml with torques.csv or checkpoint/)",
-                dir.display()
-            )));
-        }
+        folder::expect(&dir, Kind::Run, "--resume")?;
         let cfg = Config::from_file(&dir.join("config.toml"))?;
         let st = checkpoint::load(&dir.join("checkpoint"))?;
         (cfg, st)
     } else {
-        let cfg = a.config.resolve()?;
+        let cfg = a.config.resolve_telling(a.quiet)?;
         match folder {
             Folder::Absent | Folder::Empty => {}
-            Folder::Run => {
+            Folder::Lindblad(k) => {
                 return Err(Error::Input(format!(
-                    "--out {} already holds a lindblad run; continue it with --resume, \
-                     or choose another folder",
-                    dir.display()
+                    "--out {} already holds a lindblad `{k}`; choose another folder{}",
+                    dir.display(),
+                    if k == Kind::Run {
+                        ", or continue it with --resume"
+                    } else {
+                        ""
+                    }
                 )))
             }
             Folder::Foreign => {

@@ -24,6 +24,7 @@ pub mod adapters;
 pub mod bench;
 pub mod checkpoint;
 pub mod cli;
+pub mod folder;
 pub mod outputs;
 pub mod provenance;
 pub mod summary;

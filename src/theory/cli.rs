@@ -134,7 +134,7 @@ pub fn system_from_config(cfg: &Config, m_flag: Option<u32>) -> Result<(System, 
         return Err(Error::field("disc", "aspect_ratio/sigma0", "both > 0"));
     }
     let mf = m as f64;
-    // Q = m λ_A − (m−1) λ_B − ϖ_B at t = 0 (PHYSICS.md).
+    // Q = m λ_A − (m−1) λ_B − ϖ_B at t = 0 (docs/physics.md).
     let q = mf * pa.lambda0 - (mf - 1.0) * pb.lambda0 - pb.varpi;
     Ok((
         System { disc, b, a, m },
@@ -181,7 +181,7 @@ struct Results {
 }
 
 fn compute(args: &TheoryArgs) -> Result<Results> {
-    let cfg = args.config.resolve()?;
+    let cfg = args.config.resolve_telling(false)?;
     let (sys, names, q_config) = system_from_config(&cfg, args.m)?;
     let va = vertical_average(&sys, 1.0);
     let va_flip = vertical_average(&sys, -1.0);

@@ -1,0 +1,156 @@
+//! Which command's output a folder holds, told from the files only that command
+//! writes, so that `--resume` and `--collect` refuse a folder of another kind instead
+//! of continuing, or calling finished, something they did not start.
+//!
+//! - `run`: `config.toml` with `torques.csv` or `checkpoint/`, and no `members/`;
+//! - `interference`: `config.toml` with `members/` (its four members' configurations);
+//! - `scan`: `config.toml` with `scan.json` (the plan; its batches hold `members/`
+//!   one level down, without a `config.toml`).
+//!
+//! Every folder appears whole (`output::atomic::create_dir_atomic`), so these files are
+//! there from the moment the folder is.
+
+use crate::error::{Error, Result};
+use std::fmt;
+use std::path::Path;
+
+/// The command whose output a folder holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Run,
+    Interference,
+    Scan,
+}
+
+impl Kind {
+    /// The subcommand's name.
+    pub fn command(self) -> &'static str {
+        match self {
+            Kind::Run => "run",
+            Kind::Interference => "interference",
+            Kind::Scan => "scan",
+        }
+    }
+
+    /// The command line that continues a folder of this kind.
+    fn continue_with(self, dir: &Path) -> String {
+        match self {
+            Kind::Scan => format!(
+                "`lindblad scan --resume --out {0}` (or `lindblad scan --collect {0}`)",
+                dir.display()
+            ),
+            k => format!(
+                "`lindblad {} --resume --out {}`",
+                k.command(),
+                dir.display()
+            ),
+        }
+    }
+}
+
+impl fmt::Display for Kind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.command())
+    }
+}
+
+/// The kind of lindblad folder `dir` is, or `None` when it is none (absent, empty,
+/// or someone else's files).
+pub fn kind(dir: &Path) -> Option<Kind> {
+    if !dir.join("config.toml").is_file() {
+        return None;
+    }
+    if dir.join(crate::interference::scan::PLAN).is_file() {
+        Some(Kind::Scan)
+    } else if dir.join("members").is_dir() {
+        Some(Kind::Interference)
+    } else if dir.join("torques.csv").is_file() || dir.join("checkpoint").is_dir() {
+        Some(Kind::Run)
+    } else {
+        None
+    }
+}
+
+/// `dir` must hold the output of `want` for `flag` (`--resume`, `--collect`) to act
+/// on it: otherwise an input error that says what the folder does hold and the
+/// command that continues it.
+pub fn expect(dir: &Path, want: Kind, flag: &str) -> Result<()> {
+    match kind(dir) {
+        Some(k) if k == want => Ok(()),
+        Some(k) => Err(Error::Input(format!(
+            "{flag} {}: holds a lindblad `{k}`, not a lindblad `{want}`; continue it with {}",
+            dir.display(),
+            k.continue_with(dir)
+        ))),
+        None => Err(Error::Input(format!(
+            "{flag} {}: holds no lindblad {want} (no config.toml with {}); if one was started \
+             there and stopped before it wrote anything, start it again with the command that \
+             started it",
+            dir.display(),
+            match want {
+                Kind::Run => "torques.csv or checkpoint/",
+                Kind::Interference => "members/",
+                Kind::Scan => crate::interference::scan::PLAN,
+            }
+        ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn folder(tag: &str, files: &[&str], dirs: &[&str]) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("lindblad-folder-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        for f in files {
+            std::fs::write(d.join(f), "").unwrap();
+        }
+        for s in dirs {
+            std::fs::create_dir_all(d.join(s)).unwrap();
+        }
+        d
+    }
+
+    #[test]
+    fn each_command_s_folder_is_told_apart() {
+        let run = folder("run", &["config.toml", "torques.csv"], &["checkpoint"]);
+        let int = folder(
+            "int",
+            &["config.toml", "torques.csv"],
+            &["members", "checkpoint"],
+        );
+        let scan = folder(
+            "scan",
+            &["config.toml", "scan.json"],
+            &["batches/000/members"],
+        );
+        let other = folder("other", &["notes.txt"], &["checkpoint"]);
+        assert_eq!(kind(&run), Some(Kind::Run));
+        assert_eq!(kind(&int), Some(Kind::Interference));
+        assert_eq!(kind(&scan), Some(Kind::Scan));
+        assert_eq!(kind(&scan.join("batches/000")), None);
+        assert_eq!(kind(&other), None);
+        assert!(expect(&run, Kind::Run, "--resume").is_ok());
+        let e = expect(&run, Kind::Interference, "--resume").unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        let m = e.to_string();
+        assert!(
+            m.contains("holds a lindblad `run`, not a lindblad `interference`"),
+            "{m}"
+        );
+        assert!(m.contains("lindblad run --resume --out"), "{m}");
+        let m = expect(&int, Kind::Scan, "--collect")
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("`interference`, not a lindblad `scan`"), "{m}");
+        let m = expect(&other, Kind::Run, "--resume")
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("holds no lindblad run"), "{m}");
+        for d in [run, int, scan, other] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
