@@ -4,7 +4,7 @@
 // the structs Grid, Step, Object and each kernel's bindings by name.
 //
 // Layout: every field is a plane of B members × nr rows × nphi columns, cell
-// `(b*nr + j)*nphi + i` (PHYSICS.md); the fields a kernel reads together are packed
+// `(b*nr + j)*nphi + i` (docs/physics.md); the fields a kernel reads together are packed
 // into one vec4 per cell, because a software adapter pays per load instruction
 // (lavapipe walks the lanes one by one for every non-uniform load, whatever its
 // width: a vec4 costs under twice a scalar). A thread owns a run of `seg_len` cells of
@@ -35,7 +35,7 @@ fn grid_dphi() -> real {
     return geom[P_MISC * grid.nr + M_DPHI];
 }
 
-// The radial boundaries (PHYSICS.md), for every kernel: reflecting walls at r_min and
+// The radial boundaries (docs/physics.md), for every kernel: reflecting walls at r_min and
 // r_max, so v_r = 0 on the inner face of row 0 and on every face at or beyond the
 // grid's edges (`vr_face_open`); outside the grid, ghost rows that hold Σ at the
 // host's ratio to the edge row (`ghost_ratios`: the initial power law, or a copy) and

@@ -349,7 +349,7 @@ fn artificial(rs: RowS, a: Around) -> vec2<real> {
 // each body where it is at the step's start, plus the indirect term μ (r·r_p)/|r_p|³.
 // On the way, each body's potential here is kept for the next cell and the row above
 // (`phi_here`, `phi_left`), and the cell's pull on every body (torque and power per
-// unit body mass, with the gas's own softening, PHYSICS.md) joins the run's sums.
+// unit body mass, with the gas's own softening, docs/physics.md) joins the run's sums.
 fn planets(st: ptr<function, RowState>, rs: RowS, phim: array<real, NOBJ>, objs: array<Object, NOBJ>,
            ang: vec4<real>, s: real) -> vec2<real> {
     let tc = ang.xy;

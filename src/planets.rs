@@ -3,7 +3,7 @@
 //! The paper holds every orbit fixed (no disc or mutual forces), so a body's position
 //! at any time follows from its elements: mean longitude λ = λ0 + n t, mean anomaly
 //! M = λ − ϖ, Kepler's equation M = E − e sin E (Newton, to round-off), then the
-//! ellipse rotated by ϖ. n = sqrt(G M (1 + μ) / a³) (PHYSICS.md). A passive particle
+//! ellipse rotated by ϖ. n = sqrt(G M (1 + μ) / a³) (docs/physics.md). A passive particle
 //! shadowing a planet copies its elements and n exactly.
 
 use crate::config::Config;

@@ -1,7 +1,7 @@
 //! lindblad's configuration in FARGO3D's parameter names, both ways.
 //!
 //! lindblad implements FARGO3D's `fargo` setup (2D cylindrical, locally isothermal,
-//! Stockholm damping, planets on fixed orbits; PHYSICS.md), so a FARGO3D parameter
+//! Stockholm damping, planets on fixed orbits; docs/physics.md), so a FARGO3D parameter
 //! file of that kind maps onto one configuration. Every parameter is either mapped,
 //! harmless to lindblad (display and output controls, 3D-only or other-setup values
 //! that the fargo setup never reads), or accepted only at the value lindblad

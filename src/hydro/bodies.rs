@@ -46,7 +46,7 @@ pub fn to_grid_frame(s: State, omega_f: f64, t: f64) -> State {
 pub fn body_at(o: &Orbit, disc: &Disc, omega_f: f64, t: f64) -> BodyStep {
     let s = to_grid_frame(o.state(t), omega_f, t);
     let r = s.pos.length();
-    // ε = softening · h(r_p) · r_p at the body's current distance (PHYSICS.md).
+    // ε = softening · h(r_p) · r_p at the body's current distance (docs/physics.md).
     let eps = o.softening * disc.aspect(r) * r;
     BodyStep {
         pos: s.pos,

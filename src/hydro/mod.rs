@@ -1,7 +1,7 @@
 //! The hydro engine: B members on one polar grid, advanced by two WGSL kernels
 //! per step on one shared clock.
 //!
-//! Design (FARGO3D-class, Benítez-Llambay & Masset 2016; PHYSICS.md):
+//! Design (FARGO3D-class, Benítez-Llambay & Masset 2016; docs/physics.md):
 //! - State between steps is cell-centred and conservative: Σ and four momenta
 //!   (`cons`, packed as one vec4 per cell plus Σδℓ⁺). Each step runs `source` (face
 //!   velocities from the momenta, all forces, viscosity, artificial viscosity,

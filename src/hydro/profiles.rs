@@ -1,5 +1,5 @@
 //! Radial profiles the kernels read instead of evaluating transcendentals: the
-//! initial disc (PHYSICS.md), the background terms of the residual formulation, the
+//! initial disc (docs/physics.md), the background terms of the residual formulation, the
 //! damping rates (de Val-Borro et al. 2006 with FARGO3D's defaults) and the angle
 //! tables. Computed once per member in f64; the kernels get the plane and slot numbers
 //! from `PLANES` and `MISC`.

@@ -5,7 +5,7 @@
 //! off by [`Terms`] as the kernels' are, so that a test comparing one GPU step with
 //! this one names the term that differs.
 //!
-//! Layout (PHYSICS.md): one member, cell `j*nphi + i`; Σ at cell centres, v_r on the
+//! Layout (docs/physics.md): one member, cell `j*nphi + i`; Σ at cell centres, v_r on the
 //! inner radial face of its cell, δv = v_φ − v_φ0(r_j) on the left azimuthal face; the
 //! state between steps is conservative, five planes Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻, Σδℓ⁺ (the
 //! momenta at a cell's two faces, δℓ = r δv), as FARGO3D's.

@@ -8,7 +8,7 @@ use super::{Ensemble, Member};
 use crate::config::Precision;
 
 impl Ensemble {
-    /// The initial disc (PHYSICS.md): Σ0 r^-s, v_r = 0, v_φ = v_φ0 (δv = 0), t = 0.
+    /// The initial disc (docs/physics.md): Σ0 r^-s, v_r = 0, v_φ = v_φ0 (δv = 0), t = 0.
     pub fn reset_to_initial(&mut self) {
         let g = &self.radii;
         let n = self.plane();

@@ -1,7 +1,7 @@
 //! The timestep, decided on the host without waiting for the GPU.
 //!
 //! dt of sample interval k = min over members of
-//!   - the shear limit CFL·Δφ/|Ω0(r_j) − Ω0(r_j+1)| (known in advance, PHYSICS.md),
+//!   - the shear limit CFL·Δφ/|Ω0(r_j) − Ω0(r_j+1)| (known in advance, docs/physics.md),
 //!   - the cell-wise CFL limit of FARGO3D (sound speed, residual velocities, artificial
 //!     and physical viscosity in quadrature) as measured by the `source` kernel during
 //!     interval k − 2 (read back one interval late; before any measurement: the same

@@ -4,7 +4,7 @@
 //! one partial per (member, body, row, chunk); here the chunks of a row and then the
 //! rows are added in f64, in index order, so the result has the same bits for the
 //! same input. `cpu_reference` is the same sum straight from the definition
-//! (PHYSICS.md: τ = x_p F_y − y_p F_x, F the softened pull of every cell, per unit
+//! (docs/physics.md: τ = x_p F_y − y_p F_x, F the softened pull of every cell, per unit
 //! body mass), used by the tests to check the GPU reduction.
 
 use super::profiles::Radii;

@@ -51,7 +51,7 @@ pub struct Roles {
     /// The nearest first-order m:(m−1) commensurability (m ≥ 2).
     pub m: u32,
     pub near_resonance: bool,
-    /// Q = m λ_A − (m−1) λ_B − ϖ_B at t = 0 (PHYSICS.md), wrapped to (−π, π].
+    /// Q = m λ_A − (m−1) λ_B − ϖ_B at t = 0 (docs/physics.md), wrapped to (−π, π].
     pub q: f64,
     /// A's inner Lindblad resonance for a Keplerian disc: a_A ((m−1)/m)^{2/3}.
     pub ilr_a: f64,
@@ -157,7 +157,7 @@ pub fn single_outer(cfg: &Config, r: &Roles) -> Result<Config> {
     checked(c)
 }
 
-/// The pair rotated to resonant angle Q (PHYSICS.md): A unchanged, λ0_B = ϖ_B =
+/// The pair rotated to resonant angle Q (docs/physics.md): A unchanged, λ0_B = ϖ_B =
 /// (m λ0_A − Q)/m, which is the convention's ϖ_B = −Q/m for the paper's λ0_A = 0 and
 /// gives Q = m λ_A − (m−1) λ_B − ϖ_B = Q exactly at t = 0 for any λ0_A.
 pub fn at_q(cfg: &Config, r: &Roles, q: f64) -> Result<Config> {

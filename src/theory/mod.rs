@@ -68,7 +68,7 @@ pub struct Body {
 }
 
 impl Body {
-    /// Mean motion n = √(G M (1 + μ)/a³) (PHYSICS.md).
+    /// Mean motion n = √(G M (1 + μ)/a³) (docs/physics.md).
     pub fn n(&self) -> f64 {
         ((1.0 + self.mu) / self.a.powi(3)).sqrt()
     }
