@@ -1,12 +1,11 @@
 //! The configuration layer: presets, overrides, shorthands, validation, round trip.
+mod common;
+
+use common::preset;
 use lindblad::config::{
     apply_override, apply_shorthands, preset_names, preset_text, Config, ConfigArgs, Precision,
     Shorthands, Viscosity,
 };
-
-fn preset(name: &str) -> Config {
-    Config::from_toml_str(preset_text(name).unwrap(), name).unwrap()
-}
 
 fn args(preset: &str, set: &[&str]) -> ConfigArgs {
     ConfigArgs {

@@ -2,26 +2,21 @@
 //! is in the README's command table, every relative link (and its #anchor) in
 //! README.md and docs/*.md resolves, and every docs/*.md a source file or help
 //! text names exists.
+mod common;
+
+use common::{lindblad, ok, text};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 fn help(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_lindblad"))
-        .args(args)
-        .output()
-        .expect("the lindblad binary runs");
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success() && text.contains("Usage:"),
-        "lindblad {args:?}: exit {:?}\n{text}{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    text
+    let out = lindblad(args);
+    ok(&out);
+    let help = text(&out.stdout);
+    assert!(help.contains("Usage:"), "lindblad {args:?}:\n{help}");
+    help
 }
 
 /// The subcommands `lindblad --help` lists.
@@ -206,4 +201,30 @@ fn no_absolute_developer_paths_in_presets_sources_or_docs() {
             assert!(!text.contains(bad), "{} contains `{bad}`", f.display());
         }
     }
+}
+
+/// docs/validation.md quotes every number the tests compare with
+/// (`tests/common/measured.rs`: FARGO3D's torques and lindblad's recorded ones), written
+/// as the tests record it, so a number re-measured in one place cannot stay stale in
+/// the manual.
+#[test]
+fn validation_md_quotes_every_recorded_number() {
+    use common::measured::{quoted, FARGO3D, LINDBLAD};
+    let doc = std::fs::read_to_string(root().join("docs/validation.md")).unwrap();
+    let mut missing = Vec::new();
+    for (name, v) in FARGO3D
+        .all()
+        .iter()
+        .map(|v| ("FARGO3D", *v))
+        .chain(LINDBLAD.iter().copied())
+    {
+        if !doc.contains(&quoted(v)) {
+            missing.push(format!("{name}: {}", quoted(v)));
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "docs/validation.md does not quote these recorded numbers:\n{}",
+        missing.join("\n")
+    );
 }

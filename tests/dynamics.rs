@@ -3,40 +3,25 @@
 //! the equations disagree with the paper's words, the assertion is on what the
 //! equations give and the comment quotes both (see docs/dynamics.md).
 
+mod common;
+
+use common::{bin, fresh_dir, json, num, ok};
 use serde_json::Value;
-use std::path::PathBuf;
-use std::process::Command;
-
-fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_lindblad")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lindblad-dyn-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
 
 fn evolve(preset: &str, sets: &[&str]) -> Value {
-    let out = tmp(preset);
-    let mut c = Command::new(bin());
+    let out = fresh_dir(preset);
+    let mut c = bin();
     c.args(["evolve", "--preset", preset, "--no-plots", "--out"])
         .arg(&out);
     for s in sets {
         c.args(["--set", s]);
     }
     let o = c.output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    ok(&o);
+    let s = json(&out.join("summary.json"));
     assert!(out.join("timeseries.csv").exists());
     let _ = std::fs::remove_dir_all(&out);
     s
-}
-
-fn f(s: &Value, k: &str) -> f64 {
-    s[k].as_f64()
-        .unwrap_or_else(|| panic!("{k} missing in {s}"))
 }
 
 /// Fig. array2, τ_e = τ_n/200. Paper: fixed point, e ≈ 0.03, period ratio offset
@@ -48,11 +33,15 @@ fn f(s: &Value, k: &str) -> f64 {
 fn array2_200_fixed_point() {
     let s = evolve("fig-array2-200", &[]);
     assert_eq!(s["state"], "fixed-point");
-    assert!((f(&s, "e_mean") - 0.028868).abs() < 2e-4, "{}", s["e_mean"]);
-    assert!((f(&s, "period_ratio_mean") - 2.00518).abs() < 2e-4);
-    assert!((f(&s, "period_ratio_offset") - 0.005).abs() < 5e-4);
+    assert!(
+        (num(&s, "e_mean") - 0.028868).abs() < 2e-4,
+        "{}",
+        s["e_mean"]
+    );
+    assert!((num(&s, "period_ratio_mean") - 2.00518).abs() < 2e-4);
+    assert!((num(&s, "period_ratio_offset") - 0.005).abs() < 5e-4);
     let fp = &s["predictions"]["fixed_point"];
-    assert!((fp["e"].as_f64().unwrap() - f(&s, "e_final")).abs() < 1e-5);
+    assert!((fp["e"].as_f64().unwrap() - num(&s, "e_final")).abs() < 1e-5);
 }
 
 /// Fig. array2, τ_e = τ_n/50. Paper: leaves the resonance within ∼τ_e and the
@@ -62,8 +51,8 @@ fn array2_200_fixed_point() {
 fn array2_50_escapes() {
     let s = evolve("fig-array2-50", &[]);
     assert_eq!(s["state"], "escaped");
-    assert!(f(&s, "period_ratio_final") < 1.9);
-    assert!(f(&s, "period_ratio_drift") < -0.01);
+    assert!(num(&s, "period_ratio_final") < 1.9);
+    assert!(num(&s, "period_ratio_drift") < -0.01);
 }
 
 /// Fig. array2, τ_e = τ_n/100. Paper: finite-amplitude libration, e and the
@@ -75,9 +64,9 @@ fn array2_50_escapes() {
 fn array2_100_finite_amplitude_cycle() {
     let s = evolve("fig-array2-100", &[]);
     assert_eq!(s["state"], "circulation");
-    assert!(f(&s, "period_ratio_drift").abs() < 2e-3);
-    assert!(f(&s, "e_max") - f(&s, "e_min") > f(&s, "e_mean"));
-    assert!((f(&s, "period_ratio_mean") - 2.0044).abs() < 1e-3);
+    assert!(num(&s, "period_ratio_drift").abs() < 2e-3);
+    assert!(num(&s, "e_max") - num(&s, "e_min") > num(&s, "e_mean"));
+    assert!((num(&s, "period_ratio_mean") - 2.0044).abs() < 1e-3);
 }
 
 /// Fig. pr1 (no τ0): paper ≈ 0.3% relative offset. Equations: 0.22%; the
@@ -87,10 +76,10 @@ fn array2_100_finite_amplitude_cycle() {
 #[test]
 fn pr1_small_offset() {
     let s = evolve("fig-pr1", &[]);
-    let x = f(&s, "period_ratio_offset_relative");
+    let x = num(&s, "period_ratio_offset_relative");
     assert!((x - 0.0022).abs() < 3e-4, "{x}");
     assert!(x < 0.005);
-    assert!(f(&s, "period_ratio_drift").abs() < 1e-3);
+    assert!(num(&s, "period_ratio_drift").abs() < 1e-3);
 }
 
 /// Fig. pr2, τ0 = −τ_nA/30: paper ≈ 1.5% relative offset (e_B ∼ 0.03).
@@ -100,15 +89,15 @@ fn pr1_small_offset() {
 #[test]
 fn pr2_offsets() {
     let s = evolve("fig-pr2-30", &[]);
-    let x = f(&s, "period_ratio_offset_relative");
+    let x = num(&s, "period_ratio_offset_relative");
     assert!((x - 0.015).abs() < 1e-3, "{x}");
-    assert!((f(&s, "e_mean") - 0.03).abs() < 0.005);
+    assert!((num(&s, "e_mean") - 0.03).abs() < 0.005);
     let pred = s["predictions"]["sec5_offset_formula"]["period_ratio_offset_relative"]
         .as_f64()
         .unwrap();
     assert!((pred / x - 1.0).abs() < 0.15, "formula {pred} vs run {x}");
     let s20 = evolve("fig-pr2-20", &[]);
-    let x20 = f(&s20, "period_ratio_offset_relative");
+    let x20 = num(&s20, "period_ratio_offset_relative");
     assert!(x20 < x && x20 > 0.005, "{x20}");
 }
 
@@ -117,8 +106,8 @@ fn pr2_offsets() {
 /// boundary by ±5 must land on the right side; τ0 = +τ_n/10 locks everything.
 #[test]
 fn array4_boundaries_via_map() {
-    let out = tmp("map");
-    let o = Command::new(bin())
+    let out = fresh_dir("map");
+    let o = bin()
         .args([
             "evolve-map",
             "--preset",
@@ -132,9 +121,8 @@ fn array4_boundaries_via_map() {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let m: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("map.json")).unwrap()).unwrap();
+    ok(&o);
+    let m = json(&out.join("map.json"));
     let t = m["table"].as_array().unwrap();
     let states: Vec<&str> = t.iter().map(|r| r["state"].as_str().unwrap()).collect();
     assert_eq!(states[0], "escaped");
@@ -153,9 +141,9 @@ fn array4_boundaries_via_map() {
 /// 2 cores; we demand 30 s to leave room for a loaded machine.
 #[test]
 fn evolve_map_100_points_is_fast() {
-    let out = tmp("map100");
+    let out = fresh_dir("map100");
     let t = std::time::Instant::now();
-    let o = Command::new(bin())
+    let o = bin()
         .args([
             "evolve-map",
             "--preset",
@@ -167,7 +155,7 @@ fn evolve_map_100_points_is_fast() {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    ok(&o);
     let wall = t.elapsed().as_secs_f64();
     assert!(wall < 30.0, "{wall} s");
     let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
@@ -204,13 +192,8 @@ fn bad_input_exit_2_nothing_written() {
             "tau_n_over_tau_e=-5,10",
         ],
     ] {
-        let out = tmp("bad");
-        let o = Command::new(bin())
-            .args(&args)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .unwrap();
+        let out = fresh_dir("bad");
+        let o = bin().args(&args).arg("--out").arg(&out).output().unwrap();
         assert_eq!(
             o.status.code(),
             Some(2),
@@ -224,8 +207,8 @@ fn bad_input_exit_2_nothing_written() {
 /// `evolve` writes the CSV columns, the plots and the summary keys the issue lists.
 #[test]
 fn evolve_writes_everything() {
-    let out = tmp("full");
-    let o = Command::new(bin())
+    let out = fresh_dir("full");
+    let o = bin()
         .args([
             "evolve",
             "--model",
@@ -237,7 +220,7 @@ fn evolve_writes_everything() {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    ok(&o);
     for f in [
         "timeseries.csv",
         "summary.json",
@@ -250,8 +233,7 @@ fn evolve_writes_everything() {
     }
     let head = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     assert!(head.starts_with("t,n_a,n_b,e_a,e_b,phi_a,phi_b,varpi_a,varpi_b,period_ratio"));
-    let s: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = json(&out.join("summary.json"));
     for k in [
         "e_final",
         "e_mean",
@@ -264,5 +246,37 @@ fn evolve_writes_everything() {
     ] {
         assert!(!s[k].is_null(), "{k}");
     }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `figures --only P` writes preset P's evolution (series, summary, plots) into its own
+/// folder; an unknown preset exits 2 naming the allowed ones and writes nothing.
+#[test]
+fn figures_writes_each_preset_and_refuses_an_unknown_one() {
+    let out = fresh_dir("figures");
+    let o = bin()
+        .args(["figures", "--only", "fig-array2-200", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    ok(&o);
+    let d = out.join("fig-array2-200");
+    for f in [
+        "summary.json",
+        "timeseries.csv",
+        "e.png",
+        "period_ratio.png",
+    ] {
+        assert!(d.join(f).is_file(), "no {f} in {}", d.display());
+    }
+    assert_eq!(json(&d.join("summary.json"))["state"], "fixed-point");
+    let bad = fresh_dir("figures-bad");
+    let o = bin()
+        .args(["figures", "--only", "fig-nope", "--out"])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    common::input_error(&o, &["--only", "fig-nope", "fig-array2-200"]);
+    assert!(!bad.exists());
     let _ = std::fs::remove_dir_all(&out);
 }

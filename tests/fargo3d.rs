@@ -5,50 +5,17 @@
 //! NX+1 edges, `domain_y.dat` with NY+1 edges and 3 ghost edges each side — here in
 //! Rust, independently of the exporter's code, and compared with lindblad's own
 //! snapshot.
+mod common;
+
+use common::{fresh_dir, gpu_lock, input_error, lindblad, ok, s};
 use lindblad::config::Config;
 use lindblad::output::npy::read_npy_f32;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::Mutex;
 
-static LOCK: Mutex<()> = Mutex::new(());
-
-fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
-    LOCK.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn lindblad(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lindblad"))
-        .args(args)
-        .output()
-        .expect("the lindblad binary runs")
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstderr:\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn refused(out: &Output) -> String {
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
-    err
-}
-
-fn fresh(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lindblad-fargo3d-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    let _ = std::fs::remove_file(&d);
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+/// Refused as bad input (exit 2, no panic); the message.
+fn refused(out: &std::process::Output) -> String {
+    input_error(out, &[])
 }
 
 /// variables.par as FARGO3D's utils/python reader takes it: `name, value = line.split()`.
@@ -104,8 +71,8 @@ fn tiny_run(dir: &Path, extra: &[&str]) {
 #[test]
 fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
     let _g = gpu_lock();
-    let run = fresh("run");
-    let out = fresh("export");
+    let run = fresh_dir("run");
+    let out = fresh_dir("export");
     tiny_run(&run, &[]);
     ok(&lindblad(&[
         "export",
@@ -269,7 +236,7 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
     assert_eq!(Config::from_file(&out.join("lindblad.toml")).unwrap(), cfg);
 
     // Bad input: not a run, a non-empty --out. Exit 2, nothing written.
-    let other = fresh("not-a-run");
+    let other = fresh_dir("not-a-run");
     std::fs::create_dir_all(&other).unwrap();
     let e = refused(&lindblad(&[
         "export",
@@ -277,10 +244,10 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
         "--format",
         "fargo3d",
         "--out",
-        s(&fresh("x1")),
+        s(&fresh_dir("x1")),
     ]));
     assert!(e.contains("no lindblad run"), "{e}");
-    assert!(!fresh("x1").exists());
+    assert!(!fresh_dir("x1").exists());
     let e = refused(&lindblad(&[
         "export",
         s(&run),
@@ -332,7 +299,7 @@ const JUPITER_CFG: &str = "#####################################################
 Jupiter\t\t1.0\t\t0.001\t 0.0\t  \tNO\t\tNO\n";
 
 fn write_setup(tag: &str, par: &str, cfg: &str) -> (PathBuf, PathBuf) {
-    let d = fresh(tag);
+    let d = fresh_dir(tag);
     std::fs::create_dir_all(d.join("planets")).unwrap();
     std::fs::write(d.join("fargo.par"), par).unwrap();
     std::fs::write(d.join("planets/jupiter.cfg"), cfg).unwrap();
@@ -471,7 +438,7 @@ fn import_lists_every_unsupported_parameter_and_writes_nothing() {
 #[test]
 fn an_interference_member_exports_like_a_run() {
     let _g = gpu_lock();
-    let dir = fresh("interference");
+    let dir = fresh_dir("interference");
     ok(&lindblad(&[
         "interference",
         "--preset",
@@ -490,13 +457,13 @@ fn an_interference_member_exports_like_a_run() {
         "--format",
         "fargo3d",
         "--out",
-        s(&fresh("xi")),
+        s(&fresh_dir("xi")),
     ]));
     assert!(
         e.contains("interference") && e.contains("members/pair"),
         "{e}"
     );
-    let out = fresh("member-export");
+    let out = fresh_dir("member-export");
     let member = dir.join("members/A_alone");
     ok(&lindblad(&[
         "export",

@@ -6,32 +6,20 @@
 //! or time). Every measured number is printed: `cargo test --release --test
 //! hydro_physics -- --nocapture` shows them.
 //!
-//! The adapter: tests share one `Gpu::shared()` and take `GPU_LOCK`, so that test
+//! The adapter: tests share one `Gpu::shared()` and take `common::gpu_lock`, so that test
 //! threads never fight over the (software) adapter. No GPU test skips: without an
 //! adapter it fails with the adapter's message. Grids and durations are small because
 //! lavapipe on 2 CPU cores updates ~3e6 cells per second.
 
-use lindblad::config::{preset_text, Boundary, Config, Planet, Precision, ORBIT};
-use lindblad::gpu::Gpu;
+mod common;
+
+use common::measured::{self, FARGO3D};
+use common::{gpu, gpu_lock, preset, rel};
+use lindblad::config::{Boundary, Config, Planet, Precision, ORBIT};
 use lindblad::hydro::profiles::{Disc, Radii};
 use lindblad::hydro::{torque, Ensemble, IntervalReport};
 use std::f64::consts::{PI, TAU};
-use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
-
-static GPU_LOCK: Mutex<()> = Mutex::new(());
-
-fn gpu_lock() -> MutexGuard<'static, ()> {
-    GPU_LOCK.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn gpu() -> Arc<Gpu> {
-    Gpu::shared().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
-}
-
-fn preset(name: &str) -> Config {
-    Config::from_toml_str(preset_text(name).unwrap(), name).unwrap_or_else(|e| panic!("{e}"))
-}
 
 /// The paper's disc (schema defaults) on a small grid, no planet.
 fn paper_disc(nr: u32, nphi: u32) -> Config {
@@ -106,10 +94,6 @@ fn free_rows(c: &Config, g: &Radii, margin: usize) -> std::ops::Range<usize> {
         + 1
         - margin;
     j0..j1
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
 }
 
 // ---------------------------------------------------------------------------------
@@ -779,24 +763,20 @@ fn paardekooper2010_linear_torque(alpha: f64, beta: f64, b: f64) -> f64 {
         + (0.7 * (1.5 - alpha) - 1.4 * beta) * s.powf(1.26)
 }
 
-/// The `circular-planet` preset (FARGO3D reference case, 192×320, grid rotating at
-/// Ω_f = 1 as FARGO3D's frame) for a few orbits (25 would take ~6 min here). The
-/// reference file's torque settles within its first window ([5, 15]: −2.519e-7,
-/// [15, 25]: −2.496e-7); here the mean over the last 2 of `HP_ORBITS` (default 4)
-/// orbits is compared with −2.5e-7 at the issue's 10%.
-/// Measured (per-orbit means, `lindblad run --preset circular-planet --orbits 12`):
-/// −2.22, −2.19, −2.36, −2.46, −2.48, −2.47, −2.46, −2.45, −2.44, −2.42, −2.43, −2.42
-/// (e-7): settled from orbit 4 on to ±1.5%; the 4-orbit test sees −2.41e-7 (3.6% from
-/// FARGO3D), the [5, 12] mean is −2.45e-7 (2.7%). With a grid at rest (Ω_f = 0) the
-/// torque settles at −3.00e-7 instead: van Leer's diffusion in the corotation region
-/// grows with the fractional shift there, which is zero when the grid corotates with
-/// the planet, so Ω_f matters numerically at this resolution (x_s ≈ 0.014 < Δr = 0.02).
-/// Linear theory: PBCK10 for α = 0.5, β = 1 (flat h: T ∝ r^-1), b = 0.6 gives
-/// Γ/Γ0 = −1.88, i.e. −2.26e-7 per unit planet mass; FARGO3D itself is 11% away from
-/// it. Tolerance 20%: the fit's own accuracy (~5–10% against linear calculations), the
-/// unresolved horseshoe region (the corotation part, 22% of the total, is poorly
-/// captured at this resolution) and the short time.
+/// Validation tier: the `circular-planet` preset (FARGO3D's reference case, 192×320,
+/// the grid corotating with P) for `HP_ORBITS` (default 4) orbits, the mean over the
+/// last 2 against FARGO3D's settled torque (−2.496e-7 over orbits [15, 25]) within 10%
+/// and against the linear torque of PBCK10 within 20%. Four orbits suffice: the
+/// per-orbit torque (`lindblad run --preset circular-planet --orbits 12`: −2.22,
+/// −2.19, −2.36, −2.46, −2.48, −2.47, −2.46, −2.45, −2.44, −2.42, −2.43, −2.42 e-7)
+/// is within 3% of its settled value from orbit 3 on, and the 25 orbits of the
+/// reference run would take six minutes here. Linear theory: PBCK10 for α = 0.5,
+/// β = 1 (flat h: T ∝ r^-1), b = 0.6 gives Γ/Γ0 = −1.88, i.e. −2.26e-7 per unit planet
+/// mass; FARGO3D itself is 10% from it. Tolerance 20%: the fit's own accuracy (~5–10%
+/// against linear calculations), the horseshoe region this grid does not resolve (the
+/// corotation part, 22% of the total) and the short time.
 #[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
 fn planet_torque_matches_fargo3d_and_linear_theory() {
     let _g = gpu_lock();
     let t0 = Instant::now();
@@ -817,7 +797,14 @@ fn planet_torque_matches_fargo3d_and_linear_theory() {
     let last = &reps[reps.len() - 2 * spo..];
     let mean = last.iter().map(|r| r.bodies[0][0].torque_dt).sum::<f64>()
         / last.iter().map(|r| r.t_end - r.t_start).sum::<f64>();
-    let fargo = -2.5e-7;
+    let fargo = FARGO3D.p_circular_settled;
+    measured::check(
+        &format!(
+            "P circular-planet 192x320, orbits [{}, {orbits}]",
+            orbits - 2.0
+        ),
+        mean,
+    );
     let disc = &e.members[0].disc;
     let (q, h, a) = (c.planets[0].mass, disc.aspect(1.0), 1.0f64);
     let gamma0 = (q / h).powi(2) * disc.sigma(a) * a.powi(4) * Disc::omega_k(a).powi(2) / q;
@@ -828,7 +815,7 @@ fn planet_torque_matches_fargo3d_and_linear_theory() {
     ) * gamma0;
     println!(
         "planet torque 192x320, {orbits} orbits, {} steps ({:.0} per orbit), {wall:.0} s: mean over \
-         the last 2 orbits = {mean:.4e} = {:.3} Γ0; FARGO3D −2.5e-7: ratio {:.3} (tol ±10%); \
+         the last 2 orbits = {mean:.4e} = {:.3} Γ0; FARGO3D {fargo:.4e}: ratio {:.3} (tol ±10%); \
          PBCK10 linear {lin:.4e} ({:.3} Γ0): ratio {:.3} (tol ±20%)",
         e.steps,
         e.steps as f64 / orbits,

@@ -1,53 +1,16 @@
-//! `lindblad interference` and `lindblad scan` (issue 3): the paper's Sec. 3 checks
-//! at affordable resolution on the software adapter.
+//! `lindblad interference` and `lindblad scan`: the paper's Sec. 3 checks at
+//! affordable resolution on the software adapter.
 //!
-//! GPU tests take `LOCK` (one at a time on the shared adapter) and never skip:
-//! without an adapter they fail with its message.
+//! GPU tests take `common::gpu_lock` (one at a time on the shared adapter) and never
+//! skip: without an adapter they fail with its message.
+mod common;
+
+use common::{fresh_dir, gpu_lock, lindblad, num, ok, summary};
 use lindblad::config::{ConfigArgs, ORBIT};
-use lindblad::gpu::Gpu;
 use lindblad::interference::cli::{interference_members, A_ALONE, B_ALONE, DISC_ALONE, PAIR};
 use lindblad::interference::{at_q, project_n1, q_points, roles, run_ensemble};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::Mutex;
-
-static LOCK: Mutex<()> = Mutex::new(());
-
-fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
-    LOCK.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn lindblad(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lindblad"))
-        .args(args)
-        .output()
-        .expect("the lindblad binary runs")
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstderr:\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn fresh_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lindblad-interf-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn summary(dir: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
-}
-
-fn num(v: &Value, k: &str) -> f64 {
-    v[k].as_f64()
-        .unwrap_or_else(|| panic!("summary has no number `{k}`"))
-}
+use std::path::PathBuf;
 
 /// The 2:1 pair at 96×160 (the `-small` presets' grid) for one orbit, averaged over
 /// its second half: the quick case the output and linearity checks share. At 32×64,
@@ -269,7 +232,7 @@ fn an_ensemble_gives_the_same_numbers_as_its_members_run_one_by_one() {
     a.set.push("numerics.fixed_dt=0.004".into());
     let cfg = a.resolve().unwrap();
     let (_, members) = interference_members(&cfg).unwrap();
-    let gpu = Gpu::shared().unwrap();
+    let gpu = common::gpu();
     let together = run_ensemble(gpu.clone(), members.clone(), &mut |_, _| {}).unwrap();
     for (b, m) in members.iter().enumerate() {
         let alone = run_ensemble(gpu.clone(), vec![m.clone()], &mut |_, _| {}).unwrap();

@@ -5,39 +5,27 @@
 //! The CLI cases name `--adapter software` (lavapipe, whose largest storage binding is
 //! 128 MiB): each grid below fits one member there and not the ensemble, or not even
 //! one member.
-use lindblad::gpu::Gpu;
+mod common;
+
+use common::{bin, fresh_dir, gpu_lock, input_error};
 use lindblad::hydro::limits::Scope;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
-use std::sync::Mutex;
 
-static LOCK: Mutex<()> = Mutex::new(());
-
+/// `lindblad ARGS --adapter software`, one at a time.
 fn lindblad(args: &[&str]) -> Output {
-    let _g = LOCK.lock().unwrap_or_else(|p| p.into_inner());
-    std::process::Command::new(env!("CARGO_BIN_EXE_lindblad"))
+    let _g = gpu_lock();
+    bin()
         .args(args)
         .args(["--adapter", "software"])
         .output()
         .expect("the lindblad binary runs")
 }
 
-fn fresh_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lindblad-limits-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
 /// Exit code 2, no folder, and the message's parts.
 fn refused(args: &[&str], out: &Path, parts: &[&str]) {
-    let o = lindblad(args);
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(2), "stderr:\n{err}");
-    assert!(!err.contains("panicked"), "{err}");
+    let err = input_error(&lindblad(args), parts);
     assert!(!out.exists(), "{} was created:\n{err}", out.display());
-    for p in parts {
-        assert!(err.contains(p), "no `{p}` in:\n{err}");
-    }
 }
 
 #[test]
@@ -159,8 +147,8 @@ fn bench_refuses_members_past_the_binding_and_says_how_many_fit() {
 
 #[test]
 fn a_buffer_the_device_refuses_is_an_error_not_a_panic() {
-    let _g = LOCK.lock().unwrap_or_else(|p| p.into_inner());
-    let gpu = Gpu::shared().expect("an adapter");
+    let _g = gpu_lock();
+    let gpu = common::gpu();
     let too_big = gpu.device.limits().max_buffer_size + 16;
     let make = || {
         gpu.device.create_buffer(&wgpu::BufferDescriptor {

@@ -1,71 +1,15 @@
 //! Long commands that survive being stopped or killed: `interference --resume`,
 //! `scan --resume`, `scan --task`/`--collect`, checkpoint checksums, provenance.
 //!
-//! GPU tests take `LOCK` (one process on the software adapter at a time) and never
-//! skip: without an adapter they fail with its message.
+//! GPU tests take `common::gpu_lock` (one process on the software adapter at a time)
+//! and never skip: without an adapter they fail with its message.
+mod common;
+
+use common::{bin, fresh_dir, gpu_lock, input_error, json, lindblad, ok, s, summary_numbers, text};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::Mutex;
+use std::process::Output;
 use std::time::{Duration, Instant};
-
-static LOCK: Mutex<()> = Mutex::new(());
-
-fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
-    LOCK.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn lindblad(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lindblad"))
-        .args(args)
-        .output()
-        .expect("the lindblad binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status.code(),
-        text(&out.stdout),
-        text(&out.stderr)
-    );
-}
-
-/// Exit code 2 with every `words` in the message.
-fn input_error(out: &Output, words: &[&str]) {
-    let err = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "stderr:\n{err}");
-    for w in words {
-        assert!(err.contains(w), "no `{w}` in:\n{err}");
-    }
-    assert!(!err.contains("panicked"), "{err}");
-}
-
-fn fresh_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lindblad-long-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn json(p: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
-
-/// summary.json without what a resume cannot reproduce (wall-clock seconds).
-fn summary_numbers(dir: &Path) -> Value {
-    let mut v = json(&dir.join("summary.json"));
-    v.as_object_mut().unwrap().remove("wall_seconds");
-    v
-}
 
 /// Every file under `dir` (relative), but checkpoints and the records that name
 /// the folder or the invocation (provenance, a batch's command).
@@ -203,7 +147,7 @@ fn interference_resumed_in_pieces_gives_the_bytes_of_an_uninterrupted_run() {
 
 /// Start `args`, SIGKILL it once `marker` exists; true if it was still running.
 fn kill_when(args: &[&str], marker: &Path) -> bool {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_lindblad"))
+    let mut child = bin()
         .args(args)
         .stderr(std::process::Stdio::null())
         .spawn()
@@ -603,16 +547,86 @@ fn bad_scan_and_resume_flags_exit_2_and_write_nothing() {
     let mut a = vec!["scan"];
     a.extend_from_slice(SCAN);
     a.extend(["--slurm", "--out", s(&dir)]);
-    let out = Command::new(env!("CARGO_BIN_EXE_lindblad"))
-        .args(&a)
-        .env("PATH", "/nonexistent")
-        .output()
-        .unwrap();
+    let out = bin().args(&a).env("PATH", "/nonexistent").output().unwrap();
     input_error(
         &out,
         &["sbatch", "apt-get install slurm-wlm munge", "--dry-run"],
     );
     assert!(!dir.exists(), "created {}", dir.display());
+}
+
+/// Every file under `dir` with its bytes.
+fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                todo.push(p);
+            } else {
+                out.push((p.clone(), std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// `--resume`, `--task` and `--collect` act only on a folder of their own command: on
+/// a finished `run`, an `interference` or a prepared `scan` folder of another command
+/// they exit 2, say what the folder holds and the command that continues it, and leave
+/// every byte of it as it was.
+#[test]
+fn resume_task_and_collect_refuse_a_folder_of_another_command() {
+    let _g = gpu_lock();
+    let run = fresh_dir("kind-run");
+    ok(&lindblad(&[
+        "run",
+        "--preset",
+        "demo",
+        "--grid",
+        "16x32",
+        "--orbits",
+        "0.1",
+        "--quiet",
+        "--out",
+        s(&run),
+    ]));
+    let int = fresh_dir("kind-interference");
+    ok(&interference(&int, &[]));
+    let sc = fresh_dir("kind-scan");
+    ok(&scan(&sc, &["--slurm", "--dry-run"]));
+    let before: Vec<_> = [&run, &int, &sc].iter().map(|d| tree(d)).collect();
+    let held = |kind: &str, want: &str, cont: &str| {
+        vec![
+            format!("holds a lindblad `{kind}`, not a lindblad `{want}`"),
+            format!("lindblad {kind} --resume --out {cont}"),
+        ]
+    };
+    for (cmd, dir, kind) in [
+        ("interference", &run, "run"),
+        ("scan", &run, "run"),
+        ("run", &int, "interference"),
+        ("scan", &int, "interference"),
+        ("run", &sc, "scan"),
+        ("interference", &sc, "scan"),
+    ] {
+        let words = held(kind, cmd, s(dir));
+        let words: Vec<&str> = words.iter().map(String::as_str).collect();
+        input_error(&resume(cmd, dir, &[]), &words);
+    }
+    for (dir, kind) in [(&run, "run"), (&int, "interference")] {
+        let words = held(kind, "scan", s(dir));
+        let words: Vec<&str> = words.iter().map(String::as_str).collect();
+        input_error(&lindblad(&["scan", "--collect", s(dir)]), &words);
+        input_error(&lindblad(&["scan", "--task", "0", "--out", s(dir)]), &words);
+    }
+    let after: Vec<_> = [&run, &int, &sc].iter().map(|d| tree(d)).collect();
+    assert!(before == after, "a refused command changed a folder");
+    for d in [run, int, sc] {
+        std::fs::remove_dir_all(d).ok();
+    }
 }
 
 #[test]

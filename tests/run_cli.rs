@@ -1,44 +1,13 @@
 //! `lindblad run`, `bench` and `adapters` as a user calls them (the binary itself).
 //!
-//! GPU tests take `LOCK` so that only one process uses the software adapter at a
-//! time, and none of them skips: without an adapter they fail with its message.
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::Mutex;
+//! GPU tests take `common::gpu_lock`, so that only one process uses the software
+//! adapter at a time, and none of them skips: without an adapter they fail with its
+//! message.
+mod common;
 
-static LOCK: Mutex<()> = Mutex::new(());
-
-fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
-    LOCK.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_lindblad"))
-}
-
-fn lindblad(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the lindblad binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status.code(),
-        text(&out.stdout),
-        text(&out.stderr)
-    );
-}
-
-fn fresh_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lindblad-run-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use common::{bin, fresh_dir, gpu_lock, lindblad, ok, summary, text};
+use std::path::Path;
+use std::process::Output;
 
 /// A tiny run: 24×48, 0.6 orbits, an output every 0.2 orbits (3 outputs of 4 intervals).
 /// (`--preset demo` unless the extra flags name another preset.)
@@ -64,10 +33,6 @@ fn run_tiny(dir: &Path, extra: &[&str]) -> Output {
     args.push("--out");
     args.push(dir.to_str().unwrap());
     lindblad(&args)
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
 #[test]
@@ -620,36 +585,56 @@ fn headless_commands_print_no_display_server_noise() {
 }
 
 /// `--orbits N` alone on a preset whose window and cadence do not fit: the run goes
-/// ahead over the last half, with one output at the end, said in one line.
+/// ahead over the last half, with one output at the end, said in one line; under
+/// `--quiet` not even that line.
 #[test]
 fn orbits_alone_fits_the_window_and_says_so_in_one_line() {
     let _g = gpu_lock();
-    let dir = fresh_dir("orbits-alone");
-    let out = lindblad(&[
-        "run",
-        "--preset",
-        "demo",
-        "--grid",
-        "16x32",
-        "--orbits",
-        "0.2",
-        "--quiet",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    for quiet in [false, true] {
+        let dir = fresh_dir(&format!("orbits-alone-{quiet}"));
+        let mut args = vec![
+            "run", "--preset", "demo", "--grid", "16x32", "--orbits", "0.2", "--out",
+        ];
+        args.push(dir.to_str().unwrap());
+        if quiet {
+            args.push("--quiet");
+        }
+        let out = lindblad(&args);
+        ok(&out);
+        let err = text(&out.stderr);
+        let notes: Vec<&str> = err
+            .lines()
+            .filter(|l| l.starts_with("lindblad: --orbits 0.2:"))
+            .collect();
+        if quiet {
+            assert!(err.is_empty(), "--quiet, yet stderr: {err}");
+        } else {
+            assert_eq!(notes.len(), 1, "stderr: {err}");
+            assert!(
+                notes[0].contains("[0.1, 0.2]") && notes[0].contains("output_every"),
+                "{err}"
+            );
+        }
+        let s = summary(&dir);
+        assert_eq!(s["window_requested"], serde_json::json!([0.1, 0.2]));
+        assert_eq!(s["outputs"], 1);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
+
+/// `presets` lists every built-in preset, one line each with its description.
+#[test]
+fn presets_lists_every_preset_with_its_description() {
+    let out = lindblad(&["presets"]);
     ok(&out);
-    let err = text(&out.stderr);
-    let notes: Vec<&str> = err
-        .lines()
-        .filter(|l| l.starts_with("lindblad: --orbits 0.2:"))
-        .collect();
-    assert_eq!(notes.len(), 1, "stderr: {err}");
-    assert!(
-        notes[0].contains("[0.1, 0.2]") && notes[0].contains("output_every"),
-        "{err}"
-    );
-    let s = summary(&dir);
-    assert_eq!(s["window_requested"], serde_json::json!([0.1, 0.2]));
-    assert_eq!(s["outputs"], 1);
-    std::fs::remove_dir_all(&dir).ok();
+    let listing = text(&out.stdout);
+    for name in lindblad::config::preset_names() {
+        let line = listing
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .unwrap_or_else(|| panic!("no line for {name} in\n{listing}"));
+        let description = lindblad::config::preset_description(name);
+        assert!(!description.is_empty(), "{name} has no description");
+        assert!(line.ends_with(description), "{line}");
+    }
 }

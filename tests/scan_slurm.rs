@@ -1,53 +1,16 @@
 //! `lindblad scan --slurm` through a real Slurm cluster: array tasks, the dependent
 //! collect job, and the same numbers as the local scan.
 //!
-//! CI starts a single-node cluster (`.ci/slurm up`, from `.ci/run`). Elsewhere this
-//! test fails with the commands that provide one, unless LINDBLAD_SKIP_SLURM=1.
-use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+//! Validation tier (`cargo test --release -- --ignored`): it needs a cluster, which
+//! CI starts (`.ci/slurm up`, from `.ci/run`). Without one it fails with the commands
+//! that start one; it never passes without having run. Its scan is tiny (16×32, 0.2
+//! orbit): what it proves is the job array and the collect job, not the physics.
+mod common;
+
+use common::{fresh_dir, json, lindblad, no_slurm_cluster, ok, summary_numbers, text};
+use std::path::Path;
+use std::process::Command;
 use std::time::{Duration, Instant};
-
-fn lindblad(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lindblad"))
-        .args(args)
-        .output()
-        .expect("the lindblad binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status.code(),
-        text(&out.stdout),
-        text(&out.stderr)
-    );
-}
-
-fn fresh_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lindblad-slurm-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn json(p: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
-
-/// Why no cluster answers, or `None` when one does.
-fn no_cluster() -> Option<String> {
-    match Command::new("sinfo").args(["-h", "-o", "%t"]).output() {
-        Err(e) => Some(format!("no `sinfo` ({e})")),
-        Ok(o) if !o.status.success() => Some(format!("`sinfo` failed: {}", text(&o.stderr).trim())),
-        Ok(o) if text(&o.stdout).trim().is_empty() => Some("the cluster has no nodes".into()),
-        Ok(_) => None,
-    }
-}
 
 /// Until none of `jobs` is pending or running (at most `limit`).
 fn wait_for(jobs: &str, limit: Duration) -> bool {
@@ -79,26 +42,11 @@ fn logs(dir: &Path) -> String {
     s
 }
 
-/// summary.json without the wall-clock seconds.
-fn numbers(dir: &Path) -> Value {
-    let mut v = json(&dir.join("summary.json"));
-    v.as_object_mut().unwrap().remove("wall_seconds");
-    v
-}
-
 #[test]
+#[ignore = "validation tier (needs a Slurm cluster): cargo test --release -- --ignored"]
 fn a_scan_on_a_slurm_cluster_gives_the_numbers_of_the_local_scan() {
-    if let Some(why) = no_cluster() {
-        if std::env::var("LINDBLAD_SKIP_SLURM").as_deref() == Ok("1") {
-            eprintln!("LINDBLAD_SKIP_SLURM=1: not testing scans on Slurm ({why})");
-            return;
-        }
-        panic!(
-            "no Slurm cluster to test `scan --slurm` on: {why}. Install Slurm with \
-             `apt-get install -y slurm-wlm munge`, start a single-node cluster with \
-             `eval \"$(.ci/slurm up)\"` (stop it with `.ci/slurm down`), or set \
-             LINDBLAD_SKIP_SLURM=1 to leave this test out on this machine"
-        );
+    if let Some(why) = no_slurm_cluster() {
+        panic!("`scan --slurm` needs a cluster to run on: {why}");
     }
     // 3 resonant angles, one point per batch: 3 array tasks, 0.2 orbit at 16×32.
     let scan: &[&str] = &[
@@ -173,7 +121,7 @@ fn a_scan_on_a_slurm_cluster_gives_the_numbers_of_the_local_scan() {
             "{f} differs between the local and the Slurm scan"
         );
     }
-    assert_eq!(numbers(&local), numbers(&cluster));
+    assert_eq!(summary_numbers(&local), summary_numbers(&cluster));
     std::fs::remove_dir_all(&local).ok();
     std::fs::remove_dir_all(&cluster).ok();
 }

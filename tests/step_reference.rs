@@ -19,22 +19,13 @@
 //!
 //! A term is compared only if it changed the state by more than 20 tolerances.
 
+mod common;
+
+use common::{gpu, gpu_lock};
 use lindblad::config::{Config, Planet, Precision, SubcellRemap, ORBIT};
-use lindblad::gpu::Gpu;
 use lindblad::hydro::layout::Layout;
 use lindblad::hydro::reference::{self, Terms};
 use lindblad::hydro::{body_at, Ensemble};
-use std::sync::{Arc, Mutex, MutexGuard};
-
-static GPU_LOCK: Mutex<()> = Mutex::new(());
-
-fn gpu_lock() -> MutexGuard<'static, ()> {
-    GPU_LOCK.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn gpu() -> Arc<Gpu> {
-    Gpu::shared().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
-}
 
 /// A small grid of the paper's disc with two eccentric planets, a fixed step, one
 /// step per sample interval.
@@ -206,45 +197,33 @@ fn compare_at(nphi: u32, precision: Precision, layout: Layout, remap: SubcellRem
     );
 }
 
-#[test]
-fn gpu_step_matches_the_reference_f64() {
-    compare(Precision::F64, Layout::Natural, SubcellRemap::Ppm, 1e-12);
+/// One remap in every precision and layout: f64 and f32, rows in φ order and
+/// run-interleaved.
+fn compare_every_variant(remap: SubcellRemap) {
+    for layout in [Layout::Natural, Layout::Interleaved] {
+        compare(Precision::F64, layout, remap, 1e-12);
+        compare(Precision::F32, layout, remap, 2e-6);
+    }
 }
 
+/// The presets' PPM remap of the sub-cell fraction.
 #[test]
-fn gpu_step_matches_the_reference_f32() {
-    compare(Precision::F32, Layout::Natural, SubcellRemap::Ppm, 2e-6);
+fn gpu_step_matches_the_reference_ppm() {
+    compare_every_variant(SubcellRemap::Ppm);
 }
 
-#[test]
-fn gpu_step_matches_the_reference_f64_interleaved() {
-    compare(
-        Precision::F64,
-        Layout::Interleaved,
-        SubcellRemap::Ppm,
-        1e-12,
-    );
-}
-
-/// The WENO remap of the sub-cell fraction, in both layouts and precisions.
+/// The WENO remap of the sub-cell fraction.
 #[test]
 fn gpu_step_matches_the_reference_weno() {
-    compare(Precision::F64, Layout::Natural, SubcellRemap::Weno, 1e-12);
-    compare(
-        Precision::F64,
-        Layout::Interleaved,
-        SubcellRemap::Weno,
-        1e-12,
-    );
-    compare(Precision::F32, Layout::Natural, SubcellRemap::Weno, 2e-6);
+    compare_every_variant(SubcellRemap::Weno);
 }
 
 /// The spectral shift of each row's uniform motion (an FFT on the GPU, the textbook
-/// DFT here), on rows of 48 = 8·2·3, 64 = 8·8, 80 = 8·2·5, 96 = 8·4·3 and 112 = 8·2·7
-/// cells: every radix of the kernel. f32: the FFT's round-off, per stored value about
-/// ε·log₂N·|row| for the forward and inverse transforms together (Higham 2002,
-/// §24.1): with N = 48 and ε = 6e-8, about 2 × 6 × 6e-8 = 7e-7 on top of the other
-/// terms' 6e-7, within 2e-6.
+/// DFT here), on rows of 48 = 8·2·3 cells in every precision and layout, and of
+/// 64 = 8·8, 80 = 8·2·5, 96 = 8·4·3 and 112 = 8·2·7 in f64: every radix of the kernel.
+/// f32: the FFT's round-off, per stored value about ε·log₂N·|row| for the forward and
+/// inverse transforms together (Higham 2002, §24.1): with N = 48 and ε = 6e-8, about
+/// 2 × 6 × 6e-8 = 7e-7 on top of the other terms' 6e-7, within 2e-6.
 #[test]
 fn gpu_step_matches_the_reference_spectral() {
     for nphi in [64, 80, 96, 112] {
@@ -256,29 +235,7 @@ fn gpu_step_matches_the_reference_spectral() {
             1e-12,
         );
     }
-    compare(
-        Precision::F64,
-        Layout::Natural,
-        SubcellRemap::Spectral,
-        1e-12,
-    );
-    compare(
-        Precision::F64,
-        Layout::Interleaved,
-        SubcellRemap::Spectral,
-        1e-12,
-    );
-    compare(
-        Precision::F32,
-        Layout::Natural,
-        SubcellRemap::Spectral,
-        2e-6,
-    );
-}
-
-#[test]
-fn gpu_step_matches_the_reference_f32_interleaved() {
-    compare(Precision::F32, Layout::Interleaved, SubcellRemap::Ppm, 2e-6);
+    compare_every_variant(SubcellRemap::Spectral);
 }
 
 /// The layout moves cells in memory, not the arithmetic: a run of many steps (the

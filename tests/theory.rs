@@ -1,12 +1,14 @@
 //! Command-level tests of `lindblad theory`: the built binary on temporary configs of
 //! the paper's pairs (Sec. 3), checking theory.json against the paper and exit codes.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
+use common::{bin, fresh_dir, json};
+use std::path::PathBuf;
+
+/// A new, empty folder for `name`'s files.
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lindblad-theory-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
+    let d = fresh_dir(name);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
@@ -42,10 +44,7 @@ e = {e_b}
 }
 
 fn run(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_lindblad"))
-        .args(args)
-        .output()
-        .expect("binary runs");
+    let out = bin().args(args).output().expect("binary runs");
     let text =
         String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
     (out.status.code().unwrap_or(-1), text)
@@ -62,9 +61,7 @@ fn theory(cfg: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> serde
     args.extend_from_slice(extra);
     let (code, text) = run(&args);
     assert_eq!(code, 0, "{text}");
-    let j: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("theory.json")).unwrap()).unwrap();
-    j
+    json(&out.join("theory.json"))
 }
 
 #[test]

@@ -1,56 +1,103 @@
 //! The torque on a planet does not depend on how the grid turns, nor (where FARGO3D's
 //! own torque does not either) on the timestep: the planets and disc of
-//! `../shared/reference/fargo3d-moving-planets.md` (192×320, paper's disc, one planet
-//! on a fixed circular orbit, mean torque over orbits [3, 6] of a 6-orbit run), each
-//! compared with FARGO3D's values from that file.
+//! `../shared/reference/fargo3d-moving-planets.md` (the paper's disc, one planet on a
+//! fixed orbit), compared with FARGO3D's values from that file.
 //!
 //! - A: μ = 3e-5 at a = 1.5874 (Ω_p = 0.5), the paper's outer planet;
-//! - P: μ = 1e-5 at a = 1 (Ω_p = 1), the `circular-planet` preset.
+//! - P: μ = 1e-5 at a = 1 (Ω_p = 1), the `circular-planet` preset;
+//! - B: μ = 1e-5 at a = 1, e = 0.1, the `paper-single-inner` preset.
 //!
-//! Runs take 20 s (CFL 0.44) to 80 s (CFL 0.11) each at 192×320 on lavapipe with two
-//! cores, 1 to 4 minutes at 384×640; the tests share them (sixteen runs in all).
-//! `cargo test --release --test torque_frames -- --nocapture` prints the torques.
+//! Two tiers. The tests marked `#[ignore]` are the validation tier (`cargo test
+//! --release -- --ignored`): the reference file's configurations, 192×320 for 6 orbits
+//! (mean over orbits [3, 6]) and 384×640 for 3 ([1, 3]), 12 s (CFL 0.44) to 50 s
+//! (CFL 0.11) a run at 192×320 on lavapipe with two cores, 1 to 5 minutes at 384×640;
+//! they share their runs. The others are the fast tier's regressions of the same
+//! claims at 96×160 for 2 orbits ([1, 2]), a second or a few a run, each saying why
+//! that grid and length still prove its claim. `cargo test --release --test
+//! torque_frames -- --include-ignored --nocapture` prints every torque and run time.
 
-use lindblad::config::{preset_text, Config, SubcellRemap, ORBIT};
-use lindblad::gpu::Gpu;
+mod common;
+
+use common::measured::{self, FARGO3D};
+use common::{gpu, gpu_lock, preset, rel};
+use lindblad::config::{Config, SubcellRemap, ORBIT};
 use lindblad::hydro::Ensemble;
 use std::collections::HashMap;
-use std::sync::{Mutex, MutexGuard};
-
-static GPU_LOCK: Mutex<()> = Mutex::new(());
-
-fn gpu_lock() -> MutexGuard<'static, ()> {
-    GPU_LOCK.lock().unwrap_or_else(|p| p.into_inner())
-}
+use std::sync::Mutex;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum Body {
     A,
     P,
+    /// The eccentric inner planet alone (`paper-single-inner`).
+    B,
 }
 
-/// The numerics beyond frame and CFL number: the sub-cell remap and the planet's
-/// softening (in H at the planet).
+/// The numerics beyond frame and CFL number: the sub-cell remap, the planet's
+/// softening (in H at the planet) and the grid with its run length.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Setup {
     remap: SubcellRemap,
     softening: f64,
-    /// 384×640 for 3 orbits, the mean over orbits [1, 3] (the reference file's finer
-    /// runs), instead of 192×320 for 6, [3, 6].
-    fine: bool,
+    grid: Grid,
 }
 
-/// The preset's: PPM, softening 0.6 (1.5 cells).
+/// A grid and how long it runs: `orbits`, the mean taken over [`from`, `orbits`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Grid {
+    /// 96×160 for 2 orbits, [1, 2]: the fast tier.
+    Small,
+    /// 192×320 for 6 orbits, [3, 6]: the reference file's runs.
+    Reference,
+    /// 384×640 for 3 orbits, [1, 3]: the reference file's finer runs.
+    Fine,
+}
+
+impl Grid {
+    fn cells(self) -> (u32, u32) {
+        match self {
+            Grid::Small => (96, 160),
+            Grid::Reference => (192, 320),
+            Grid::Fine => (384, 640),
+        }
+    }
+
+    fn orbits(self) -> (u64, f64) {
+        match self {
+            Grid::Small => (2, 1.0),
+            Grid::Reference => (6, 3.0),
+            Grid::Fine => (3, 1.0),
+        }
+    }
+}
+
+/// The presets': PPM, softening 0.6 (1.5 cells at 192×320).
 const PRESET: Setup = Setup {
     remap: SubcellRemap::Ppm,
     softening: 0.6,
-    fine: false,
+    grid: Grid::Reference,
 };
+
+impl Setup {
+    fn with(self, remap: SubcellRemap) -> Setup {
+        Setup { remap, ..self }
+    }
+
+    fn on(self, grid: Grid) -> Setup {
+        Setup { grid, ..self }
+    }
+}
 
 /// `offset`: the planet's start λ0 in cells of Δφ (0: on a cell face).
 fn config(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) -> Config {
-    let mut c = Config::from_toml_str(preset_text("circular-planet").unwrap(), "circular-planet")
-        .unwrap_or_else(|e| panic!("{e}"));
+    let mut c = match body {
+        Body::B => {
+            let mut c = preset("paper-single-inner");
+            c.run.torque_samples_per_orbit = 20;
+            c
+        }
+        Body::A | Body::P => preset("circular-planet"),
+    };
     if let Body::A = body {
         c.planets[0].mass = 3e-5;
         c.planets[0].a = Some(1.5874116344655045);
@@ -59,24 +106,21 @@ fn config(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) -> Conf
     c.numerics.cfl = cfl;
     c.numerics.subcell_remap = setup.remap;
     c.planets[0].softening = setup.softening;
-    if setup.fine {
-        c.grid.nr = 384;
-        c.grid.nphi = 640;
-    }
-    c.planets[0].lambda0 = offset * std::f64::consts::TAU / c.grid.nphi as f64;
+    (c.grid.nr, c.grid.nphi) = setup.grid.cells();
+    c.planets[0].lambda0 += offset * std::f64::consts::TAU / c.grid.nphi as f64;
     c.validate().unwrap_or_else(|e| panic!("{e}"));
     c
 }
 
 /// A run: the planet, the bits of Ω_f, of the CFL number, of the offset and of the
 /// softening, the remap and the grid.
-type Case = (Body, u64, u64, u64, u64, SubcellRemap, bool);
+type Case = (Body, u64, u64, u64, u64, SubcellRemap, Grid);
 
 /// Runs already made by another test of this file (the tests share cases).
 static DONE: Mutex<Option<HashMap<Case, f64>>> = Mutex::new(None);
 
-/// Mean torque per unit planet mass over orbits [3, 6] of a 6-orbit run, the planet
-/// starting on a cell face.
+/// Mean torque per unit planet mass over the reference window of a reference run,
+/// the planet starting on a cell face.
 fn torque(body: Body, omega_f: f64, cfl: f64) -> f64 {
     torque_with(body, omega_f, cfl, 0.0, PRESET)
 }
@@ -96,7 +140,7 @@ fn torque_with(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) ->
         offset.to_bits(),
         setup.softening.to_bits(),
         setup.remap,
-        setup.fine,
+        setup.grid,
     );
     if let Some(t) = DONE
         .lock()
@@ -107,9 +151,18 @@ fn torque_with(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) ->
         return *t;
     }
     let c = config(body, omega_f, cfl, offset, setup);
-    let (orbits, from) = if setup.fine { (3, 1.0) } else { (6, 3.0) };
+    let (orbits, from) = setup.grid.orbits();
+    let t0 = std::time::Instant::now();
     let t = mean_torque(&c, orbits, from);
-    println!("{body:?} Ω_f = {omega_f} CFL {cfl} offset {offset} {setup:?}: torque {t:.4e}");
+    let name = format!(
+        "{body:?} Ω_f {omega_f} CFL {cfl} offset {offset} {:?} softening {} {:?}",
+        setup.remap, setup.softening, setup.grid
+    );
+    println!(
+        "{name}: torque {t:.4e} ({:.0} s)",
+        t0.elapsed().as_secs_f64()
+    );
+    measured::check(&name, t);
     DONE.lock()
         .unwrap()
         .get_or_insert_with(HashMap::new)
@@ -120,8 +173,7 @@ fn torque_with(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) ->
 /// A run of `c` for `orbits` orbits: the first planet's mean torque per unit mass
 /// over [from, orbits].
 fn mean_torque(c: &Config, orbits: u64, from: f64) -> f64 {
-    let gpu = Gpu::shared().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
-    let mut e = Ensemble::new(gpu, vec![c.clone()]).unwrap_or_else(|err| panic!("{err}"));
+    let mut e = Ensemble::new(gpu(), vec![c.clone()]).unwrap_or_else(|err| panic!("{err}"));
     let per_orbit = c.run.torque_samples_per_orbit as u64;
     let (mut sum, mut time) = (0.0, 0.0);
     e.advance(orbits * per_orbit, &mut |r| {
@@ -135,35 +187,35 @@ fn mean_torque(c: &Config, orbits: u64, from: f64) -> f64 {
     sum / time
 }
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
-
-/// FARGO3D at CFL 0.44 with the planet corotating with its grid (the reference file):
-/// A −8.053e-7, P −2.555e-7. Tolerance 5%: the codes differ in their sub-cell remap's
+/// FARGO3D at CFL 0.44 with the planet corotating with its grid (`measured::FARGO3D`).
+/// Tolerance 5%: the codes differ in their sub-cell remap's
 /// variables, f32/f64 arithmetic and details of the boundary rows; measured 1.0% and
 /// 0.3%.
+/// Grid and length: 192×320 for 6 orbits, the configuration FARGO3D's numbers are for.
 #[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
 fn corotating_torques_match_fargo3d() {
     let a = torque(Body::A, 0.5, 0.44);
     let p = torque(Body::P, 1.0, 0.44);
     println!(
         "corotating: A {:.2}% and P {:.2}% from FARGO3D",
-        100.0 * rel(a, -8.053e-7),
-        100.0 * rel(p, -2.555e-7)
+        100.0 * rel(a, FARGO3D.a_corotating),
+        100.0 * rel(p, FARGO3D.p_corotating)
     );
-    assert!(rel(a, -8.053e-7) < 0.05, "A corotating: {a:.4e}");
-    assert!(rel(p, -2.555e-7) < 0.05, "P corotating: {p:.4e}");
+    assert!(rel(a, FARGO3D.a_corotating) < 0.05, "A corotating: {a:.4e}");
+    assert!(rel(p, FARGO3D.p_corotating) < 0.05, "P corotating: {p:.4e}");
 }
 
 /// The same planet in two frames at CFL 0.44, and against FARGO3D in the drifting
-/// frame (−7.486e-7 for A at Ω_f = 1, −2.178e-7 for P at Ω_f = 0). The two frames'
+/// frame (A at Ω_f = 1, P at Ω_f = 0). The two frames'
 /// torques differ through the sub-cell part of the orbital advection only (a structure
 /// H = 2.5 cells wide carried a fraction of a cell per step); FARGO3D's differ by 7%
 /// (A) and 15% (P). Tolerance: 15% between frames (measured 2.9% and 12.6%); against
 /// FARGO3D in the drifting frame, where FARGO3D carries its own frame error, 10%
 /// (measured 5.6% and 2.2%).
+/// Grid and length: those of the FARGO3D runs it compares with (192×320, [3, 6]).
 #[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
 fn torque_is_the_same_in_two_frames() {
     let (a1, a05) = (torque(Body::A, 1.0, 0.44), torque(Body::A, 0.5, 0.44));
     let (p0, p1) = (torque(Body::P, 0.0, 0.44), torque(Body::P, 1.0, 0.44));
@@ -171,16 +223,16 @@ fn torque_is_the_same_in_two_frames() {
         "frames: A {:.1}% apart, P {:.1}% apart; drifting vs FARGO3D: A {:.1}%, P {:.1}%",
         100.0 * rel(a1, a05),
         100.0 * rel(p0, p1),
-        100.0 * rel(a1, -7.486e-7),
-        100.0 * rel(p0, -2.178e-7)
+        100.0 * rel(a1, FARGO3D.a_drifting),
+        100.0 * rel(p0, FARGO3D.p_drifting)
     );
     assert!(
         rel(a1, a05) < 0.15,
         "A: Ω_f = 1 {a1:.4e}, Ω_f = 0.5 {a05:.4e}"
     );
     assert!(rel(p0, p1) < 0.15, "P: Ω_f = 0 {p0:.4e}, Ω_f = 1 {p1:.4e}");
-    assert!(rel(a1, -7.486e-7) < 0.10, "A drifting: {a1:.4e}");
-    assert!(rel(p0, -2.178e-7) < 0.10, "P drifting: {p0:.4e}");
+    assert!(rel(a1, FARGO3D.a_drifting) < 0.10, "A drifting: {a1:.4e}");
+    assert!(rel(p0, FARGO3D.p_drifting) < 0.10, "P drifting: {p0:.4e}");
 }
 
 /// CFL 0.44 against 0.11. Corotating, nothing in the step depends on the frame:
@@ -188,7 +240,11 @@ fn torque_is_the_same_in_two_frames() {
 /// the number of steps: P forwards within 8% (measured 5.9%), A backwards at Ω_f = 1
 /// within 14% (measured 11.1%; FARGO3D's own torque moves 13% between these CFL
 /// numbers). Those two bounds guard the level, they are not the goal (3%).
+/// Grid and length: those of the CFL 0.44 runs it compares with, which FARGO3D's set
+/// (192×320, [3, 6]); the drifting gaps grow with time over the first orbits, so a
+/// shorter run would measure another gap.
 #[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
 fn torque_converges_with_the_timestep() {
     let a05 = (torque(Body::A, 0.5, 0.44), torque(Body::A, 0.5, 0.11));
     let p0 = (torque(Body::P, 0.0, 0.44), torque(Body::P, 0.0, 0.11));
@@ -206,14 +262,17 @@ fn torque_converges_with_the_timestep() {
 
 /// A corotating planet sits at one place within its cell for the whole run, and at
 /// H = 2.5 cells (softening 1.5 cells) where it sits moves its torque: A's, started
-/// at 0, ¼, ½ and ¾ of a cell from a face, measured −8.14, −7.79, −8.35, −8.58 (×1e-7),
-/// ±5% about the mean. A planet drifting over the grid takes every place in turn, so
+/// at 0, ¼, ½ and ¾ of a cell from a face, spread ±5% about their mean (the recorded
+/// torques: `measured::LINDBLAD`). A planet drifting over the grid takes every place in turn, so
 /// its torque is to be compared with that mean, not with one placement: within 5%
 /// at CFL 0.44 (measured 3.8%; what is left is the sub-cell remap's damping of the wake
 /// within H of the planet, carried over the grid at 25 cells per unit time). And the
 /// placements themselves stay within ±8% of their mean, the spread a finer grid
 /// narrows.
+/// Grid and length: 192×320, [3, 6], where the placements' spread was measured; at
+/// 96×160 the placement effect is larger than what is compared here.
 #[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
 fn drifting_planet_sees_the_mean_over_placements() {
     let placed: Vec<f64> = [0.0, 0.25, 0.5, 0.75]
         .iter()
@@ -242,12 +301,15 @@ fn drifting_planet_sees_the_mean_over_placements() {
 /// corotating (measured 6.6% and 8.3%; PPM 9.6% and 18%). At the preset's 1.5 cells
 /// neither remap gets there (docs/validation.md): the remaining error is that of the
 /// under-resolved flow within a cell or two of the planet.
+/// Grid and length: 192×320, [3, 6], the softening doubled to resolve the planet's
+/// potential on the reference grid; the claim is about that resolution.
 #[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
 fn weno_takes_the_timestep_out_of_a_resolved_planet() {
     let weno = Setup {
         remap: SubcellRemap::Weno,
         softening: 1.2,
-        fine: false,
+        grid: Grid::Reference,
     };
     let fast = torque_with(Body::A, 1.0, 0.44, 0.0, weno);
     let small = torque_with(Body::A, 1.0, 0.11, 0.0, weno);
@@ -273,17 +335,14 @@ fn weno_takes_the_timestep_out_of_a_resolved_planet() {
 
 /// At 384×640 (H = 5 cells, the preset's softening 3 cells) with the WENO remap, A's
 /// torque is the same in both frames and at both CFL numbers, within 3% (measured:
-/// drifting −9.181e-7 at CFL 0.44 and −9.025e-7 at 0.11, 1.7% apart; corotating
-/// −9.367e-7, 2.0% and 3.7% from them: the frames at CFL 0.11 are held to 5%),
-/// and each within 3% of FARGO3D's (−9.142e-7 drifting, −9.350e-7 corotating, CFL 0.44;
-/// measured 0.4% and 0.2%). PPM on the same grid moves by 15% between the CFL numbers.
+/// drifting at CFL 0.44 and 0.11 1.7% apart; corotating 2.0% and 3.7% from them: the
+/// frames at CFL 0.11 are held to 5%), and each within 3% of FARGO3D's (drifting and
+/// corotating, CFL 0.44; measured 0.4% and 0.2%). PPM on the same grid moves by 15% between the CFL numbers.
+/// Grid and length: 384×640 for 3 orbits, [1, 3], FARGO3D's finer runs.
 #[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
 fn weno_at_384x640_matches_in_frames_timesteps_and_fargo3d() {
-    let weno = Setup {
-        remap: SubcellRemap::Weno,
-        softening: 0.6,
-        fine: true,
-    };
+    let weno = PRESET.with(SubcellRemap::Weno).on(Grid::Fine);
     let drift = torque_with(Body::A, 1.0, 0.44, 0.0, weno);
     let drift_small = torque_with(Body::A, 1.0, 0.11, 0.0, weno);
     let corot = torque_with(Body::A, 0.5, 0.44, 0.0, weno);
@@ -306,33 +365,32 @@ fn weno_at_384x640_matches_in_frames_timesteps_and_fargo3d() {
         "frames at CFL 0.11: {drift_small:.4e} vs {corot:.4e}"
     );
     assert!(
-        rel(drift, -9.142e-7) < 0.03,
+        rel(drift, FARGO3D.a_drifting_fine) < 0.03,
         "drifting vs FARGO3D: {drift:.4e}"
     );
     assert!(
-        rel(corot, -9.350e-7) < 0.03,
+        rel(corot, FARGO3D.a_corotating_fine) < 0.03,
         "corotating vs FARGO3D: {corot:.4e}"
     );
 }
 
 /// The spectral shift (`subcell_remap = "spectral"`) at the preset's 192×320 and
 /// softening (1.5 cells): A's torque is the same in both frames and at both CFL
-/// numbers, and P's in both frames. Measured: A drifting at Ω_f = 1 −8.035e-7 at CFL
-/// 0.44 and −8.038e-7 at 0.11 (0.04% apart; PPM 11%, FARGO3D 13%), corotating
-/// −8.040e-7 (0.07%; PPM 2.9%); P drifting at Ω_f = 0 −2.645e-7, corotating
-/// −2.636e-7 (0.35%; PPM 12.6%, FARGO3D 15%). Shifts of a trigonometric interpolant compose exactly, so the steps a planet
-/// takes over the grid leave no trace; what is left is the rest of the step, whose
+/// numbers, and P's in both frames. Measured: A drifting at Ω_f = 1, CFL 0.44 against
+/// 0.11, 0.02% apart (PPM 11%, FARGO3D 13%), against corotating 0.02% (PPM 2.9%); P
+/// drifting at Ω_f = 0 against corotating 0.50% (PPM 12.6%, FARGO3D 15%). Shifts of a
+/// trigonometric interpolant compose exactly, so the steps a planet takes over the grid
+/// leave no trace; what is left is the rest of the step, whose
 /// corotating torque moves by 0.05% with the CFL number. Tolerances: 1% between CFL
 /// numbers and between frames (twenty times what is measured, a tenth of PPM's), and
-/// 5% from FARGO3D's corotating torques (A −8.053e-7, measured 0.2%; P −2.555e-7,
-/// measured 3.1%), as `corotating_torques_match_fargo3d`.
+/// 5% from FARGO3D's corotating torques (A measured 0.2%, P 3.0%), as
+/// `corotating_torques_match_fargo3d`.
+/// Grid and length: the FARGO3D runs' (192×320, [3, 6]); the fast tier holds the same
+/// claims at 96×160 (`spectral_shift_is_free_of_frame_and_timestep_on_a_small_grid`).
 #[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
 fn spectral_shift_takes_out_frame_and_timestep() {
-    let spectral = Setup {
-        remap: SubcellRemap::Spectral,
-        softening: 0.6,
-        fine: false,
-    };
+    let spectral = PRESET.with(SubcellRemap::Spectral);
     let a1 = torque_with(Body::A, 1.0, 0.44, 0.0, spectral);
     let a1_small = torque_with(Body::A, 1.0, 0.11, 0.0, spectral);
     let a05 = torque_with(Body::A, 0.5, 0.44, 0.0, spectral);
@@ -356,11 +414,11 @@ fn spectral_shift_takes_out_frame_and_timestep() {
     );
     assert!(rel(p0, p1) < 0.01, "P frames: {p0:.4e} vs {p1:.4e}");
     assert!(
-        rel(a05, -8.053e-7) < 0.05,
+        rel(a05, FARGO3D.a_corotating) < 0.05,
         "A corotating vs FARGO3D: {a05:.4e}"
     );
     assert!(
-        rel(p1, -2.555e-7) < 0.05,
+        rel(p1, FARGO3D.p_corotating) < 0.05,
         "P corotating vs FARGO3D: {p1:.4e}"
     );
 }
@@ -370,25 +428,15 @@ fn spectral_shift_takes_out_frame_and_timestep() {
 /// inertial grid (Ω_f = 0), mean torque over orbits [3, 6]. Its epicycle carries it
 /// ±10 cells over the grid each orbit; PPM's torque over [5, 10] of 10 orbits moves by
 /// 29% between these frames (2.204e-7 and 1.561e-7), the spectral shift's by 0.06%
-/// (2.421e-7 and 2.419e-7); here, over [3, 6], measured 2.4758e-7 and 2.4755e-7
-/// (0.01%). Tolerance 1%, as for the circular planets.
+/// (2.421e-7 and 2.419e-7, `../shared/reference/fargo3d-moving-planets.md`); here,
+/// over [3, 6], 0.01%. Tolerance 1%, as for the circular planets.
+/// Grid and length: 192×320 for 6 orbits, [3, 6], the reference runs'; the fast tier
+/// holds the claim at 96×160.
 #[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
 fn spectral_shift_keeps_an_eccentric_planet_in_any_frame() {
-    let torque_b = |omega_f: f64| {
-        let _g = gpu_lock();
-        let mut c = Config::from_toml_str(
-            preset_text("paper-single-inner").unwrap(),
-            "paper-single-inner",
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
-        c.grid.nr = 192;
-        c.grid.nphi = 320;
-        c.numerics.frame_rotation = omega_f;
-        c.numerics.subcell_remap = SubcellRemap::Spectral;
-        c.run.torque_samples_per_orbit = 20;
-        c.validate().unwrap_or_else(|e| panic!("{e}"));
-        mean_torque(&c, 6, 3.0)
-    };
+    let spectral = PRESET.with(SubcellRemap::Spectral);
+    let torque_b = |omega_f: f64| torque_with(Body::B, omega_f, 0.44, 0.0, spectral);
     let (turning, inertial) = (torque_b(1.0), torque_b(0.0));
     println!(
         "spectral, B (e = 0.1): Ω_f = 1 {turning:.4e}, Ω_f = 0 {inertial:.4e} ({:.2}%)",
@@ -397,5 +445,76 @@ fn spectral_shift_keeps_an_eccentric_planet_in_any_frame() {
     assert!(
         rel(turning, inertial) < 0.01,
         "B: Ω_f = 1 {turning:.4e}, Ω_f = 0 {inertial:.4e}"
+    );
+}
+
+// ---------------------------------------------------------------------------------
+// The fast tier: the same claims at 96×160 for 2 orbits.
+
+/// The spectral shift at 96×160 for 2 orbits (mean over [1, 2]). What makes its torque
+/// free of the frame and the timestep is that shifts of a trigonometric interpolant
+/// compose exactly, T(a)T(b) = T(a + b), at any resolution; so this grid, on which
+/// the planet's softening is under a cell and the torque itself is far from converged,
+/// proves the same as the reference runs: P drifting forwards (Ω_f = 0) and backwards
+/// at the same speed (Ω_f = 2), A drifting backwards at CFL 0.44 and 0.11, and the
+/// eccentric B in the grid at rest and in one turning at half its mean motion, each
+/// pair within 1% (the reference runs' tolerance; measured: 0.05%, 0.02%, 0.004%).
+/// Each planet here moves over the grid in both runs of its pair: a planet at rest on
+/// this grid keeps one place within its cell, and that place moves its torque (P
+/// corotating: 5.7% from the drifting value, which samples every place; 192×320 and
+/// finer narrow that, docs/validation.md). Two orbits are the shortest run whose
+/// second orbit starts from a wake that has formed.
+#[test]
+fn spectral_shift_is_free_of_frame_and_timestep_on_a_small_grid() {
+    let small = PRESET.with(SubcellRemap::Spectral).on(Grid::Small);
+    let t = |body, omega_f, cfl| torque_with(body, omega_f, cfl, 0.0, small);
+    let (p0, p2) = (t(Body::P, 0.0, 0.44), t(Body::P, 2.0, 0.44));
+    let (a1, a1_small) = (t(Body::A, 1.0, 0.44), t(Body::A, 1.0, 0.11));
+    let (b0, b05) = (t(Body::B, 0.0, 0.44), t(Body::B, 0.5, 0.44));
+    println!(
+        "spectral 96×160: P frames {:.3}%, A CFL {:.3}%, B frames {:.3}%",
+        100.0 * rel(p0, p2),
+        100.0 * rel(a1, a1_small),
+        100.0 * rel(b0, b05)
+    );
+    assert!(rel(p0, p2) < 0.01, "P frames: {p0:.4e} vs {p2:.4e}");
+    assert!(
+        rel(a1, a1_small) < 0.01,
+        "A CFL: {a1:.4e} vs {a1_small:.4e}"
+    );
+    assert!(rel(b0, b05) < 0.01, "B frames: {b0:.4e} vs {b05:.4e}");
+}
+
+/// With the presets' PPM at 96×160 for 2 orbits. A planet corotating with the grid has
+/// its wake at rest on the grid, so no sub-cell remap acts on it and the CFL number
+/// leaves its torque alone: A at CFL 0.44 and 0.11 within 3%, as the reference runs
+/// (measured 0.13%). P corotating and drifting forwards: the torque is negative (the
+/// disc takes angular momentum from the planet, as FARGO3D and linear theory give on
+/// this disc). How far the drifting torque falls short here (44%; 12.6% at 192×320) is
+/// PPM's error on a wake under two cells wide, not a claim; but every torque of this
+/// test equals its recorded value within 0.5%, so a change to any term, the remap or
+/// the torque's reduction and accumulation fails here.
+#[test]
+fn ppm_torques_on_a_small_grid() {
+    let small = PRESET.on(Grid::Small);
+    let t = |body, omega_f, cfl| torque_with(body, omega_f, cfl, 0.0, small);
+    let (a05, a05_small) = (t(Body::A, 0.5, 0.44), t(Body::A, 0.5, 0.11));
+    let (p1, p0) = (t(Body::P, 1.0, 0.44), t(Body::P, 0.0, 0.44));
+    println!(
+        "PPM 96×160: A corotating CFL 0.44 vs 0.11 {:.2}%; P drifting vs corotating {:.1}%",
+        100.0 * rel(a05, a05_small),
+        100.0 * rel(p0, p1)
+    );
+    for (what, v) in [
+        ("A", a05),
+        ("A at CFL 0.11", a05_small),
+        ("P", p1),
+        ("P drifting", p0),
+    ] {
+        assert!(v < 0.0, "{what}: {v:.4e}");
+    }
+    assert!(
+        rel(a05, a05_small) < 0.03,
+        "A corotating: {a05:.4e} vs {a05_small:.4e}"
     );
 }
