@@ -576,7 +576,7 @@ fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 /// `--resume`, `--task` and `--collect` act only on a folder of their own command: on
 /// a finished `run`, an `interference` or a prepared `scan` folder of another command
 /// they exit 2, say what the folder holds and the command that continues it, and leave
-/// every byte of it as it was.
+/// every byte of it as it was; a new run of another command there is refused alike.
 #[test]
 fn resume_task_and_collect_refuse_a_folder_of_another_command() {
     let _g = gpu_lock();
@@ -622,6 +622,19 @@ fn resume_task_and_collect_refuse_a_folder_of_another_command() {
         input_error(&lindblad(&["scan", "--collect", s(dir)]), &words);
         input_error(&lindblad(&["scan", "--task", "0", "--out", s(dir)]), &words);
     }
+    // Nor does a new run start in one.
+    input_error(
+        &interference(&run, &[]),
+        &["already holds a lindblad `run`; choose another folder"],
+    );
+    input_error(
+        &scan(&int, &[]),
+        &["already holds a lindblad `interference`; choose another folder"],
+    );
+    let mut a = vec!["run", "--grid", "16x32", "--quiet", "--out", s(&sc)];
+    a.push("--orbits");
+    a.push("0.1");
+    input_error(&lindblad(&a), &["already holds a lindblad `scan`"]);
     let after: Vec<_> = [&run, &int, &sc].iter().map(|d| tree(d)).collect();
     assert!(before == after, "a refused command changed a folder");
     for d in [run, int, sc] {

@@ -101,34 +101,6 @@ pub struct ScanArgs {
     pub quiet: bool,
 }
 
-/// A new `kind` folder goes where nothing is, or into an empty folder.
-pub(crate) fn prepare_out(dir: &Path, kind: Kind) -> Result<()> {
-    if let Some(k) = folder::kind(dir) {
-        return Err(Error::Input(format!(
-            "--out {} already holds a lindblad `{k}`; choose another folder{}",
-            dir.display(),
-            if k == kind {
-                ", or continue it with --resume"
-            } else {
-                ""
-            }
-        )));
-    }
-    if dir.exists() {
-        let empty = std::fs::read_dir(dir)
-            .map_err(|e| Error::Input(format!("--out {}: {e}", dir.display())))?
-            .next()
-            .is_none();
-        if !empty {
-            return Err(Error::Input(format!(
-                "--out {} is not empty; choose a new or empty folder",
-                dir.display()
-            )));
-        }
-    }
-    Ok(())
-}
-
 pub(crate) fn mkdir(d: &Path) -> Result<()> {
     std::fs::create_dir_all(d).map_err(|e| Error::Run(format!("create {}: {e}", d.display())))
 }
@@ -300,7 +272,7 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         resume_config(Kind::Interference, &dir, &a.config)?
     } else {
         let cfg = a.config.resolve_telling(a.quiet)?;
-        prepare_out(&dir, Kind::Interference)?;
+        folder::expect_new(&dir, Kind::Interference)?;
         cfg
     };
     // Both a new and a resumed run build their members from config.toml's text.

@@ -16,8 +16,8 @@
 //! (members of one ensemble share dt, so the batching is part of the result).
 
 use super::cli::{
-    compare, finished, mkdir, prepare_out, progress_printer, record_failure, rename_keys,
-    resume_config, Comparison, ScanArgs,
+    compare, finished, mkdir, progress_printer, record_failure, rename_keys, resume_config,
+    Comparison, ScanArgs,
 };
 use super::resume::{has_checkpoint, run_checkpointed, Outcome, StopAfter};
 use super::*;
@@ -472,7 +472,7 @@ pub fn run(a: &ScanArgs) -> Result<()> {
         return Err(Error::field("--array-max", 0, "at least 1 task at once"));
     }
     let (pts, key) = points(a)?;
-    prepare_out(&dir, Kind::Scan)?;
+    folder::expect_new(&dir, Kind::Scan)?;
     if a.slurm && !a.dry_run {
         slurm::require_sbatch()?;
     }

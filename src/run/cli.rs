@@ -12,7 +12,7 @@ use crate::hydro::Ensemble;
 use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -44,34 +44,6 @@ pub struct RunArgs {
     pub stop_after_outputs: Option<u64>,
 }
 
-/// What the folder holds.
-enum Folder {
-    Absent,
-    Empty,
-    /// The output of a lindblad command (`run`, or another command's).
-    Lindblad(Kind),
-    Foreign,
-}
-
-fn inspect(dir: &Path) -> Result<Folder> {
-    if !dir.exists() {
-        return Ok(Folder::Absent);
-    }
-    if !dir.is_dir() {
-        return Err(Error::Input(format!(
-            "--out {}: exists and is not a folder",
-            dir.display()
-        )));
-    }
-    let mut names = std::fs::read_dir(dir)
-        .map_err(|e| Error::Input(format!("--out {}: {e}", dir.display())))?
-        .flatten();
-    if names.next().is_none() {
-        return Ok(Folder::Empty);
-    }
-    Ok(folder::kind(dir).map_or(Folder::Foreign, Folder::Lindblad))
-}
-
 fn config_flags_given(c: &ConfigArgs) -> bool {
     c.preset.is_some()
         || c.config.is_some()
@@ -92,7 +64,6 @@ pub fn plan(cfg: &Config) -> (u64, u64) {
 pub fn run_run(a: &RunArgs) -> Result<()> {
     let dir = a.out.clone();
     // 1. Input: config, folder, GPU, ensemble — nothing written yet.
-    let folder = inspect(&dir)?;
     let (cfg, resume_state) = if a.resume {
         if config_flags_given(&a.config) {
             return Err(Error::Input(
@@ -107,26 +78,7 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
         (cfg, st)
     } else {
         let cfg = a.config.resolve_telling(a.quiet)?;
-        match folder {
-            Folder::Absent | Folder::Empty => {}
-            Folder::Lindblad(k) => {
-                return Err(Error::Input(format!(
-                    "--out {} already holds a lindblad `{k}`; choose another folder{}",
-                    dir.display(),
-                    if k == Kind::Run {
-                        ", or continue it with --resume"
-                    } else {
-                        ""
-                    }
-                )))
-            }
-            Folder::Foreign => {
-                return Err(Error::Input(format!(
-                    "--out {} is not empty and holds no lindblad run; choose a new or empty folder",
-                    dir.display()
-                )))
-            }
-        }
+        folder::expect_new(&dir, Kind::Run)?;
         (cfg, None)
     };
     if cfg.output.frames && cfg.output.frame_size < MIN_FRAME_SIZE {

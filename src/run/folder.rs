@@ -96,6 +96,43 @@ pub fn expect(dir: &Path, want: Kind, flag: &str) -> Result<()> {
     }
 }
 
+/// A new `want` output may go to `dir` only where nothing is, or into an empty folder:
+/// otherwise an input error that names what is there (with `--resume` where it is a
+/// folder of `want`'s own kind).
+pub fn expect_new(dir: &Path, want: Kind) -> Result<()> {
+    if !dir.exists() {
+        return Ok(());
+    }
+    if !dir.is_dir() {
+        return Err(Error::Input(format!(
+            "--out {}: exists and is not a folder",
+            dir.display()
+        )));
+    }
+    if let Some(k) = kind(dir) {
+        return Err(Error::Input(format!(
+            "--out {} already holds a lindblad `{k}`; choose another folder{}",
+            dir.display(),
+            if k == want {
+                ", or continue it with --resume"
+            } else {
+                ""
+            }
+        )));
+    }
+    let empty = std::fs::read_dir(dir)
+        .map_err(|e| Error::Input(format!("--out {}: {e}", dir.display())))?
+        .next()
+        .is_none();
+    if !empty {
+        return Err(Error::Input(format!(
+            "--out {} is not empty and holds no lindblad output; choose a new or empty folder",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
