@@ -9,11 +9,12 @@
 //!
 //! Two tiers. The tests marked `#[ignore]` are the validation tier (`cargo test
 //! --release -- --ignored`): the reference file's configurations, 192×320 for 6 orbits
-//! (mean over orbits [3, 6]) and 384×640 for 3 ([1, 3]), 12 s (CFL 0.44) to 50 s
-//! (CFL 0.11) a run at 192×320 on lavapipe with two cores, 1 to 5 minutes at 384×640;
-//! they share their runs. The others are the fast tier's regressions of the same
-//! claims at 96×160 for 2 orbits ([1, 2]), a second or a few a run, each saying why
-//! that grid and length still prove its claim. `cargo test --release --test
+//! (mean over orbits [3, 6]) and 384×640 for 3 ([1, 3]); on lavapipe with two cores a
+//! run takes 12 s (PPM, CFL 0.44) to 3 minutes (the spectral shift, CFL 0.11) at
+//! 192×320 and half a minute to two minutes at 384×640, and the tests share their
+//! runs. The others are the fast tier's regressions of the same claims at 96×160 for 2
+//! orbits ([1, 2]), 1 to 20 s a run, each saying why that grid and length still prove
+//! its claim. `cargo test --release --test
 //! torque_frames -- --include-ignored --nocapture` prints every torque and run time.
 
 mod common;
