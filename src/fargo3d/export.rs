@@ -233,19 +233,7 @@ pub struct Exported {
 /// written into a sibling temporary folder first and renamed into place at the end,
 /// so a failure leaves no half-written export.
 pub fn export(run: &RunFolder, out: &Path) -> Result<Exported> {
-    if out.exists() {
-        let empty = out.is_dir()
-            && std::fs::read_dir(out)
-                .map_err(|e| Error::Input(format!("--out {}: {e}", out.display())))?
-                .next()
-                .is_none();
-        if !empty {
-            return Err(Error::Input(format!(
-                "--out {}: exists and is not an empty folder; choose a new or empty folder",
-                out.display()
-            )));
-        }
-    }
+    crate::run::folder::expect_empty(out)?;
     let name = out
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

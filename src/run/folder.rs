@@ -100,15 +100,6 @@ pub fn expect(dir: &Path, want: Kind, flag: &str) -> Result<()> {
 /// otherwise an input error that names what is there (with `--resume` where it is a
 /// folder of `want`'s own kind).
 pub fn expect_new(dir: &Path, want: Kind) -> Result<()> {
-    if !dir.exists() {
-        return Ok(());
-    }
-    if !dir.is_dir() {
-        return Err(Error::Input(format!(
-            "--out {}: exists and is not a folder",
-            dir.display()
-        )));
-    }
     if let Some(k) = kind(dir) {
         return Err(Error::Input(format!(
             "--out {} already holds a lindblad `{k}`; choose another folder{}",
@@ -120,13 +111,23 @@ pub fn expect_new(dir: &Path, want: Kind) -> Result<()> {
             }
         )));
     }
-    let empty = std::fs::read_dir(dir)
-        .map_err(|e| Error::Input(format!("--out {}: {e}", dir.display())))?
-        .next()
-        .is_none();
+    expect_empty(dir)
+}
+
+/// `--out` must be absent or an empty folder: every command writes its output folder
+/// whole, never into someone else's files.
+pub fn expect_empty(dir: &Path) -> Result<()> {
+    if !dir.exists() {
+        return Ok(());
+    }
+    let empty = dir.is_dir()
+        && std::fs::read_dir(dir)
+            .map_err(|e| Error::Input(format!("--out {}: {e}", dir.display())))?
+            .next()
+            .is_none();
     if !empty {
         return Err(Error::Input(format!(
-            "--out {} is not empty and holds no lindblad output; choose a new or empty folder",
+            "--out {}: exists and is not an empty folder; choose a new or empty folder",
             dir.display()
         )));
     }
