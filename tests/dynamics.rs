@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{bin, fresh_dir, json, num, ok};
+use common::{bin, fresh_dir, input_error, json, lindblad, num, ok, s};
 use serde_json::Value;
 
 fn evolve(preset: &str, sets: &[&str]) -> Value {
@@ -254,12 +254,13 @@ fn evolve_writes_everything() {
 #[test]
 fn figures_writes_each_preset_and_refuses_an_unknown_one() {
     let out = fresh_dir("figures");
-    let o = bin()
-        .args(["figures", "--only", "fig-array2-200", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    ok(&o);
+    ok(&lindblad(&[
+        "figures",
+        "--only",
+        "fig-array2-200",
+        "--out",
+        s(&out),
+    ]));
     let d = out.join("fig-array2-200");
     for f in [
         "summary.json",
@@ -271,12 +272,10 @@ fn figures_writes_each_preset_and_refuses_an_unknown_one() {
     }
     assert_eq!(json(&d.join("summary.json"))["state"], "fixed-point");
     let bad = fresh_dir("figures-bad");
-    let o = bin()
-        .args(["figures", "--only", "fig-nope", "--out"])
-        .arg(&bad)
-        .output()
-        .unwrap();
-    common::input_error(&o, &["--only", "fig-nope", "fig-array2-200"]);
+    input_error(
+        &lindblad(&["figures", "--only", "fig-nope", "--out", s(&bad)]),
+        &["--only", "fig-nope", "fig-array2-200"],
+    );
     assert!(!bad.exists());
     let _ = std::fs::remove_dir_all(&out);
 }

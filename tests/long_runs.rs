@@ -598,11 +598,11 @@ fn resume_task_and_collect_refuse_a_folder_of_another_command() {
     let sc = fresh_dir("kind-scan");
     ok(&scan(&sc, &["--slurm", "--dry-run"]));
     let before: Vec<_> = [&run, &int, &sc].iter().map(|d| tree(d)).collect();
-    let held = |kind: &str, want: &str, cont: &str| {
-        vec![
-            format!("holds a lindblad `{kind}`, not a lindblad `{want}`"),
-            format!("lindblad {kind} --resume --out {cont}"),
-        ]
+    // A refusal says what the folder holds and the command that continues it.
+    let refused_as = |out: &Output, kind: &str, want: &str, dir: &Path| {
+        let what = format!("holds a lindblad `{kind}`, not a lindblad `{want}`");
+        let cont = format!("lindblad {kind} --resume --out {}", s(dir));
+        input_error(out, &[&what, &cont]);
     };
     for (cmd, dir, kind) in [
         ("interference", &run, "run"),
@@ -612,15 +612,12 @@ fn resume_task_and_collect_refuse_a_folder_of_another_command() {
         ("run", &sc, "scan"),
         ("interference", &sc, "scan"),
     ] {
-        let words = held(kind, cmd, s(dir));
-        let words: Vec<&str> = words.iter().map(String::as_str).collect();
-        input_error(&resume(cmd, dir, &[]), &words);
+        refused_as(&resume(cmd, dir, &[]), kind, cmd, dir);
     }
     for (dir, kind) in [(&run, "run"), (&int, "interference")] {
-        let words = held(kind, "scan", s(dir));
-        let words: Vec<&str> = words.iter().map(String::as_str).collect();
-        input_error(&lindblad(&["scan", "--collect", s(dir)]), &words);
-        input_error(&lindblad(&["scan", "--task", "0", "--out", s(dir)]), &words);
+        refused_as(&lindblad(&["scan", "--collect", s(dir)]), kind, "scan", dir);
+        let task = lindblad(&["scan", "--task", "0", "--out", s(dir)]);
+        refused_as(&task, kind, "scan", dir);
     }
     // Nor does a new run start in one.
     input_error(
@@ -631,10 +628,19 @@ fn resume_task_and_collect_refuse_a_folder_of_another_command() {
         &scan(&int, &[]),
         &["already holds a lindblad `interference`; choose another folder"],
     );
-    let mut a = vec!["run", "--grid", "16x32", "--quiet", "--out", s(&sc)];
-    a.push("--orbits");
-    a.push("0.1");
-    input_error(&lindblad(&a), &["already holds a lindblad `scan`"]);
+    input_error(
+        &lindblad(&[
+            "run",
+            "--grid",
+            "16x32",
+            "--orbits",
+            "0.1",
+            "--quiet",
+            "--out",
+            s(&sc),
+        ]),
+        &["already holds a lindblad `scan`"],
+    );
     let after: Vec<_> = [&run, &int, &sc].iter().map(|d| tree(d)).collect();
     assert!(before == after, "a refused command changed a folder");
     for d in [run, int, sc] {

@@ -511,6 +511,17 @@ impl ConfigArgs {
         Ok((value, origin))
     }
 
+    /// Whether any flag that builds a configuration was given: a command that takes
+    /// its configuration from a folder (`--resume`, `--task`, `--collect`) refuses them.
+    pub fn any_given(&self) -> bool {
+        self.preset.is_some()
+            || self.config.is_some()
+            || !self.set.is_empty()
+            || self.grid.is_some()
+            || self.orbits.is_some()
+            || self.window.is_some()
+    }
+
     /// Resolve to a validated configuration: base, then shorthands, then `--set` in order.
     /// Silent: what `--orbits` changed on its own is in [`ConfigArgs::resolve_with_notes`].
     pub fn resolve(&self) -> Result<Config> {

@@ -219,27 +219,6 @@ impl ResumeArgs {
     }
 }
 
-pub(crate) fn config_flags_given(c: &ConfigArgs) -> bool {
-    c.preset.is_some()
-        || c.config.is_some()
-        || !c.set.is_empty()
-        || c.grid.is_some()
-        || c.orbits.is_some()
-        || c.window.is_some()
-}
-
-/// The configuration of a run folder to resume: its config.toml.
-pub(crate) fn resume_config(kind: Kind, dir: &Path, c: &ConfigArgs) -> Result<Config> {
-    if config_flags_given(c) {
-        return Err(Error::Input(format!(
-            "{kind} --resume takes the configuration from DIR/config.toml; drop --preset, \
-             --config, --set, --grid, --orbits and --window"
-        )));
-    }
-    folder::expect(dir, kind, "--resume")?;
-    Config::from_file(&dir.join("config.toml"))
-}
-
 /// A finished run's summary says so; it is written last.
 pub(crate) fn finished(dir: &Path) -> bool {
     std::fs::read_to_string(dir.join("summary.json"))
@@ -269,7 +248,7 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         ));
     }
     let cfg = if a.resume.resume {
-        resume_config(Kind::Interference, &dir, &a.config)?
+        folder::resume_config(&dir, Kind::Interference, &a.config)?
     } else {
         let cfg = a.config.resolve_telling(a.quiet)?;
         folder::expect_new(&dir, Kind::Interference)?;

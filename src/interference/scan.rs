@@ -16,8 +16,7 @@
 //! (members of one ensemble share dt, so the batching is part of the result).
 
 use super::cli::{
-    compare, finished, mkdir, progress_printer, record_failure, rename_keys, resume_config,
-    Comparison, ScanArgs,
+    compare, finished, mkdir, progress_printer, record_failure, rename_keys, Comparison, ScanArgs,
 };
 use super::resume::{has_checkpoint, run_checkpointed, Outcome, StopAfter};
 use super::*;
@@ -418,7 +417,7 @@ fn run_batch(
 /// `lindblad scan`: new, resumed, one task, Slurm, or collect.
 pub fn run(a: &ScanArgs) -> Result<()> {
     if let Some(d) = &a.collect {
-        if crate::interference::cli::config_flags_given(&a.config) || a.resume.resume {
+        if a.config.any_given() || a.resume.resume {
             return Err(Error::Input(
                 "--collect DIR reads everything from DIR; drop the other flags".into(),
             ));
@@ -438,7 +437,7 @@ pub fn run(a: &ScanArgs) -> Result<()> {
         ));
     }
     if let Some(k) = a.task {
-        if crate::interference::cli::config_flags_given(&a.config) {
+        if a.config.any_given() {
             return Err(Error::Input(
                 "--task K takes the configuration from the batch folder; drop --preset, \
                  --config, --set, --grid, --orbits and --window"
@@ -448,7 +447,7 @@ pub fn run(a: &ScanArgs) -> Result<()> {
         return task(&dir, k, a);
     }
     if a.resume.resume {
-        resume_config(Kind::Scan, &dir, &a.config)?;
+        folder::resume_config(&dir, Kind::Scan, &a.config)?;
         let plan = read_plan(&dir)?;
         if finished(&dir) {
             if !a.quiet {

@@ -44,15 +44,6 @@ pub struct RunArgs {
     pub stop_after_outputs: Option<u64>,
 }
 
-fn config_flags_given(c: &ConfigArgs) -> bool {
-    c.preset.is_some()
-        || c.config.is_some()
-        || !c.set.is_empty()
-        || c.grid.is_some()
-        || c.orbits.is_some()
-        || c.window.is_some()
-}
-
 /// Sample intervals of the whole run and of one output segment.
 pub fn plan(cfg: &Config) -> (u64, u64) {
     let spo = cfg.run.torque_samples_per_orbit as f64;
@@ -65,15 +56,7 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
     let dir = a.out.clone();
     // 1. Input: config, folder, GPU, ensemble — nothing written yet.
     let (cfg, resume_state) = if a.resume {
-        if config_flags_given(&a.config) {
-            return Err(Error::Input(
-                "--resume takes the configuration from DIR/config.toml; drop --preset, \
-                 --config, --set, --grid, --orbits and --window"
-                    .into(),
-            ));
-        }
-        folder::expect(&dir, Kind::Run, "--resume")?;
-        let cfg = Config::from_file(&dir.join("config.toml"))?;
+        let cfg = folder::resume_config(&dir, Kind::Run, &a.config)?;
         let st = checkpoint::load(&dir.join("checkpoint"))?;
         (cfg, st)
     } else {

@@ -10,6 +10,7 @@
 //! Every folder appears whole (`output::atomic::create_dir_atomic`), so these files are
 //! there from the moment the folder is.
 
+use crate::config::{Config, ConfigArgs};
 use crate::error::{Error, Result};
 use std::fmt;
 use std::path::Path;
@@ -94,6 +95,19 @@ pub fn expect(dir: &Path, want: Kind, flag: &str) -> Result<()> {
             }
         ))),
     }
+}
+
+/// The configuration of a `kind` folder to resume: its config.toml, once the folder
+/// holds that kind's output and no flag asks for another configuration.
+pub fn resume_config(dir: &Path, kind: Kind, c: &ConfigArgs) -> Result<Config> {
+    if c.any_given() {
+        return Err(Error::Input(format!(
+            "{kind} --resume takes the configuration from DIR/config.toml; drop --preset, \
+             --config, --set, --grid, --orbits and --window"
+        )));
+    }
+    expect(dir, kind, "--resume")?;
+    Config::from_file(&dir.join("config.toml"))
 }
 
 /// A new `want` output may go to `dir` only where nothing is, or into an empty folder:
