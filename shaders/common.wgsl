@@ -140,7 +140,7 @@ fn check_cell(s: real, b: u32, j: u32, i: u32) {
     let bits = bitcast<u32>(f32(s));
     if (!(s > real(0.0)) || (bits & 0x7f800000u) == 0x7f800000u) {
         atomicMax(&status[0], 0xffffffffu - step.slot);
-        atomicMax(&status[1u + grid.nmem + step.slot],
+        atomicMax(&status[1u + 2u * grid.nmem + step.slot],
             0xffffffffu - ((b * grid.nr + j) * grid.nphi + i));
     }
 }

@@ -1,87 +1,84 @@
 // spectral_shift.wgsl — the row-uniform part of the orbital advection with
 // `subcell_remap = "spectral"`: each row, after `transport`'s radial and residual
-// stages, is moved by its whole uniform motion s_j = u_j Δt/(r_j Δφ) cells (whole cells
-// and fraction at once) by shifting its trigonometric interpolant: every Fourier mode
-// k of the row is multiplied by e^{−2πi k s/N} (N = nφ, k signed, |k| < N/2).
+// stages, is moved by its uniform motion s_j = u_j Δt/(r_j Δφ) = n_j + c_j cells: the
+// fraction c_j ∈ [−½, ½] by shifting the row's trigonometric interpolant (every Fourier
+// mode k, |k| < N/2, times e^{−2πi k c/N}, N = nφ), flux-corrected where that would
+// empty a cell, then the whole cells n_j by re-indexing on write.
 //
 // Why: a shift of the interpolant is exact, so shifts compose, T(a)·T(b) = T(a + b),
 // whatever the fractions. A planet drifting over the grid then sees the gas moved by
 // the same operator whatever Ω_f and whatever dt: a grid turned by ΔΩ t only adds a
 // shift common to every row, which commutes with the rest of the step up to that
-// step's own discretisation (the residual's limiter, the potential at cell centres).
-// The piecewise remaps (PPM, WENO) lose a little of a feature each time, by an amount
-// that depends on the fraction, hence on dt and on the frame.
-// - Mass and momenta: mode 0 (each row's total) is multiplied by 1, so the scheme is
-//   conservative; nothing is limited, so nothing is clipped.
+// step's own discretisation. The piecewise remaps (PPM, WENO) lose a little of a
+// feature each time, by an amount that depends on the fraction, hence on dt and on the
+// frame; a local stencil of any practical width loses the grid-scale part of a
+// planet's wake (a 12-cell Lagrange shift moved A's drifting torque by 9% at 192×320).
 // - The Nyquist mode k = N/2 cannot be shifted by a fraction and stay real: it is
 //   removed in every row every step (the operator stays a group: T(a)P·T(b)P =
 //   T(a + b)P). It is the grid-scale zig-zag along φ, which no scheme resolves.
-// - The FFT: Stockham autosort stages S_1..S_K (natural order in and out; Govindaraju
-//   et al. 2008), radices 8, 4, 2, 3, 5, 7 (`FFT_RADIX`, fixed per pipeline), one
-//   workgroup per row, a storage barrier between stages. The inverse is the adjoint,
-//   S_1ᴴ..S_Kᴴ in reverse order, over N: S_K, the shift of the modes and S_Kᴴ are one
-//   pass (the modes stay in registers), so a row takes 2K − 1 passes over memory. The
-//   row is read from and written to `cons`; in between, the two halves of `spectrum`
-//   take turns. Twiddles e^{−2πi m/N} are the host's `angles` (f64 where the kernels
-//   are: no transcendental function on `real`), one per butterfly, raised to the
-//   powers it needs; the fractional phase comes from `phase`, a polynomial good to
-//   1e-16 on |θ| ≤ π/2.
+// - The limiter (`limit_row`): the exact shift rings next to a jump (Gibbs), and next
+//   to a Jupiter-mass planet's gap edge that empties cells. So the shift is written as
+//   face fluxes, F_f = W(φ_f) − W(φ_f − c) of the interpolant's primitive W, and
+//   corrected (Zalesak 1979) against the donor-cell flux c·Σ_upwind, which is
+//   monotone for |c| ≤ 1: no cell falls below SHIFT_FLOOR of its donor-cell value,
+//   and the momenta follow the limited mass fluxes. A row the exact shift leaves
+//   above the floor everywhere (every resolved row) keeps the exact shift, bit for
+//   bit. Mass and momenta stay exactly conservative either way (a flux leaves one
+//   cell as it enters the next), and a uniform velocity stays uniform.
 //
-// Three complex signals per cell: z.a = (Σv_r⁻ + iΣv_r⁺, Σδℓ⁻ + iΣδℓ⁺), z.l = Σ + i·0.
-// The shift is complex-linear and maps real rows to real rows, so packing two real
-// fields into one complex signal moves each exactly as alone; the momenta are paired
-// with each other, not with Σ, because the FFT's round-off is relative to the larger.
+// One invocation per row: on a software adapter a lane runs one row's transforms in
+// its own memory, with no barrier and no shared memory; a workgroup of rows runs as
+// one SIMD group, every lane at the same index. The FFT: Stockham autosort stages
+// S_1..S_K (natural order in and out; Govindaraju et al. 2008) of the radices the host
+// chose for N (`FFT_STAGES`: 8 while it divides, then 4, 2, then N's odd prime factors,
+// any size), between two rows of private memory; the inverse is the adjoint,
+// S_Kᴴ..S_1ᴴ, over N. Twiddles e^{−2πi m/N} are the host's `angles` (f64 where the
+// kernels are: no transcendental function on `real`); the fractional phase comes from
+// `phase`, a polynomial good to 1e-16 on |θ| ≤ π/2. Three complex signals per row,
+// one after the other: (Σv_r⁻, Σv_r⁺), (Σδℓ⁻, Σδℓ⁺), (Σ, 0). The shift is
+// complex-linear and maps real rows to real rows, so packing two real fields into one
+// complex signal moves each exactly as alone; the momenta are paired with each other,
+// not with Σ, because the FFT's round-off is relative to the larger.
+//
+// `spectrum` and `spectrum_l` hold the row in transform, then the shifted row, then the
+// limited one; `spectrum_l`'s last two slots the limiter's antidiffusive mass fluxes
+// and ratios.
+
+// Three complex signals per cell: a = (Σv_r⁻ + iΣv_r⁺, Σδℓ⁻ + iΣδℓ⁺), l = Σ + i·0.
 struct Z3 {
     a: vec4<real>,
     l: vec2<real>,
 }
+
 
 fn cmul(z: vec2<real>, w: vec2<real>) -> vec2<real> {
     return vec2<real>(z.x * w.x - z.y * w.y, z.x * w.y + z.y * w.x);
 }
 
 fn zmul(z: Z3, w: vec2<real>) -> Z3 {
-    var o: Z3;
-    o.a = vec4<real>(cmul(z.a.xy, w), cmul(z.a.zw, w));
-    o.l = cmul(z.l, w);
-    return o;
+    return Z3(vec4<real>(cmul(z.a.xy, w), cmul(z.a.zw, w)), cmul(z.l, w));
 }
 
 fn zadd(z: Z3, y: Z3) -> Z3 {
-    var o: Z3;
-    o.a = z.a + y.a;
-    o.l = z.l + y.l;
-    return o;
+    return Z3(z.a + y.a, z.l + y.l);
 }
 
 fn zsub(z: Z3, y: Z3) -> Z3 {
-    var o: Z3;
-    o.a = z.a - y.a;
-    o.l = z.l - y.l;
-    return o;
+    return Z3(z.a - y.a, z.l - y.l);
 }
 
-// −i z
+fn zneg(z: Z3) -> Z3 {
+    return Z3(-z.a, -z.l);
+}
+
+// −i z and +i z
 fn zmi(z: Z3) -> Z3 {
-    var o: Z3;
-    o.a = vec4<real>(z.a.y, -z.a.x, z.a.w, -z.a.z);
-    o.l = vec2<real>(z.l.y, -z.l.x);
-    return o;
+    return Z3(vec4<real>(z.a.y, -z.a.x, z.a.w, -z.a.z), vec2<real>(z.l.y, -z.l.x));
 }
 
-fn zconj(z: Z3) -> Z3 {
-    var o: Z3;
-    o.a = vec4<real>(z.a.x, -z.a.y, z.a.z, -z.a.w);
-    o.l = vec2<real>(z.l.x, -z.l.y);
-    return o;
+fn zpi(z: Z3) -> Z3 {
+    return Z3(vec4<real>(-z.a.y, z.a.x, -z.a.w, z.a.z), vec2<real>(-z.l.y, z.l.x));
 }
-
-// The values of one butterfly (up to RADIX_MAX = 8). Every loop over them runs to
-// the radix, a constant once `fft_pass` is inlined, so the compiler unrolls it and
-// keeps the values in registers (a radix of 16 spills them: four times slower on a
-// software adapter).
-const RADIX_MAX: u32 = 8u;
-alias Bfly = array<Z3, RADIX_MAX>;
 
 // e^{−2πi m/N}, 0 ≤ m < N, from the cosine and sine of the face angle mΔφ.
 fn root(m: u32) -> vec2<real> {
@@ -89,122 +86,29 @@ fn root(m: u32) -> vec2<real> {
     return vec2<real>(t.z, -t.w);
 }
 
-// e^{−2πi m/p} for the odd radices (m < p).
-fn odd_root(p: u32, m: u32) -> vec2<real> {
-    if (p == 3u) {
-        return array<vec2<real>, 3>(vec2<real>(1.0, 0.0), vec2<real>(-0.5, -0.86602540378443864676),
-            vec2<real>(-0.5, 0.86602540378443864676))[m];
-    }
-    if (p == 5u) {
-        return array<vec2<real>, 5>(vec2<real>(1.0, 0.0),
-            vec2<real>(0.30901699437494742410, -0.95105651629515357212),
-            vec2<real>(-0.80901699437494742410, -0.58778525229247312917),
-            vec2<real>(-0.80901699437494742410, 0.58778525229247312917),
-            vec2<real>(0.30901699437494742410, 0.95105651629515357212))[m];
-    }
-    return array<vec2<real>, 7>(vec2<real>(1.0, 0.0),
-        vec2<real>(0.62348980185873353053, -0.78183148246802980871),
-        vec2<real>(-0.22252093395631440429, -0.97492791218182360702),
-        vec2<real>(-0.90096886790241912624, -0.43388373911755812048),
-        vec2<real>(-0.90096886790241912624, 0.43388373911755812048),
-        vec2<real>(-0.22252093395631440429, 0.97492791218182360702),
-        vec2<real>(0.62348980185873353053, 0.78183148246802980871))[m];
+// e^{+2πi m/N}.
+fn root_conj(m: u32) -> vec2<real> {
+    let t = angles[m];
+    return vec2<real>(t.z, t.w);
 }
 
-// Output q of an odd-radix DFT: Σ_r x_r e^{−2πi rq/p}, written out (no loop, so that
-// it stays in registers).
-fn odd_output(x: Bfly, p: u32, q: u32) -> Z3 {
-    var acc = zadd(x[0], zmul(x[1], odd_root(p, q % p)));
-    acc = zadd(acc, zmul(x[2], odd_root(p, (2u * q) % p)));
-    if (p > 3u) {
-        acc = zadd(acc, zmul(x[3], odd_root(p, (3u * q) % p)));
-        acc = zadd(acc, zmul(x[4], odd_root(p, (4u * q) % p)));
-    }
-    if (p > 5u) {
-        acc = zadd(acc, zmul(x[5], odd_root(p, (5u * q) % p)));
-        acc = zadd(acc, zmul(x[6], odd_root(p, (6u * q) % p)));
-    }
-    return acc;
+// Cell i of row j, where the transform runs in place.
+fn z_load(b: u32, j: u32, i: u32) -> Z3 {
+    let s = slot(b, j, i);
+    return Z3(spectrum[s], spectrum_l[s].xy);
 }
 
-// The DFT of four values: X0 = a + b + c + d, X1 = a − ib − c + id, X2 = a − b + c − d,
-// X3 = a + ib − c − id.
-fn dft4(a: Z3, b: Z3, c: Z3, d: Z3) -> array<Z3, 4> {
-    let s0 = zadd(a, c);
-    let s1 = zsub(a, c);
-    let t0 = zadd(b, d);
-    let t1 = zmi(zsub(b, d));
-    return array<Z3, 4>(zadd(s0, t0), zadd(s1, t1), zsub(s0, t0), zsub(s1, t1));
+fn z_store(b: u32, j: u32, i: u32, z: Z3) {
+    let s = slot(b, j, i);
+    spectrum[s] = z.a;
+    spectrum_l[s] = vec4<real>(z.l, real(0.0), real(0.0));
 }
 
-// The forward DFT of the first p values of x, written out: 2, 4; 8 as two DFTs of 4
-// (even and odd inputs) and X_q = E_q ± e^{−2πi q/8} O_q; 3, 5, 7 directly.
-fn dft(x: Bfly, p: u32) -> Bfly {
-    var o: Bfly;
-    if (p == 2u) {
-        o[0] = zadd(x[0], x[1]);
-        o[1] = zsub(x[0], x[1]);
-    } else if (p == 4u) {
-        let y = dft4(x[0], x[1], x[2], x[3]);
-        o[0] = y[0];
-        o[1] = y[1];
-        o[2] = y[2];
-        o[3] = y[3];
-    } else if (p == 8u) {
-        let e = dft4(x[0], x[2], x[4], x[6]);
-        let f = dft4(x[1], x[3], x[5], x[7]);
-        let h = real(0.70710678118654752440);
-        let f1 = zmul(f[1], vec2<real>(h, -h));
-        let f2 = zmi(f[2]);
-        let f3 = zmul(f[3], vec2<real>(-h, -h));
-        o[0] = zadd(e[0], f[0]);
-        o[1] = zadd(e[1], f1);
-        o[2] = zadd(e[2], f2);
-        o[3] = zadd(e[3], f3);
-        o[4] = zsub(e[0], f[0]);
-        o[5] = zsub(e[1], f1);
-        o[6] = zsub(e[2], f2);
-        o[7] = zsub(e[3], f3);
-    } else {
-        o[0] = odd_output(x, p, 0u);
-        o[1] = odd_output(x, p, 1u);
-        o[2] = odd_output(x, p, 2u);
-        if (p > 3u) {
-            o[3] = odd_output(x, p, 3u);
-            o[4] = odd_output(x, p, 4u);
-        }
-        if (p > 5u) {
-            o[5] = odd_output(x, p, 5u);
-            o[6] = odd_output(x, p, 6u);
-        }
-    }
-    return o;
-}
-
-// The inverse DFT without the 1/p: the conjugate of the DFT of the conjugates.
-fn idft(y: Bfly, p: u32) -> Bfly {
-    var c: Bfly;
-    for (var r = 0u; r < p; r++) {
-        c[r] = zconj(y[r]);
-    }
-    let x = dft(c, p);
-    var o: Bfly;
-    for (var r = 0u; r < p; r++) {
-        o[r] = zconj(x[r]);
-    }
-    return o;
-}
-
-// x_r times w^r, or times conj(w)^r (`adjoint`), for r < p.
-fn twiddle(x: Bfly, w0: vec2<real>, p: u32, adjoint: bool) -> Bfly {
-    let w = select(w0, vec2<real>(w0.x, -w0.y), adjoint);
-    var o = x;
-    var wr = w;
-    for (var r = 1u; r < p; r++) {
-        o[r] = zmul(x[r], wr);
-        wr = cmul(wr, w);
-    }
-    return o;
+// The row's cell i as a Z3.
+fn row_z(b: u32, j: u32, i: u32) -> Z3 {
+    let c = cell(b, j, i);
+    let q = cons[c];
+    return Z3(vec4<real>(q.yzw, cons_l[c]), vec2<real>(q.x, real(0.0)));
 }
 
 // e^{iθ} for |θ| ≤ π/2: Taylor series to θ²⁰ (remainder below 3e-16).
@@ -234,161 +138,277 @@ fn phase(x: real) -> vec2<real> {
     return vec2<real>(c, x * s);
 }
 
-// The row's motion this step as e^{−2πi k s/N} for mode k: whole cells from the root
-// table, the fraction c ∈ [−½, ½] from `phase`; 0 for the Nyquist mode.
-struct Shift {
-    whole: u32,
-    c: real,
+// Mode k's factor e^{−2πi k c/N} over N (k signed, |k c| ≤ N/4: |θ| ≤ π/2); 0 for the
+// Nyquist mode.
+fn mode_factor(k: u32, c: real) -> vec2<real> {
+    let inv_n = real(1.0) / real(f32(NPHI));
+    let ks = select(real(f32(k)), real(f32(k)) - real(f32(NPHI)), 2u * k > NPHI);
+    let keep = select(inv_n, real(0.0), 2u * k == NPHI);
+    return phase(-real(2.0) * real(3.141592653589793) * ks * c * inv_n) * keep;
 }
 
-fn mode_factor(k: u32, sh: Shift) -> vec2<real> {
-    let n = grid.nphi;
-    if (2u * k == n) {
-        return vec2<real>(real(0.0));
+// Σ and the momenta (Σv_r⁻, Σv_r⁺, Σδℓ⁻, Σδℓ⁺) of one cell, or a flux of them.
+struct Q5 {
+    m: real,
+    mq: vec4<real>,
+}
+
+fn q5_add(a: Q5, b: Q5) -> Q5 {
+    return Q5(a.m + b.m, a.mq + b.mq);
+}
+
+fn q5_sub(a: Q5, b: Q5) -> Q5 {
+    return Q5(a.m - b.m, a.mq - b.mq);
+}
+
+fn q5_scale(a: Q5, x: real) -> Q5 {
+    return Q5(a.m * x, a.mq * x);
+}
+
+// b where `pick`, else a (`select` for Q5).
+fn q5_select(a: Q5, b: Q5, pick: bool) -> Q5 {
+    return Q5(select(a.m, b.m, pick), select(a.mq, b.mq, vec4<bool>(pick)));
+}
+
+// The row as transport left it (column i of row j, member b).
+fn row_cell(b: u32, j: u32, i: u32) -> Q5 {
+    let c = cell(b, j, i);
+    let q = cons[c];
+    return Q5(q.x, vec4<real>(q.yzw, cons_l[c]));
+}
+
+// Where row j's cell i sits in `spectrum` and `spectrum_l` (and, for the limiter's
+// face velocities, in `star`, free once `transport` has read it).
+fn slot(b: u32, j: u32, i: u32) -> u32 {
+    return (b * grid.nr + j) * NPHI + i;
+}
+
+// The shifted row (Σ, momenta), then the limited one.
+fn shifted_load(b: u32, j: u32, i: u32) -> Q5 {
+    let s = slot(b, j, i);
+    return Q5(spectrum_l[s].x, spectrum[s]);
+}
+
+fn shifted_store(b: u32, j: u32, i: u32, q: Q5) {
+    let s = slot(b, j, i);
+    spectrum[s] = q.mq;
+    spectrum_l[s].x = q.m;
+}
+
+// The antidiffusive mass flux through face i and the specific momenta it carries,
+// and the limiter's R of cell i.
+struct Anti {
+    m: real,
+    u: vec4<real>,
+}
+
+fn anti_load(b: u32, j: u32, i: u32) -> Anti {
+    let s = slot(b, j, i);
+    return Anti(spectrum_l[s].z, star[s]);
+}
+
+fn anti_store(b: u32, j: u32, i: u32, a: real, u: vec4<real>) {
+    let s = slot(b, j, i);
+    spectrum_l[s].z = a;
+    star[s] = u;
+}
+
+fn ratio_load(b: u32, j: u32, i: u32) -> real {
+    return spectrum_l[slot(b, j, i)].w;
+}
+
+fn ratio_store(b: u32, j: u32, i: u32, r: real) {
+    spectrum_l[slot(b, j, i)].w = r;
+}
+
+// The flux-corrected shift of row j by the fraction c (see the file's head). Face f is
+// the left face of cell f. The exact shift's mass fluxes follow from the shifted row
+// Σ′: F_f = P_f − ⟨P⟩ + c⟨Σ⟩ with P_f = Σ_{i<f} (Σ_i − Σ′_i), so that Σ′_i = Σ_i −
+// F_{i+1} + F_i; the mean of F over the faces is c⟨Σ⟩ because every mode k ≠ 0 of the
+// interpolant's primitive averages to zero over them. The donor-cell flux is
+// L_f = c Σ_{f−1} (c > 0) or c Σ_f, the antidiffusive flux A_f = F_f − L_f. Cell i may
+// lose to the A at most (1 − floor) of its donor-cell mass m_i = Σ_i − L_{i+1} + L_i:
+// R_i = min(1, (1 − floor) m_i / P_i), P_i what the A take out of it; face f keeps
+// C_f A_f, C_f the R of the cell its A takes from. In such a row the momenta follow
+// the mass (consistent transport, as the residual stage): each face carries its
+// limited mass flux times the specific momenta of the cell that flux leaves, so a cell
+// keeps its own velocities for what stays and takes its neighbours' for what comes in,
+// and no velocity rings where Σ is small. Result in place of the shifted row; returns
+// the faces limited.
+fn limit_row(b: u32, j: u32, c: real) -> u32 {
+    let inv_n = real(1.0) / real(f32(NPHI));
+    // ⟨P⟩ and ⟨q⟩, in one pass (P as it will be recomputed, in the same order).
+    var p = Q5(real(0.0), vec4<real>(real(0.0)));
+    var p_sum = p;
+    var q_sum = p;
+    for (var i = 0u; i < NPHI; i++) {
+        p_sum = q5_add(p_sum, p);
+        let q = row_cell(b, j, i);
+        q_sum = q5_add(q_sum, q);
+        p = q5_add(p, q5_sub(q, shifted_load(b, j, i)));
     }
-    // signed k for the fraction (|k c| ≤ N/4: |θ| ≤ π/2); any k for whole cells
-    let ks = select(real(f32(k)), real(f32(k)) - real(f32(n)), 2u * k > n);
-    let turn = phase(-real(2.0) * real(3.141592653589793) * ks * sh.c / real(f32(n)));
-    return cmul(root((k * sh.whole) % n), turn);
-}
-
-// Where a pass reads and writes: bank 0 is the row itself (`cons`, `cons_l`, real),
-// banks 1 and 2 the halves of `spectrum` and `spectrum_l`.
-struct Pass {
-    b: u32,
-    j: u32,
-    src: u32,
-    dst: u32,
-}
-
-fn flat(g: Pass, i: u32) -> u32 {
-    return (g.b * grid.nr + g.j) * grid.nphi + i;
-}
-
-fn load(g: Pass, i: u32) -> Z3 {
-    var z: Z3;
-    if (g.src == 0u) {
-        let c = cell(g.b, g.j, i);
-        let q = cons[c];
-        z.a = vec4<real>(q.yzw, cons_l[c]);
-        z.l = vec2<real>(q.x, real(0.0));
-    } else {
-        let k = (g.src - 1u) * plane() + flat(g, i);
-        z.a = spectrum[k];
-        z.l = spectrum_l[k];
+    let base = q5_sub(q5_scale(q_sum, c * inv_n), q5_scale(p_sum, inv_n));
+    let pos = c > real(0.0);
+    // Pass 2: the exact fluxes F_f, kept as the antidiffusive mass flux A_f and the
+    // specific momenta F_q/F_m they carry; R_{f−1} once A_f is known.
+    p = Q5(real(0.0), vec4<real>(real(0.0)));
+    let q_last = row_cell(b, j, NPHI - 1u);
+    var q_prev = q_last;
+    var low_prev = real(0.0);
+    var anti_prev = real(0.0);
+    var low0 = real(0.0);
+    var anti0 = real(0.0);
+    let keep = real(1.0) - real(SHIFT_FLOOR);
+    for (var f = 0u; f < NPHI; f++) {
+        let q = row_cell(b, j, f);
+        let high = q5_add(base, p);
+        let low = c * select(q.m, q_prev.m, pos);
+        let anti = high.m - low;
+        anti_store(b, j, f, anti, face_velocity(high, q_prev, q));
+        if (f == 0u) {
+            low0 = low;
+            anti0 = anti;
+        } else {
+            ratio_store(b, j, f - 1u, ratio(q_prev.m - low + low_prev, anti, anti_prev, keep));
+        }
+        p = q5_add(p, q5_sub(q, shifted_load(b, j, f)));
+        q_prev = q;
+        low_prev = low;
+        anti_prev = anti;
     }
-    return z;
+    let r_last = ratio(q_last.m - low0 + low_prev, anti0, anti_prev, keep);
+    ratio_store(b, j, NPHI - 1u, r_last);
+    // Pass 3: the limited fluxes and the update, F_N = F_0 (so exactly conservative).
+    var limited = 0u;
+    let q_first = row_cell(b, j, 0u);
+    let f0 = limited_flux(q_last, q_first, ratio_load(b, j, 0u), r_last, anti_load(b, j, 0u), c);
+    limited += u32(f0.limited);
+    var f_left = f0.f;
+    var q = q_first;
+    var r_i = ratio_load(b, j, 0u);
+    for (var i = 0u; i < NPHI; i++) {
+        var f_right = f0.f;
+        var q_next = q_first;
+        var r_next = r_i;
+        if (i + 1u < NPHI) {
+            q_next = row_cell(b, j, i + 1u);
+            r_next = ratio_load(b, j, i + 1u);
+            let fr = limited_flux(q, q_next, r_next, r_i, anti_load(b, j, i + 1u), c);
+            limited += u32(fr.limited);
+            f_right = fr.f;
+        }
+        shifted_store(b, j, i, q5_add(q5_sub(q, f_right), f_left));
+        f_left = f_right;
+        q = q_next;
+        r_i = r_next;
+    }
+    return limited;
 }
 
-// Into bank 0 goes the real part over N, with the bad-cell check.
-fn store(g: Pass, i: u32, z: Z3) {
-    if (g.dst == 0u) {
-        let inv_n = real(1.0) / real(f32(grid.nphi));
-        let c = cell(g.b, g.j, i);
-        let s = z.l.x * inv_n;
-        cons[c] = vec4<real>(s, z.a.xyz * inv_n);
-        cons_l[c] = z.a.w * inv_n;
-        check_cell(s, g.b, g.j, i);
-    } else {
-        let k = (g.dst - 1u) * plane() + flat(g, i);
-        spectrum[k] = z.a;
-        spectrum_l[k] = z.l;
-    }
+// The specific momenta the exact flux `high` carries through the face between cells l
+// and r, F_q/F_m, held within the range of the two cells' own (where F_m is near zero
+// the ratio means nothing; where it is not, an exact shift of resolved rows stays in
+// that range).
+fn face_velocity(high: Q5, l: Q5, r: Q5) -> vec4<real> {
+    let ql = l.mq / l.m;
+    let qr = r.mq / r.m;
+    let u = high.mq / high.m;
+    let inside = abs(high.m) > real(0.0);
+    return clamp(select(select(qr, ql, high.m > real(0.0)), u, vec4<bool>(inside)), min(ql, qr), max(ql, qr));
 }
 
-// The p values at i0 + r·step, r < p.
-fn gather(g: Pass, i0: u32, step: u32, p: u32) -> Bfly {
-    var x: Bfly;
-    for (var r = 0u; r < p; r++) {
-        x[r] = load(g, i0 + r * step);
-    }
-    return x;
+struct Face {
+    f: Q5,
+    limited: bool,
 }
 
-fn scatter(g: Pass, i0: u32, step: u32, p: u32, x: Bfly) {
-    for (var r = 0u; r < p; r++) {
-        store(g, i0 + r * step, x[r]);
-    }
-}
-
-// The modes f0 + q·step (q < p) times their shift factors.
-fn shift_modes(y: Bfly, f0: u32, step: u32, p: u32, sh: Shift) -> Bfly {
-    var o = y;
-    for (var q = 0u; q < p; q++) {
-        o[q] = zmul(y[q], mode_factor(f0 + q * step, sh));
-    }
+// The flux through the face between cells l and r (their R: `r_r`, `r_l`): the mass
+// L + C A, C the R of the cell A takes from, and the momenta at the face's specific
+// value (`face_velocity`).
+fn limited_flux(l: Q5, r: Q5, r_r: real, r_l: real, a: Anti, c: real) -> Face {
+    let cf = select(r_r, r_l, a.m > real(0.0));
+    let m = c * select(r.m, l.m, c > real(0.0)) + cf * a.m;
+    var o: Face;
+    o.f = Q5(m, a.u * m);
+    o.limited = cf < real(1.0);
     return o;
 }
 
-// Stockham stage S of radix p: butterfly t reads the inputs t + r·m (m = N/p),
-// twiddled by w^r, w = e^{−2πi k/(ns p)} (k = t mod ns, ns the length of the
-// transforms before this stage), and writes the outputs (t − k)·p + k + q·ns.
-// `kind`: 0 the forward stage; 1 the forward stage, the shift of the modes (its
-// outputs are the spectrum) and the adjoint stage Sᴴ; 2 the adjoint stage Sᴴ alone,
-// which reads where S writes, applies the inverse DFT and the conjugate twiddles, and
-// writes where S reads.
-fn fft_stage(g: Pass, lid: u32, p: u32, ns: u32, kind: u32, sh: Shift) {
-    let n = grid.nphi;
-    let m = n / p;
-    let span = n / (ns * p);
-    let pow2 = (ns & (ns - 1u)) == 0u;
-    for (var t = lid; t < m; t += SPECTRAL_WG) {
-        var k: u32;
-        if (pow2) {
-            k = t & (ns - 1u);
-        } else {
-            k = t % ns;
-        }
-        let d = (t - k) * p + k;
-        let w = root(k * span);
-        if (kind == 2u) {
-            scatter(g, t, m, p, twiddle(idft(gather(g, d, ns, p), p), w, p, true));
-        } else {
-            let y = dft(twiddle(gather(g, t, m, p), w, p, false), p);
-            if (kind == 0u) {
-                scatter(g, d, ns, p, y);
-            } else {
-                let x = idft(shift_modes(y, d, ns, p, sh), p);
-                scatter(g, t, m, p, twiddle(x, w, p, true));
-            }
-        }
-    }
+// R of a cell: of its donor-cell mass `low`, (1 − floor) may go to the antidiffusive
+// fluxes through its right face (`right` > 0 leaves) and its left face (`left` < 0).
+fn ratio(low: real, right: real, left: real, keep: real) -> real {
+    let out = max(right, real(0.0)) + max(-left, real(0.0));
+    let room = keep * low;
+    return select(real(1.0), room / out, out > room);
 }
 
-// Pass s of the 2 FFT_STAGES − 1 (s a constant at each call in `fft_passes`, so that
-// every branch on it and on the radix folds away when the kernel is compiled: a
-// software adapter would otherwise run every branch under a mask): S_1..S_{K−1},
-// then S_K with the shift and S_Kᴴ, then S_{K−1}ᴴ..S_1ᴴ. Bank 0 in and out, banks 1
-// and 2 between; K ≥ 2 (nφ is a multiple of 16), so no pass reads and writes bank 0.
-fn fft_pass(b: u32, j: u32, lid: u32, sh: Shift, s: u32) {
-    let k = FFT_STAGES;
-    let last = 2u * k - 2u;
-    var g: Pass;
-    g.b = b;
-    g.j = j;
-    g.src = select((s - 1u) % 2u + 1u, 0u, s == 0u);
-    g.dst = select(s % 2u + 1u, 0u, s == last);
-    if (s + 1u < k) {
-        fft_stage(g, lid, FFT_RADIX[s], FFT_NS[s], 0u, sh);
-    } else if (s + 1u == k) {
-        fft_stage(g, lid, FFT_RADIX[s], FFT_NS[s], 1u, sh);
-    } else {
-        let i = last - s;
-        fft_stage(g, lid, FFT_RADIX[i], FFT_NS[i], 2u, sh);
+// Whether the row needs the flux correction: the exact shift takes some cell below
+// SHIFT_FLOOR of its donor-cell value m_i = Σ_i − L_{i+1} + L_i (L_f = c Σ_upwind of
+// face f); or, where Σ changes by more than a factor 2 within the cell and its two
+// neighbours (a gap edge or a spike, not a resolved wave), puts a specific momentum
+// outside their range by more than that range (plus 1e-3 of its size: round-off).
+// There the shift's ringing in Σq over a nearly empty cell is a velocity without
+// bound, and next to a planet of μ = 1e-2 it stops the run within an orbit. A
+// planet's wake at 2.5 cells per H rings too, harmlessly (Σ varies by per cents from
+// cell to cell): limiting it there moved A's torque by 17% at 192×320, so it is not.
+fn needs_limit(b: u32, j: u32, c: real) -> bool {
+    let pos = c > real(0.0);
+    let first = row_cell(b, j, 0u);
+    var prev = row_cell(b, j, NPHI - 1u);
+    var here = first;
+    var low_left = c * select(here.m, prev.m, pos);
+    var bad = false;
+    for (var i = 0u; i < NPHI; i++) {
+        var next = first;
+        if (i + 1u < NPHI) {
+            next = row_cell(b, j, i + 1u);
+        }
+        let low_right = c * select(next.m, here.m, pos);
+        let m_low = here.m - low_right + low_left;
+        let q = shifted_load(b, j, i);
+        bad = bad || q.m < real(SHIFT_FLOOR) * m_low;
+        let vp = prev.mq / prev.m;
+        let vh = here.mq / here.m;
+        let vn = next.mq / next.m;
+        let lo = min(min(vp, vh), vn);
+        let hi = max(max(vp, vh), vn);
+        let room = (hi - lo) + real(1e-3) * max(abs(lo), abs(hi));
+        let v = q.mq / max(q.m, real(SHIFT_FLOOR) * m_low);
+        let steep = max(max(prev.m, here.m), next.m) > real(2.0) * min(min(prev.m, here.m), next.m);
+        bad = bad || (steep && (any(v < lo - room) || any(v > hi + room)));
+        low_left = low_right;
+        prev = here;
+        here = next;
     }
+    return bad;
 }
 
 @compute @workgroup_size(SPECTRAL_WG)
-fn spectral_shift(@builtin(workgroup_id) wid: vec3<u32>,
-                  @builtin(local_invocation_index) lid: u32) {
-    let b = wid.z;
-    let j = wid.x;
+fn spectral_shift(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let b = gid.z;
+    let j = gid.x;
+    if (j >= grid.nr) {
+        return;
+    }
     // s_j in cells, as `transport`'s row_motion: whole cells brought into [0, N).
     let nt = row_speed(b, j) * row_dt_rdphi(b, j);
     let whole = floor(nt + real(0.5));
-    var sh: Shift;
-    sh.whole = whole_cells(whole);
-    sh.c = nt - whole;
-    // The passes (`fft_passes`, unrolled by the host for this row length).
-    fft_passes(b, j, lid, sh);
+    let n = whole_cells(whole);
+    let c = nt - whole;
+    // The exact shift by c (`fft_shift`, generated for N) into `spectrum`, then the flux
+    // correction where the row needs it.
+    fft_shift(b, j, c);
+    if (needs_limit(b, j, c)) {
+        let limited = limit_row(b, j, c);
+        atomicAdd(&status[1u + grid.nmem + b], limited);
+    }
+    // Stage 3: the whole cells, a re-indexing on write.
+    for (var i = 0u; i < NPHI; i++) {
+        let q = shifted_load(b, j, i);
+        let dest = i + n - select(0u, NPHI, i + n >= NPHI);
+        let cc = cell(b, j, dest);
+        cons[cc] = vec4<real>(q.m, q.mq.xyz);
+        cons_l[cc] = q.mq.w;
+        check_cell(q.m, b, j, dest);
+    }
 }

@@ -774,13 +774,6 @@ fn validation_rules() {
             "numerics.subcell_remap",
             "\"fourier\": unknown variant `fourier`, expected one of `ppm`, `weno`, `spectral`",
         ),
-        (
-            "paper-2to1",
-            &["numerics.subcell_remap=spectral", "grid.nphi=176"],
-            "grid.nphi",
-            "176: with numerics.subcell_remap = \"spectral\", a product of 2, 3, 5 and 7 in \
-             at most 12 FFT stages; 176 has the prime factor 11",
-        ),
     ];
     for (p, set, field, value) in cases {
         let e = err(p, set);

@@ -75,8 +75,10 @@ impl Noise {
     }
 }
 
-/// The initial disc with Σ perturbed by ±20 %, v_r and δv by ±2 % of v_K per face.
-fn perturbed_state(e: &Ensemble) -> Vec<f64> {
+/// The initial disc with Σ perturbed by ±20 %, v_r and δv by ±2 % of v_K per face;
+/// with `notches`, one cell in eight (at random) a thousand times emptier, so that the
+/// Lagrange shift's limiter acts.
+fn perturbed_state(e: &Ensemble, notches: bool) -> Vec<f64> {
     let g = &e.radii;
     let disc = &e.members[0].disc;
     let n = g.nr * g.nphi;
@@ -87,7 +89,10 @@ fn perturbed_state(e: &Ensemble) -> Vec<f64> {
         let vk = r.powf(-0.5);
         for i in 0..g.nphi {
             let c = j * g.nphi + i;
-            let s = disc.sigma(r) * (1.0 + 0.2 * rng.next());
+            let mut s = disc.sigma(r) * (1.0 + 0.2 * rng.next());
+            if notches && rng.next() > 0.75 {
+                s *= 1e-3;
+            }
             cons[c] = s;
             for plane in 1..5 {
                 // v_r on the cell's two faces, then r δv on them
@@ -118,11 +123,19 @@ fn plane_errors(gpu: &[f64], cpu: &[f64]) -> [f64; 5] {
 const PLANES: [&str; 5] = ["Σ", "Σv_r⁻", "Σv_r⁺", "Σδℓ⁻", "Σδℓ⁺"];
 
 fn compare(precision: Precision, layout: Layout, remap: SubcellRemap, tol: f64) {
-    compare_at(48, precision, layout, remap, tol);
+    compare_at(48, precision, layout, remap, tol, false);
 }
 
-/// `compare` on a grid of `nphi` columns.
-fn compare_at(nphi: u32, precision: Precision, layout: Layout, remap: SubcellRemap, tol: f64) {
+/// `compare` on a grid of `nphi` columns, from the notched state if `notches`.
+/// Returns the faces the Lagrange shift's limiter acted on in the all-terms step.
+fn compare_at(
+    nphi: u32,
+    precision: Precision,
+    layout: Layout,
+    remap: SubcellRemap,
+    tol: f64,
+    notches: bool,
+) -> u32 {
     let _g = gpu_lock();
     let gpu = gpu();
     if precision == Precision::F64 {
@@ -137,19 +150,21 @@ fn compare_at(nphi: u32, precision: Precision, layout: Layout, remap: SubcellRem
     e.set_runs(16, layout).unwrap();
     // Away from t = 0: the grid has turned by Ω_f t and the planets have moved.
     e.advance(37, &mut |_| Ok(())).unwrap();
-    let state = perturbed_state(&e);
+    let state = perturbed_state(&e, notches);
     // The state as the kernels hold it (rounded to f32 in an f32 build).
     e.upload_cons(&state);
     let start = e.download_cons();
     let mut cases: Vec<(Terms, &str)> = Terms::EACH.iter().map(|&(t, n, _)| (t, n)).collect();
     cases.push((Terms::ALL, "all terms"));
     let mut failures = Vec::new();
+    let mut limited = 0;
     for (terms, name) in cases {
         e.set_terms(terms);
         e.upload_cons(&start);
         let mut step = None;
         e.advance(1, &mut |r| {
             step = Some((r.t_start, r.dt, r.steps));
+            limited = r.limited[0];
             Ok(())
         })
         .unwrap();
@@ -195,6 +210,7 @@ fn compare_at(nphi: u32, precision: Precision, layout: Layout, remap: SubcellRem
         "{precision:?} {layout:?} {remap:?}: GPU step differs from the reference beyond {tol:.0e} in: {}",
         failures.join(", ")
     );
+    limited
 }
 
 /// One remap in every precision and layout: f64 and f32, rows in φ order and
@@ -218,24 +234,43 @@ fn gpu_step_matches_the_reference_weno() {
     compare_every_variant(SubcellRemap::Weno);
 }
 
-/// The spectral shift of each row's uniform motion (an FFT on the GPU, the textbook
-/// DFT here), on rows of 48 = 8·2·3 cells in every precision and layout, and of
-/// 64 = 8·8, 80 = 8·2·5, 96 = 8·4·3 and 112 = 8·2·7 in f64: every radix of the kernel.
+/// The spectral shift of each row's uniform fraction (an FFT on the GPU, the textbook
+/// DFT here) with its flux correction, on rows of 48 = 8·2·3 cells in every precision
+/// and layout, and of 64 = 8·8, 80 = 8·2·5, 96 = 8·4·3, 112 = 8·2·7 and 176 = 8·2·11
+/// in f64: every radix of the kernel, 11 as a direct DFT. And from a state with one
+/// cell in eight a thousand times emptier than its neighbours, where the limiter acts
+/// on some faces (the count is the kernel's) and the GPU still follows the reference
+/// face by face.
 /// f32: the FFT's round-off, per stored value about ε·log₂N·|row| for the forward and
 /// inverse transforms together (Higham 2002, §24.1): with N = 48 and ε = 6e-8, about
 /// 2 × 6 × 6e-8 = 7e-7 on top of the other terms' 6e-7, within 2e-6.
 #[test]
 fn gpu_step_matches_the_reference_spectral() {
-    for nphi in [64, 80, 96, 112] {
+    for nphi in [64, 80, 96, 112, 176] {
         compare_at(
             nphi,
             Precision::F64,
             Layout::Natural,
             SubcellRemap::Spectral,
             1e-12,
+            false,
         );
     }
     compare_every_variant(SubcellRemap::Spectral);
+    // The notched state in f64 only: whether a row is corrected is a comparison with
+    // its floor, and f32's rounding may take a row within a few ulps of the floor to
+    // the other side of it (measured: 2.4e-5 apart in f32); f64 decides every row as
+    // the reference does.
+    let limited = compare_at(
+        48,
+        Precision::F64,
+        Layout::Natural,
+        SubcellRemap::Spectral,
+        1e-12,
+        true,
+    );
+    println!("notched: the limiter acted on {limited} faces");
+    assert!(limited > 0, "the limiter never acted on the notched state");
 }
 
 /// The layout moves cells in memory, not the arithmetic: a run of many steps (the

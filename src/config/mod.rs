@@ -13,9 +13,7 @@ mod validate;
 
 pub use overrides::{apply_override, apply_shorthands, Shorthands};
 pub use presets::{preset_description, preset_names, preset_text};
-pub use validate::{
-    largest_prime_factor, spectral_radices, MIN_NR, NPHI_BLOCK, SPECTRAL_MAX_STAGES,
-};
+pub use validate::{spectral_radices, MIN_NR, NPHI_BLOCK};
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -149,10 +147,11 @@ pub enum SubcellRemap {
     /// planet moving over the grid does not depend on dt once the planet's potential
     /// spans a few cells (docs/validation.md).
     Weno,
-    /// The row's trigonometric interpolant shifted by the whole row-uniform motion
-    /// (whole cells and fraction together), in Fourier space: shifts compose exactly,
-    /// so a planet's torque does not depend on how it moves over the grid or on dt.
-    /// Needs `grid.nphi` with no prime factor above 7.
+    /// The row's trigonometric interpolant shifted by the row-uniform fraction, in
+    /// Fourier space: shifts compose exactly, so a planet's torque does not depend on
+    /// how it moves over the grid or on dt. Flux-corrected (Zalesak 1979) where the
+    /// exact shift would take a cell below half its donor-cell value (a gap edge, a
+    /// grid-scale spike), so Σ stays positive next to planets of any mass.
     Spectral,
 }
 

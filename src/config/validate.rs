@@ -1,7 +1,7 @@
 //! Field-by-field validation of a deserialised configuration: every field, with the
 //! full dotted name (`planet.B.e`), the value and the allowed range
 //! (`Error::field`). The first violation found is returned.
-use super::{Config, Passive, Planet, SubcellRemap};
+use super::{Config, Passive, Planet};
 use crate::error::{Error, Result};
 use std::fmt::Display;
 
@@ -12,41 +12,26 @@ pub const MIN_NR: u32 = 8;
 /// φ is tiled in blocks of this many cells: NPHI is a multiple of it.
 pub const NPHI_BLOCK: u32 = 16;
 
-/// The most stages of the spectral shift's FFT (`shaders/spectral_shift.wgsl` unrolls
-/// its schedule).
-pub const SPECTRAL_MAX_STAGES: usize = 12;
-
-/// The spectral shift's FFT radices for a row of n cells, in order: 8 while it
-/// divides, then 4, 2, 3, 5, 7; `None` if n has a larger prime factor or needs more
-/// than `SPECTRAL_MAX_STAGES` stages.
-pub fn spectral_radices(mut n: u32) -> Option<Vec<u32>> {
+/// The spectral shift's FFT radices for a row of n ≥ 1 cells, in order: 8 while it
+/// divides, then 4, 2, then the odd prime factors of what is left, smallest first
+/// (`shaders/spectral_shift.wgsl` runs radices above 8 as a direct DFT).
+pub fn spectral_radices(mut n: u32) -> Vec<u32> {
     let mut out = Vec::new();
-    while n > 1 {
-        let p = [8, 4, 2, 3, 5, 7]
-            .into_iter()
-            .find(|p| n.is_multiple_of(*p))?;
-        out.push(p);
-        n /= p;
-    }
-    (out.len() <= SPECTRAL_MAX_STAGES).then_some(out)
-}
-
-/// The largest prime factor of n ≥ 1 (1 for n = 1).
-pub fn largest_prime_factor(mut n: u32) -> u32 {
-    let mut big = 1;
-    let mut p = 2;
-    while p * p <= n {
+    for p in [8, 4, 2] {
         while n.is_multiple_of(p) {
-            big = p;
+            out.push(p);
             n /= p;
         }
-        p += 1;
     }
-    if n > 1 {
-        n
-    } else {
-        big
+    let mut p = 3;
+    while n > 1 {
+        while n.is_multiple_of(p) {
+            out.push(p);
+            n /= p;
+        }
+        p += 2;
     }
+    out
 }
 
 fn check(ok: bool, field: &str, value: impl Display, allowed: &str) -> Result<()> {
@@ -114,19 +99,6 @@ impl Config {
                 "an integer ≥ {NPHI_BLOCK} and a multiple of {NPHI_BLOCK} (the GPU kernels tile φ in blocks of {NPHI_BLOCK})"
             ),
         )?;
-        if self.numerics.subcell_remap == SubcellRemap::Spectral {
-            let big = largest_prime_factor(g.nphi);
-            check(
-                spectral_radices(g.nphi).is_some(),
-                "grid.nphi",
-                g.nphi,
-                &format!(
-                    "with numerics.subcell_remap = \"spectral\", a product of 2, 3, 5 and 7 in \
-                     at most {SPECTRAL_MAX_STAGES} FFT stages; {} has the prime factor {big}",
-                    g.nphi
-                ),
-            )?;
-        }
         positive("grid.r_min", g.r_min)?;
         check(
             g.r_max.is_finite() && g.r_max > g.r_min,

@@ -66,7 +66,7 @@ pub fn run_import(a: &ImportArgs) -> Result<()> {
     }
     let (cfg, planets_from) = import_files(&a.par, a.planets.as_deref())?;
     let text = format!(
-        "# Imported by `lindblad import-fargo3d` from {} (planets: {}).\n{}",
+        "# Imported by `lindblad import-fargo3d` from {} (planets: {}).\n# {PPA_NOTE}.\n{}",
         a.par.display(),
         planets_from,
         cfg.to_toml_string()
@@ -84,5 +84,11 @@ pub fn run_import(a: &ImportArgs) -> Result<()> {
         cfg.run.orbits,
         a.out.display()
     );
+    eprintln!("lindblad import-fargo3d: {PPA_NOTE}");
     Ok(())
 }
+
+/// Which of lindblad's remaps is FARGO3D's, said by every import.
+const PPA_NOTE: &str = "FARGO3D moves the sub-cell fraction with PPA, which is lindblad's \
+    numerics.subcell_remap = \"ppm\"; this configuration keeps lindblad's default, \"spectral\" \
+    (free of the frame and the timestep); --set numerics.subcell_remap=ppm runs FARGO3D's scheme";

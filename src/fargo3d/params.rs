@@ -505,7 +505,8 @@ pub fn not_expressible(cfg: &Config) -> Vec<String> {
             SubcellRemap::Spectral => "spectral",
         };
         out.push(format!(
-            "subcell_remap = {name} (FARGO3D moves the sub-cell fraction with PPA)"
+            "subcell_remap = {name} (FARGO3D moves the sub-cell fraction with PPA, which is \
+             lindblad's subcell_remap = \"ppm\")"
         ));
     }
     if n.fixed_dt.is_some() {

@@ -180,7 +180,7 @@ impl Ensemble {
         let status: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes[tb..]);
         if status[0] != 0 {
             let s = u32::MAX - status[0];
-            let c = u32::MAX - status[1 + nm + s as usize];
+            let c = u32::MAX - status[1 + 2 * nm + s as usize];
             let cells = g.nr * g.nphi;
             let (b, rest) = (c as usize / cells, c as usize % cells);
             let (j, i) = (rest / g.nphi, rest % g.nphi);
@@ -202,6 +202,10 @@ impl Ensemble {
             .map(|&b| f32::from_bits(b))
             .collect();
         self.cfl.record(p.index, &cflv, 1);
+        let limited = status[1 + nm..1 + 2 * nm].to_vec();
+        for (total, &n) in self.limited.iter_mut().zip(&limited) {
+            *total += n as u64;
+        }
         let bodies = torque::reduce(
             &torque,
             nm,
@@ -218,6 +222,7 @@ impl Ensemble {
             dt: p.dt,
             steps: p.steps,
             bodies,
+            limited,
         })
     }
 

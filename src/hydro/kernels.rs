@@ -149,7 +149,8 @@ impl Buf {
                 "status",
                 "array<atomic<u32>>",
                 "[0] first bad step (complement), [1 + b] CFL inverse time of member b (bits), \
-                 [1 + nmem + s] first bad cell of step s (complement); cleared every interval",
+                 [1 + nmem + b] faces of member b the Lagrange shift's limiter acted on, \
+                 [1 + 2 nmem + s] first bad cell of step s (complement); cleared every interval",
             ),
             Buf::Angles => (
                 "angles",
@@ -159,14 +160,14 @@ impl Buf {
             Buf::Spectrum => (
                 "spectrum",
                 "array<vec4<real>>",
-                "the spectral shift's two banks between passes, one plane each: \
-                 (Σv_r⁻ + iΣv_r⁺, Σδℓ⁻ + iΣδℓ⁺) per cell",
+                "the spectral shift's row in transform, one plane: (Σv_r⁻ + iΣv_r⁺, \
+                 Σδℓ⁻ + iΣδℓ⁺) per cell, then the momenta of the shifted row",
             ),
             Buf::SpectrumL => (
                 "spectrum_l",
-                "array<vec2<real>>",
-                "the spectral shift's two banks between passes, one plane each: Σ per cell \
-                 (complex)",
+                "array<vec4<real>>",
+                "the spectral shift's row in transform, one plane: Σ (complex), then the \
+                 limiter's antidiffusive mass flux and ratio per cell",
             ),
         }
     }
@@ -227,8 +228,16 @@ const REMAPS: [(SubcellRemap, &str); 3] = [
     (SubcellRemap::Spectral, "REMAP_SPECTRAL"),
 ];
 
-/// Threads per workgroup of `spectral_shift`, one workgroup per row.
-pub const SPECTRAL_WG: u32 = 16;
+/// Rows per workgroup of `spectral_shift` (one invocation per row): one SIMD group of
+/// a software adapter's f32 lanes.
+pub const SPECTRAL_WG: u32 = 8;
+
+/// The spectral shift's floor (`shaders/spectral_shift.wgsl`, `limit_row`): the exact
+/// shift may take a cell down to this fraction of its donor-cell value, never below.
+/// A resolved row never comes near it (a shift by at most half a cell changes a cell
+/// by a fraction of its neighbours' difference); a grid-scale spike or a gap edge a
+/// few cells wide does, and there the exact shift would ring below zero.
+pub const SHIFT_FLOOR: f64 = 0.5;
 
 /// The constants the host and the kernels share, by name.
 fn shared_constants(v: Variant) -> Vec<(String, usize)> {
@@ -246,6 +255,7 @@ fn shared_constants(v: Variant) -> Vec<(String, usize)> {
     c.extend(REMAPS.iter().map(|&(r, n)| (n.to_string(), r as usize)));
     c.push(("SUBCELL_REMAP".into(), v.remap as usize));
     c.push(("SPECTRAL_WG".into(), SPECTRAL_WG as usize));
+    c.push(("NPHI".into(), v.nphi as usize));
     for list in [PLANES, MISC, TORQUE_PLANES] {
         c.extend(list.iter().map(|&(n, v)| (n.to_string(), v)));
     }
@@ -284,6 +294,7 @@ pub fn shader_source(k: &Kernel, v: Variant) -> String {
     for (name, value) in shared_constants(v) {
         let _ = writeln!(s, "const {name}: u32 = {value}u;");
     }
+    let _ = writeln!(s, "const SHIFT_FLOOR: f32 = {SHIFT_FLOOR:?};");
     if let Some(generate) = k.generated {
         s.push_str(&generate(v));
     }

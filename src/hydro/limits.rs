@@ -102,9 +102,13 @@ impl BufferSizes {
             nchunk,
             rs,
         ]));
-        // status: see `kernels::Buf::Status` (bad step, CFL per member, bad cells).
+        // status: see `kernels::Buf::Status` (bad step, CFL and limited faces per
+        // member, bad cells).
         let status = allocated(mul(&[
-            members.saturating_add(capacity).saturating_add(1),
+            members
+                .saturating_mul(2)
+                .saturating_add(capacity)
+                .saturating_add(1),
             4,
         ]));
         BufferSizes {
@@ -126,7 +130,7 @@ impl BufferSizes {
             status,
             steps: allocated(mul(&[capacity, STEP_STRIDE])),
             ring: torque.saturating_add(status),
-            spectrum: allocated(if spectral { mul(&[8, plane, rs]) } else { 0 }),
+            spectrum: allocated(if spectral { mul(&[4, plane, rs]) } else { 0 }),
             spectrum_l: allocated(if spectral { mul(&[4, plane, rs]) } else { 0 }),
         }
     }

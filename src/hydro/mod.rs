@@ -126,6 +126,8 @@ pub struct IntervalReport {
     pub steps: u32,
     /// [member][body]
     pub bodies: Vec<Vec<BodyForces>>,
+    /// Per member: the faces the Lagrange shift's limiter acted on in the interval.
+    pub limited: Vec<u32>,
 }
 
 /// A submitted interval whose readback is pending.
@@ -157,6 +159,9 @@ pub struct Ensemble {
     /// Length of a sample interval in code time.
     pub interval_len: f64,
     pub cfl: CflHistory,
+    /// Per member: the faces the Lagrange shift's limiter acted on, over every step
+    /// taken (0 with the other remaps).
+    pub limited: Vec<u64>,
     /// The terms every step applies (all but in tests of single terms).
     pub terms: reference::Terms,
     bufs: Buffers,
@@ -226,6 +231,7 @@ impl Ensemble {
         let transport = transport::TRANSPORT.pipeline(&gpu, &step_layout, variant);
         let interval_len = ORBIT / first.run.torque_samples_per_orbit as f64;
         let cfl = CflHistory::new(members.len());
+        let nmembers = members.len();
         let spectral_on = first.numerics.spectral_shift();
         let shape = limits::Shape {
             nr: radii.nr as u64,
@@ -259,6 +265,7 @@ impl Ensemble {
             interval: 0,
             interval_len,
             cfl,
+            limited: vec![0; nmembers],
             terms: reference::Terms::ALL,
             bufs,
             source,

@@ -8,13 +8,16 @@ use super::kernels::STEP_STRIDE;
 use super::Ensemble;
 use crate::error::{Error, Result};
 
-/// The kernels timed; `transport` includes `spectral_shift` where the scheme has it.
-pub const KERNELS: [&str; 2] = ["source", "transport"];
+/// The kernels timed, in step order; `spectral_shift` only where the scheme has it
+/// (`Ensemble::kernels_per_step`).
+pub const KERNELS: [&str; 3] = ["source", "transport", "spectral_shift"];
 
 impl Ensemble {
-    /// Mean GPU seconds per step of each kernel over `steps` steps of the next
-    /// interval's plan, or `None` without TIMESTAMP_QUERY.
-    pub fn profile_kernels(&mut self, steps: u32) -> Result<Option<[f64; 2]>> {
+    /// Mean GPU seconds per step of each kernel of the step (the first
+    /// `kernels_per_step` of `KERNELS`) over `steps` steps of the next interval's plan,
+    /// or `None` without TIMESTAMP_QUERY.
+    pub fn profile_kernels(&mut self, steps: u32) -> Result<Option<Vec<f64>>> {
+        let kernels = &KERNELS[..self.kernels_per_step()];
         if !self.gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY) {
             return Ok(None);
         }
@@ -23,7 +26,7 @@ impl Ensemble {
         self.advance(1, &mut |_| Ok(()))?;
         let gpu = self.gpu.clone();
         let d = &gpu.device;
-        let count = 2 * KERNELS.len() as u32 * steps;
+        let count = 2 * kernels.len() as u32 * steps;
         let qs = d.create_query_set(&wgpu::QuerySetDescriptor {
             label: Some("profile"),
             ty: wgpu::QueryType::Timestamp,
@@ -44,10 +47,10 @@ impl Ensemble {
         let mut enc = d.create_command_encoder(&Default::default());
         for s in 0..steps {
             let offset = (s as u64 * STEP_STRIDE) as u32;
-            for (k, _) in KERNELS.iter().enumerate() {
-                let q = (s * KERNELS.len() as u32 + k as u32) * 2;
+            for (k, name) in kernels.iter().enumerate() {
+                let q = (s * kernels.len() as u32 + k as u32) * 2;
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some(KERNELS[k]),
+                    label: Some(name),
                     timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
                         query_set: &qs,
                         beginning_of_pass_write_index: Some(q),
@@ -56,10 +59,8 @@ impl Ensemble {
                 });
                 match k {
                     0 => self.source(&mut pass, offset),
-                    _ => {
-                        self.transport(&mut pass, offset);
-                        self.spectral_shift(&mut pass, offset);
-                    }
+                    1 => self.transport(&mut pass, offset),
+                    _ => self.spectral_shift(&mut pass, offset),
                 }
             }
         }
@@ -68,10 +69,10 @@ impl Ensemble {
         let raw = self.gpu.read_buffer(&resolve, 0, bytes);
         let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&raw);
         let period = self.gpu.queue.get_timestamp_period() as f64 * 1e-9;
-        let mut out = [0.0; 2];
+        let mut out = vec![0.0; kernels.len()];
         for s in 0..steps as usize {
             for (k, o) in out.iter_mut().enumerate() {
-                let q = (s * KERNELS.len() + k) * 2;
+                let q = (s * kernels.len() + k) * 2;
                 let dtk = ticks[q + 1].wrapping_sub(ticks[q]) as f64 * period;
                 if !(0.0..1e3).contains(&dtk) {
                     return Err(Error::Run("GPU timestamps out of order".into()));

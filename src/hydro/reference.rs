@@ -10,6 +10,7 @@
 //! state between steps is conservative, five planes Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻, Σδℓ⁺ (the
 //! momenta at a cell's two faces, δℓ = r δv), as FARGO3D's.
 
+use super::kernels::SHIFT_FLOOR;
 use super::profiles::{damping_rate, ell0_slope, Disc, Radii};
 use super::BodyStep;
 use crate::config::{Boundary, Config, SubcellRemap};
@@ -642,6 +643,116 @@ fn uniform(cons: &[Cell], c: f64, remap: SubcellRemap) -> Vec<Cell> {
         .collect()
 }
 
+/// Stage 2 with `subcell_remap = "spectral"` on one row: the exact shift by the
+/// fraction c (`spectral_shift`), unless that takes a cell below `SHIFT_FLOOR` of its
+/// donor-cell value or, next to a jump in Σ, a velocity out of its neighbours' range;
+/// then the shift as face fluxes, the mass flux-corrected against the donor-cell shift
+/// (Zalesak 1979) and the momenta carried at the exact fluxes' specific values, held
+/// within the two cells' (`needs_limit` and `limit_row` in spectral_shift.wgsl, where
+/// the derivation is). Input and output are (Σ, Σq) per cell; also returns the faces
+/// limited.
+fn limited_shift(cons: &[Cell], c: f64) -> (Vec<Cell>, usize) {
+    let n = cons.len();
+    let shifted = spectral_shift(cons, c);
+    let at = |i: i64| &cons[i.rem_euclid(n as i64) as usize];
+    let spec = |e: &Cell| e.q.map(|x| x / e.s);
+    let low = |f: i64| c * at(if c > 0.0 { f - 1 } else { f }).s;
+    let m_low = |i: i64| at(i).s - low(i + 1) + low(i);
+    let needs = (0..n as i64).any(|i| {
+        let q = &shifted[i as usize];
+        let nb = [at(i - 1), at(i), at(i + 1)];
+        let steep = nb.iter().map(|e| e.s).fold(0.0, f64::max)
+            > 2.0 * nb.iter().map(|e| e.s).fold(f64::MAX, f64::min);
+        let v = q.q.map(|x| x / q.s.max(SHIFT_FLOOR * m_low(i)));
+        let out = (0..4).any(|k| {
+            let vs = nb.map(|e| spec(e)[k]);
+            let (lo, hi) = (
+                vs.iter().cloned().fold(f64::MAX, f64::min),
+                vs.iter().cloned().fold(f64::MIN, f64::max),
+            );
+            let room = (hi - lo) + 1e-3 * lo.abs().max(hi.abs());
+            v[k] < lo - room || v[k] > hi + room
+        });
+        q.s < SHIFT_FLOOR * m_low(i) || steep && out
+    });
+    if !needs {
+        return (shifted, 0);
+    }
+    // The exact shift's fluxes through face f (the left face of cell f):
+    // P_f − ⟨P⟩ + c⟨q⟩, P_f = Σ_{i<f} (q_i − q′_i); Σ first, then the momenta.
+    let val = |e: &Cell, k: usize| if k == 0 { e.s } else { e.q[k - 1] };
+    let high: Vec<[f64; 5]> = {
+        let mut p = [0.0; 5];
+        let mut prefix = Vec::with_capacity(n);
+        for (e, e2) in cons.iter().zip(&shifted) {
+            prefix.push(p);
+            for (k, pk) in p.iter_mut().enumerate() {
+                *pk += val(e, k) - val(e2, k);
+            }
+        }
+        let mean = |k: usize, v: &[[f64; 5]]| v.iter().map(|x| x[k]).sum::<f64>() / n as f64;
+        let qs: Vec<[f64; 5]> = cons
+            .iter()
+            .map(|e| [0, 1, 2, 3, 4].map(|k| val(e, k)))
+            .collect();
+        let base = [0, 1, 2, 3, 4].map(|k| c * mean(k, &qs) - mean(k, &prefix));
+        prefix
+            .iter()
+            .map(|p| [0, 1, 2, 3, 4].map(|k| base[k] + p[k]))
+            .collect()
+    };
+    let hi = |f: i64| high[f.rem_euclid(n as i64) as usize];
+    let anti = |f: i64| hi(f)[0] - low(f);
+    // The specific momenta the exact flux carries, held within the two cells'.
+    let face_velocity = |f: i64| -> [f64; 4] {
+        let (l, r) = (spec(at(f - 1)), spec(at(f)));
+        let h = hi(f);
+        [0, 1, 2, 3].map(|k| {
+            let u = if h[0].abs() > 0.0 {
+                h[k + 1] / h[0]
+            } else if h[0] > 0.0 {
+                l[k]
+            } else {
+                r[k]
+            };
+            u.clamp(l[k].min(r[k]), l[k].max(r[k]))
+        })
+    };
+    // Cell i may lose (1 − floor) of its donor-cell mass to the antidiffusive fluxes.
+    let ratio = |i: i64| {
+        let out = anti(i + 1).max(0.0) + (-anti(i)).max(0.0);
+        let room = (1.0 - SHIFT_FLOOR) * m_low(i);
+        if out > room {
+            room / out
+        } else {
+            1.0
+        }
+    };
+    let coef = |f: i64| {
+        if anti(f) > 0.0 {
+            ratio(f - 1)
+        } else {
+            ratio(f)
+        }
+    };
+    let flux = |f: i64| -> (f64, [f64; 4]) {
+        let m = low(f) + coef(f) * anti(f);
+        (m, face_velocity(f).map(|u| u * m))
+    };
+    let limited = (0..n as i64).filter(|&f| coef(f) < 1.0).count();
+    let cells = (0..n as i64)
+        .map(|i| {
+            let ((ml, ql), (mr, qr)) = (flux(i), flux(i + 1));
+            let e = at(i);
+            Cell {
+                s: e.s - mr + ml,
+                q: [0, 1, 2, 3].map(|k| e.q[k] - qr[k] + ql[k]),
+            }
+        })
+        .collect();
+    (cells, limited)
+}
+
 /// The row-uniform motion of one row by s cells with `subcell_remap = "spectral"`:
 /// each Fourier mode k of the row's cells (|k| < N/2) times e^{−2πi k s/N}, the
 /// Nyquist mode k = N/2 removed; Σ and each momentum Σq alike. The textbook discrete
@@ -718,7 +829,7 @@ pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
         let numerics = &m.cfg.numerics;
         let (stage2, shift) = match numerics.subcell_remap {
             SubcellRemap::Spectral if numerics.spectral_shift() => {
-                (spectral_shift(&stage1, shift as f64 + c), 0)
+                (limited_shift(&stage1, c).0, shift)
             }
             SubcellRemap::Spectral => (stage1, 0),
             remap => (uniform(&stage1, c, remap), shift),
@@ -839,6 +950,78 @@ mod tests {
     /// 10-cell wave of `weno_remap_keeps_a_wave_whatever_the_fraction` 20 cells in
     /// fractions of 0.167 or 0.042 to where it should be, to 1e-10 (PPM and WENO lose
     /// part of it on the way).
+    /// The flux correction leaves a resolved row to the exact shift, bit for bit, and
+    /// keeps a gap edge positive: a row with a step of 10⁴ between two plateaus (a
+    /// deep gap's edge, 1 cell wide) shifted by 0.37 of a cell 50 times. The exact
+    /// shift rings below zero there (Gibbs); the corrected one keeps every cell above
+    /// zero, holds the mass and each momentum to 1e-12, and a uniform q uniform.
+    #[test]
+    fn limited_shift_is_exact_where_resolved_and_positive_at_a_gap_edge() {
+        let n = 64;
+        let smooth: Vec<Cell> = (0..n)
+            .map(|i| {
+                let s = 1.0 + 0.3 * (std::f64::consts::TAU * i as f64 / 16.0).sin();
+                Cell {
+                    s,
+                    q: [0.25 * s, -0.5 * s, 0.1 * s, 0.3 * s],
+                }
+            })
+            .collect();
+        let (limited, faces) = limited_shift(&smooth, 0.37);
+        assert_eq!(faces, 0);
+        let exact = spectral_shift(&smooth, 0.37);
+        for (a, b) in limited.iter().zip(&exact) {
+            assert_eq!(
+                (a.s, a.q),
+                (b.s, b.q),
+                "a resolved row is the exact shift's"
+            );
+        }
+        let gap: Vec<Cell> = (0..n)
+            .map(|i| {
+                let s = if (16..48).contains(&i) { 1e-4 } else { 1.0 };
+                Cell {
+                    s,
+                    q: [0.25 * s, -0.5 * s, 0.1 * s, 0.3 * s],
+                }
+            })
+            .collect();
+        let (mut row, mut raw) = (gap.clone(), gap.clone());
+        let mut acted = 0;
+        for _ in 0..50 {
+            let (r, f) = limited_shift(&row, 0.37);
+            row = r;
+            acted += f;
+            raw = spectral_shift(&raw, 0.37);
+        }
+        let raw_min = raw.iter().map(|e| e.s).fold(f64::MAX, f64::min);
+        let min = row.iter().map(|e| e.s).fold(f64::MAX, f64::min);
+        println!(
+            "gap edge: exact shift min Σ {raw_min:.2e}, corrected {min:.2e}, {acted} faces limited"
+        );
+        assert!(
+            raw_min < 0.0,
+            "the exact shift should ring below zero: {raw_min:e}"
+        );
+        assert!(min > 0.0, "corrected shift went to {min:e}");
+        assert!(acted > 0);
+        let total = |r: &[Cell], k: usize| -> f64 {
+            r.iter()
+                .map(|e| if k == 0 { e.s } else { e.q[k - 1] })
+                .sum()
+        };
+        for k in 0..5 {
+            let (a, b) = (total(&gap, k), total(&row, k));
+            assert!((a - b).abs() < 1e-12 * a.abs(), "field {k}: {a} → {b}");
+        }
+        for e in &row {
+            assert!(
+                (e.q[0] - 0.25 * e.s).abs() < 1e-12 * e.s.max(1e-4),
+                "q not uniform"
+            );
+        }
+    }
+
     #[test]
     fn spectral_shifts_compose_conserve_and_keep_a_wave() {
         let n = 64;

@@ -1,6 +1,7 @@
 //! Host side of `shaders/spectral_shift.wgsl`: with `subcell_remap = "spectral"`,
-//! each row's whole uniform motion (whole cells and fraction) as an exact shift of its
-//! trigonometric interpolant, one workgroup per row.
+//! each row's uniform fraction as an exact shift of its trigonometric interpolant,
+//! flux-corrected where it would empty a cell, then its whole cells; one invocation
+//! per row.
 
 use super::kernels::{Access::*, Buf, Kernel, Variant};
 use super::Ensemble;
@@ -19,50 +20,220 @@ pub const SPECTRAL_SHIFT: Kernel = Kernel {
         (Buf::ConsL, ReadWrite),
         (Buf::Spectrum, ReadWrite),
         (Buf::SpectrumL, ReadWrite),
+        (Buf::Star, ReadWrite),
         (Buf::Status, ReadWrite),
     ],
     generated: Some(fft_schedule),
 };
 
-/// The FFT's stages for rows of `v.nphi` cells (`config::spectral_radices`; none where
-/// the remap cannot run: the configuration refuses it there) as WGSL: `FFT_STAGES`,
-/// each stage's radix `FFT_RADIX` and the length `FFT_NS` of the transforms before it,
-/// and `fft_passes`, the 2 FFT_STAGES − 1 passes of a row with a barrier between each
-/// two. Unrolled here, not in the WGSL, so that only the passes that run are
-/// compiled: a software adapter's compiler takes about 0.4 s per pass.
+/// The row lengths of the four-step transform of a row of n cells (Bailey 1990):
+/// n = n1 · n2, n1 the largest divisor of n not above √n.
+pub fn four_step(n: u32) -> (u32, u32) {
+    let n1 = (1..=n)
+        .take_while(|d| d * d <= n)
+        .filter(|d| n.is_multiple_of(*d))
+        .max()
+        .unwrap_or(1);
+    (n1, n / n1)
+}
+
+/// `fft_shift` for rows of `v.nphi` cells as WGSL: the exact shift of a row by the
+/// fraction c as a four-step transform (`four_step`), whose column transforms are
+/// written out here, every index a constant, so that a software adapter keeps their
+/// values in registers (an indexed private array costs it a load per lane). Step 1:
+/// for each n2, the DFT over n1 of the cells n2 + n2_len·n1, twiddled by ω^{n2 k1}
+/// (ω = e^{−2πi/N}); step 2: for each k1, the DFT over n2 (modes k1 + n1_len·k2),
+/// the modes' factors, the inverse; step 3: step 1's adjoint. Each step runs in place
+/// in bank 0.
 fn fft_schedule(v: Variant) -> String {
-    let radices = crate::config::spectral_radices(v.nphi).unwrap_or_default();
-    let mut ns = Vec::with_capacity(radices.len());
-    let mut done = 1;
-    for &p in &radices {
-        ns.push(done);
-        done *= p;
+    let n = v.nphi.max(1);
+    let (n1, n2) = four_step(n);
+    let mut s = format!("const N1: u32 = {n1}u;\nconst N2: u32 = {n2}u;\n");
+    for (name, len, inverse) in [
+        ("dft_1", n1, false),
+        ("idft_1", n1, true),
+        ("dft_2", n2, false),
+        ("idft_2", n2, true),
+    ] {
+        let mut e = Emit::default();
+        let x: Vec<String> = (0..len).map(|i| format!("x[{i}]")).collect();
+        let out = e.dft(&x, inverse);
+        let _ = writeln!(
+            s,
+            "fn {name}(x: array<Z3, {len}>) -> array<Z3, {len}> {{\n{}    return array<Z3, {len}>({});\n}}",
+            e.s,
+            out.join(", ")
+        );
     }
-    let list = |v: &[u32]| {
-        let mut v = v.to_vec();
-        v.resize(crate::config::SPECTRAL_MAX_STAGES, 1);
-        v.iter()
-            .map(|x| format!("{x}u"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let m = crate::config::SPECTRAL_MAX_STAGES;
-    let mut s = format!(
-        "const FFT_STAGES: u32 = {}u;\nconst FFT_RADIX = array<u32, {m}>({});\n\
-         const FFT_NS = array<u32, {m}>({});\n\
-         fn fft_passes(b: u32, j: u32, lid: u32, sh: Shift) {{\n",
-        radices.len(),
-        list(&radices),
-        list(&ns)
+    let list = |f: &dyn Fn(u32) -> String, len: u32| (0..len).map(f).collect::<Vec<_>>().join(", ");
+    let _ = writeln!(s, "fn fft_shift(b: u32, j: u32, c: real) {{");
+    // The loops' lengths from the uniform, not the constants, so that the compiler
+    // keeps them loops: unrolled, their bodies would make the kernel take minutes to
+    // compile on a software adapter.
+    let _ = writeln!(
+        s,
+        "    let len2 = grid.nphi / N1;\n    let len1 = grid.nphi / N2;"
     );
-    for pass in 0..(2 * radices.len()).saturating_sub(1) {
-        if pass > 0 {
-            s.push_str("    storageBarrier();\n");
-        }
-        let _ = writeln!(s, "    fft_pass(b, j, lid, sh, {pass}u);");
+    // Step 1.
+    let _ = writeln!(s, "    for (var n2 = 0u; n2 < len2; n2++) {{");
+    let _ = writeln!(
+        s,
+        "        let y = dft_1(array<Z3, {n1}>({}));",
+        list(&|k| format!("row_z(b, j, n2 + {}u)", k * n2), n1)
+    );
+    for k in 0..n1 {
+        let val = if k == 0 {
+            "y[0]".to_string()
+        } else {
+            format!("zmul(y[{k}], root(n2 * {k}u))")
+        };
+        let _ = writeln!(s, "        z_store(b, j, n2 + {}u, {val});", k * n2);
     }
-    s.push_str("}\n");
+    let _ = writeln!(s, "    }}");
+    // Step 2.
+    let _ = writeln!(s, "    for (var k1 = 0u; k1 < len1; k1++) {{");
+    let _ = writeln!(s, "        let o = k1 * N2;");
+    let _ = writeln!(
+        s,
+        "        let y = dft_2(array<Z3, {n2}>({}));",
+        list(&|k| format!("z_load(b, j, o + {k}u)"), n2)
+    );
+    let _ = writeln!(
+        s,
+        "        let w = idft_2(array<Z3, {n2}>({}));",
+        list(
+            &|k| format!("zmul(y[{k}], mode_factor(k1 + {}u, c))", k * n1),
+            n2
+        )
+    );
+    for k in 0..n2 {
+        let _ = writeln!(s, "        z_store(b, j, o + {k}u, w[{k}]);");
+    }
+    let _ = writeln!(s, "    }}");
+    // Step 3.
+    let _ = writeln!(s, "    for (var n2 = 0u; n2 < len2; n2++) {{");
+    let _ = writeln!(
+        s,
+        "        let y = idft_1(array<Z3, {n1}>({}));",
+        list(
+            &|k| if k == 0 {
+                "z_load(b, j, n2)".to_string()
+            } else {
+                format!("zmul(z_load(b, j, n2 + {}u), root_conj(n2 * {k}u))", k * n2)
+            },
+            n1
+        )
+    );
+    for k in 0..n1 {
+        let _ = writeln!(s, "        z_store(b, j, n2 + {}u, y[{k}]);", k * n2);
+    }
+    let _ = writeln!(s, "    }}\n}}");
     s
+}
+
+/// Straight-line WGSL of a DFT over Z3 values: `let` temporaries in `s`.
+#[derive(Default)]
+struct Emit {
+    s: String,
+    next: usize,
+}
+
+impl Emit {
+    fn bind(&mut self, expr: String) -> String {
+        let name = format!("t{}", self.next);
+        self.next += 1;
+        let _ = writeln!(self.s, "    let {name} = {expr};");
+        name
+    }
+
+    /// v · e^{∓2πi num/den} (− forward, + inverse), the quarter turns without a product.
+    fn turn(&mut self, v: &str, num: u32, den: u32, inverse: bool) -> String {
+        let num = num % den;
+        let (minus_i, plus_i) = if inverse {
+            ("zpi", "zmi")
+        } else {
+            ("zmi", "zpi")
+        };
+        match () {
+            _ if num == 0 => v.to_string(),
+            _ if 2 * num == den => self.bind(format!("zneg({v})")),
+            _ if 4 * num == den => self.bind(format!("{minus_i}({v})")),
+            _ if 4 * num == 3 * den => self.bind(format!("{plus_i}({v})")),
+            _ => {
+                let sign = if inverse { 1.0 } else { -1.0 };
+                let a = sign * std::f64::consts::TAU * num as f64 / den as f64;
+                self.bind(format!(
+                    "zmul({v}, vec2<real>({:?}, {:?}))",
+                    a.cos(),
+                    a.sin()
+                ))
+            }
+        }
+    }
+
+    /// The DFT of `x` (or its inverse without the 1/n), decimation in time: radix 4
+    /// while it divides, then 2, then the smallest prime factor, written out directly.
+    fn dft(&mut self, x: &[String], inverse: bool) -> Vec<String> {
+        let n = x.len() as u32;
+        if n == 1 {
+            return x.to_vec();
+        }
+        let p = [4, 2]
+            .into_iter()
+            .find(|p| n.is_multiple_of(*p))
+            .unwrap_or_else(|| (3..=n).find(|p| n.is_multiple_of(*p)).unwrap_or(n));
+        let m = n / p;
+        let subs: Vec<Vec<String>> = (0..p as usize)
+            .map(|r| {
+                let sub: Vec<String> = x.iter().skip(r).step_by(p as usize).cloned().collect();
+                self.dft(&sub, inverse)
+            })
+            .collect();
+        let mut out = vec![String::new(); n as usize];
+        for k in 0..m {
+            let v: Vec<String> = (0..p)
+                .map(|r| self.turn(&subs[r as usize][k as usize], r * k, n, inverse))
+                .collect();
+            for (q, y) in self.butterfly(&v, inverse).into_iter().enumerate() {
+                out[k as usize + m as usize * q] = y;
+            }
+        }
+        out
+    }
+
+    /// The p-point DFT of v: 2 and 4 by sums, any other p from its roots.
+    fn butterfly(&mut self, v: &[String], inverse: bool) -> Vec<String> {
+        let p = v.len() as u32;
+        match p {
+            2 => vec![
+                self.bind(format!("zadd({}, {})", v[0], v[1])),
+                self.bind(format!("zsub({}, {})", v[0], v[1])),
+            ],
+            4 => {
+                let s0 = self.bind(format!("zadd({}, {})", v[0], v[2]));
+                let s1 = self.bind(format!("zsub({}, {})", v[0], v[2]));
+                let t0 = self.bind(format!("zadd({}, {})", v[1], v[3]));
+                let d = self.bind(format!("zsub({}, {})", v[1], v[3]));
+                let t1 = self.turn(&d, 1, 4, inverse);
+                vec![
+                    self.bind(format!("zadd({s0}, {t0})")),
+                    self.bind(format!("zadd({s1}, {t1})")),
+                    self.bind(format!("zsub({s0}, {t0})")),
+                    self.bind(format!("zsub({s1}, {t1})")),
+                ]
+            }
+            _ => (0..p)
+                .map(|q| {
+                    let mut acc = v[0].clone();
+                    for r in 1..p {
+                        let t = self.turn(&v[r as usize], r * q, p, inverse);
+                        acc = self.bind(format!("zadd({acc}, {t})"));
+                    }
+                    acc
+                })
+                .collect(),
+        }
+    }
 }
 
 impl Ensemble {
@@ -72,7 +243,7 @@ impl Ensemble {
         2 + self.spectral.is_some() as usize
     }
 
-    /// Record one `spectral_shift` dispatch (one workgroup per row and member) of the
+    /// Record one `spectral_shift` dispatch (one invocation per row and member) of the
     /// step whose uniforms sit at `offset`, if this ensemble's scheme has one.
     pub(super) fn spectral_shift(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {
         let Some((pipeline, bind)) = &self.spectral else {
@@ -81,6 +252,7 @@ impl Ensemble {
         pass.set_pipeline(&pipeline.pipeline);
         pass.set_bind_group(0, bind, &[]);
         pass.set_bind_group(1, &self.bind_step, &[offset]);
-        pass.dispatch_workgroups(self.radii.nr as u32, 1, self.members.len() as u32);
+        let groups = (self.radii.nr as u32).div_ceil(super::kernels::SPECTRAL_WG);
+        pass.dispatch_workgroups(groups, 1, self.members.len() as u32);
     }
 }

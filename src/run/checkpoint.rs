@@ -49,6 +49,9 @@ pub struct Clock {
     pub interval: u64,
     /// CFL measurements: (interval, per-member inverse timestep bits).
     pub cfl: Vec<(u64, Vec<u64>)>,
+    /// Per member: the faces the limiter acted on so far (`Ensemble::limited`).
+    #[serde(default)]
+    pub limited: Vec<u64>,
 }
 
 impl Clock {
@@ -58,6 +61,7 @@ impl Clock {
             steps: ens.steps,
             interval: ens.interval,
             cfl: cfl_bits(&ens.cfl),
+            limited: ens.limited.clone(),
         }
     }
 }
@@ -170,6 +174,9 @@ pub fn restore_state(dir: &Path, sf: &StateFile, clock: &Clock, ens: &mut Ensemb
     ens.steps = clock.steps;
     ens.interval = clock.interval;
     ens.cfl = cfl_history(&clock.cfl);
+    if clock.limited.len() == ens.members.len() {
+        ens.limited = clock.limited.clone();
+    }
     Ok(())
 }
 

@@ -169,18 +169,21 @@ pub struct Measured {
     pub intervals: u64,
     pub wall_seconds: f64,
     pub cell_updates_per_second: f64,
-    /// GPU seconds per step of each of [`KERNELS`]; `None` without timestamps.
-    pub kernel_seconds: Option<[f64; 2]>,
+    /// GPU seconds per step of each kernel the step runs, in [`KERNELS`]' order;
+    /// `None` without timestamps.
+    pub kernel_seconds: Option<Vec<f64>>,
 }
 
 impl Measured {
     pub fn seconds_per_step(&self) -> f64 {
         self.wall_seconds / self.steps as f64
     }
-    pub fn kernel_fraction(&self) -> Option<[f64; 2]> {
-        self.kernel_seconds.map(|s| {
+    pub fn kernel_fraction(&self) -> Option<Vec<f64>> {
+        self.kernel_seconds.as_ref().map(|s| {
             let total: f64 = s.iter().sum();
-            s.map(|v| if total > 0.0 { v / total } else { 0.0 })
+            s.iter()
+                .map(|v| if total > 0.0 { v / total } else { 0.0 })
+                .collect()
         })
     }
 }
@@ -304,7 +307,7 @@ pub fn run_sweep(
 }
 
 /// The table's columns: (title, width); the last, `note`, is left-aligned and free.
-const COLUMNS: [(&str, usize); 11] = [
+const COLUMNS: [(&str, usize); 12] = [
     ("grid", 10),
     ("members", 7),
     ("steps", 6),
@@ -315,6 +318,7 @@ const COLUMNS: [(&str, usize); 11] = [
     ("efficiency", 10),
     ("source", 6),
     ("transport", 9),
+    ("spectral_shift", 14),
     ("note", 0),
 ];
 
@@ -374,12 +378,17 @@ pub fn table_row(c: &Case) -> String {
                 c.efficiency.map_or(NONE.to_string(), |e| format!("{e:.2}")),
             ]);
             for k in 0..KERNELS.len() {
-                cells.push(shares.map_or(NONE.to_string(), |f| format!("{:.0}%", 100.0 * f[k])));
+                cells.push(
+                    shares
+                        .as_ref()
+                        .and_then(|f| f.get(k))
+                        .map_or(NONE.to_string(), |f| format!("{:.0}%", 100.0 * f)),
+                );
             }
             cells.push(format!("{} steps/interval", c.steps_per_interval));
         }
         Err(reason) => {
-            cells.extend(std::iter::repeat_n(NONE.to_string(), 8));
+            cells.extend(std::iter::repeat_n(NONE.to_string(), 9));
             cells.push(reason.clone());
         }
     }
@@ -388,7 +397,7 @@ pub fn table_row(c: &Case) -> String {
 
 /// The whole sweep as JSON: the header facts and one object per case.
 pub fn to_json(h: &Header, plan: &SweepPlan, cases: &[Case]) -> serde_json::Value {
-    let per_kernel = |v: Option<[f64; 2]>| match v {
+    let per_kernel = |v: Option<Vec<f64>>| match v {
         Some(v) => serde_json::Value::Object(
             KERNELS
                 .iter()
@@ -421,7 +430,7 @@ pub fn to_json(h: &Header, plan: &SweepPlan, cases: &[Case]) -> serde_json::Valu
                     );
                     m.insert(
                         "kernel_seconds_per_step".into(),
-                        per_kernel(r.kernel_seconds),
+                        per_kernel(r.kernel_seconds.clone()),
                     );
                     m.insert("kernel_fraction".into(), per_kernel(r.kernel_fraction()));
                     m.insert("error".into(), serde_json::Value::Null);
@@ -536,6 +545,6 @@ mod tests {
         let r = table_row(&c);
         assert!(r.starts_with("2048x4096"), "{r}");
         assert!(r.ends_with("exceeds device limits"), "{r}");
-        assert_eq!(r.matches('–').count(), 8, "{r}");
+        assert_eq!(r.matches('–').count(), 9, "{r}");
     }
 }
