@@ -2,8 +2,8 @@
 // `subcell_remap = "spectral"`: each row, after `transport`'s radial and residual
 // stages, is moved by its uniform motion s_j = u_j Δt/(r_j Δφ) = n_j + c_j cells: the
 // fraction c_j ∈ [−½, ½] by shifting the row's trigonometric interpolant (every Fourier
-// mode k, |k| < N/2, times e^{−2πi k c/N}, N = nφ), flux-corrected where that would
-// empty a cell, then the whole cells n_j by re-indexing on write.
+// mode k, |k| < N/2, times e^{−2πi k c/N}, N = nφ), or with PPM where that shift is not
+// to be trusted, then the whole cells n_j by re-indexing on write.
 //
 // Why: a shift of the interpolant is exact, so shifts compose, T(a)·T(b) = T(a + b),
 // whatever the fractions. A planet drifting over the grid then sees the gas moved by
@@ -16,40 +16,32 @@
 // - The Nyquist mode k = N/2 cannot be shifted by a fraction and stay real: it is
 //   removed in every row every step (the operator stays a group: T(a)P·T(b)P =
 //   T(a + b)P). It is the grid-scale zig-zag along φ, which no scheme resolves.
-// - The limiter (`limit_row`): the exact shift rings next to a jump (Gibbs), and next
-//   to a Jupiter-mass planet's gap edge that empties cells. So the shift is written as
-//   face fluxes, F_f = W(φ_f) − W(φ_f − c) of the interpolant's primitive W, and
-//   corrected (Zalesak 1979) against the donor-cell flux c·Σ_upwind, which is
-//   monotone for |c| ≤ 1: no cell falls below SHIFT_FLOOR of its donor-cell value,
-//   and the momenta follow the limited mass fluxes. A row the exact shift leaves
-//   above the floor everywhere (every resolved row) keeps the exact shift, bit for
-//   bit. Mass and momenta stay exactly conservative either way (a flux leaves one
-//   cell as it enters the next), and a uniform velocity stays uniform.
+// - The fallback (`needs_fallback`, `ppm_row`): the exact shift rings next to a jump
+//   (Gibbs); next to a Jupiter-mass planet's gap edge that empties cells and rings
+//   the velocities where Σ is small. A row whose exact shift takes a cell below
+//   SHIFT_FLOOR of its donor-cell value, or rings a velocity next to a jump in Σ, is
+//   moved with PPM instead this step: monotone, conservative, FARGO3D's own. Every
+//   other row (on the paper's planets, every row) keeps the exact shift, bit for bit.
+//   Flux correction of the exact shift against the donor-cell flux (Zalesak 1979)
+//   kept Σ positive but let a cell lose half its mass every step, and a brown dwarf's
+//   run still failed at orbit 6.
 //
-// One invocation per row: on a software adapter a lane runs one row's transforms in
-// its own memory, with no barrier and no shared memory; a workgroup of rows runs as
-// one SIMD group, every lane at the same index. The FFT: Stockham autosort stages
-// S_1..S_K (natural order in and out; Govindaraju et al. 2008) of the radices the host
-// chose for N (`FFT_STAGES`: 8 while it divides, then 4, 2, then N's odd prime factors,
-// any size), between two rows of private memory; the inverse is the adjoint,
-// S_Kᴴ..S_1ᴴ, over N. Twiddles e^{−2πi m/N} are the host's `angles` (f64 where the
-// kernels are: no transcendental function on `real`); the fractional phase comes from
-// `phase`, a polynomial good to 1e-16 on |θ| ≤ π/2. Three complex signals per row,
-// one after the other: (Σv_r⁻, Σv_r⁺), (Σδℓ⁻, Σδℓ⁺), (Σ, 0). The shift is
-// complex-linear and maps real rows to real rows, so packing two real fields into one
-// complex signal moves each exactly as alone; the momenta are paired with each other,
-// not with Σ, because the FFT's round-off is relative to the larger.
+// One invocation per row; a workgroup of rows runs as one SIMD group of a software
+// adapter, every lane at the same index. The FFT is a four-step transform (Bailey
+// 1990; `fft_shift`, written out by the host for N, in place in `spectrum`): column
+// DFTs of length n1, twiddles, row DFTs of length n2 with the modes' factors between
+// them and their inverses, then the columns' adjoint. Twiddles e^{−2πi m/N} are the
+// host's `angles` (f64 where the kernels are: no transcendental function on `real`);
+// the fractional phase comes from `phase`, a polynomial good to 1e-16 on |θ| ≤ π/2.
 //
-// `spectrum` and `spectrum_l` hold the row in transform, then the shifted row, then the
-// limited one; `spectrum_l`'s last two slots the limiter's antidiffusive mass fluxes
-// and ratios.
-
-// Three complex signals per cell: a = (Σv_r⁻ + iΣv_r⁺, Σδℓ⁻ + iΣδℓ⁺), l = Σ + i·0.
+// Three complex signals per cell: a = (Σv_r⁻ + iΣv_r⁺, Σδℓ⁻ + iΣδℓ⁺), l = Σ + i·0. The
+// shift is complex-linear and maps real rows to real rows, so packing two real fields
+// into one complex signal moves each exactly as alone; the momenta are paired with
+// each other, not with Σ, because the FFT's round-off is relative to the larger.
 struct Z3 {
     a: vec4<real>,
     l: vec2<real>,
 }
-
 
 fn cmul(z: vec2<real>, w: vec2<real>) -> vec2<real> {
     return vec2<real>(z.x * w.x - z.y * w.y, z.x * w.y + z.y * w.x);
@@ -177,8 +169,7 @@ fn row_cell(b: u32, j: u32, i: u32) -> Q5 {
     return Q5(q.x, vec4<real>(q.yzw, cons_l[c]));
 }
 
-// Where row j's cell i sits in `spectrum` and `spectrum_l` (and, for the limiter's
-// face velocities, in `star`, free once `transport` has read it).
+// Where row j's cell i sits in `spectrum` and `spectrum_l`.
 fn slot(b: u32, j: u32, i: u32) -> u32 {
     return (b * grid.nr + j) * NPHI + i;
 }
@@ -195,151 +186,45 @@ fn shifted_store(b: u32, j: u32, i: u32, q: Q5) {
     spectrum_l[s].x = q.m;
 }
 
-// The antidiffusive mass flux through face i and the specific momenta it carries,
-// and the limiter's R of cell i.
-struct Anti {
-    m: real,
-    u: vec4<real>,
-}
-
-fn anti_load(b: u32, j: u32, i: u32) -> Anti {
-    let s = slot(b, j, i);
-    return Anti(spectrum_l[s].z, star[s]);
-}
-
-fn anti_store(b: u32, j: u32, i: u32, a: real, u: vec4<real>) {
-    let s = slot(b, j, i);
-    spectrum_l[s].z = a;
-    star[s] = u;
-}
-
-fn ratio_load(b: u32, j: u32, i: u32) -> real {
-    return spectrum_l[slot(b, j, i)].w;
-}
-
-fn ratio_store(b: u32, j: u32, i: u32, r: real) {
-    spectrum_l[slot(b, j, i)].w = r;
-}
-
-// The flux-corrected shift of row j by the fraction c (see the file's head). Face f is
-// the left face of cell f. The exact shift's mass fluxes follow from the shifted row
-// Σ′: F_f = P_f − ⟨P⟩ + c⟨Σ⟩ with P_f = Σ_{i<f} (Σ_i − Σ′_i), so that Σ′_i = Σ_i −
-// F_{i+1} + F_i; the mean of F over the faces is c⟨Σ⟩ because every mode k ≠ 0 of the
-// interpolant's primitive averages to zero over them. The donor-cell flux is
-// L_f = c Σ_{f−1} (c > 0) or c Σ_f, the antidiffusive flux A_f = F_f − L_f. Cell i may
-// lose to the A at most (1 − floor) of its donor-cell mass m_i = Σ_i − L_{i+1} + L_i:
-// R_i = min(1, (1 − floor) m_i / P_i), P_i what the A take out of it; face f keeps
-// C_f A_f, C_f the R of the cell its A takes from. In such a row the momenta follow
-// the mass (consistent transport, as the residual stage): each face carries its
-// limited mass flux times the specific momenta of the cell that flux leaves, so a cell
-// keeps its own velocities for what stays and takes its neighbours' for what comes in,
-// and no velocity rings where Σ is small. Result in place of the shifted row; returns
-// the faces limited.
-fn limit_row(b: u32, j: u32, c: real) -> u32 {
-    let inv_n = real(1.0) / real(f32(NPHI));
-    // ⟨P⟩ and ⟨q⟩, in one pass (P as it will be recomputed, in the same order).
-    var p = Q5(real(0.0), vec4<real>(real(0.0)));
-    var p_sum = p;
-    var q_sum = p;
-    for (var i = 0u; i < NPHI; i++) {
-        p_sum = q5_add(p_sum, p);
-        let q = row_cell(b, j, i);
-        q_sum = q5_add(q_sum, q);
-        p = q5_add(p, q5_sub(q, shifted_load(b, j, i)));
-    }
-    let base = q5_sub(q5_scale(q_sum, c * inv_n), q5_scale(p_sum, inv_n));
+// Row j moved by the fraction c with PPM (Colella & Woodward 1984, FARGO3D's PPA; the
+// functions `transport` uses), where the exact shift is not to be trusted: PPM is
+// monotone, so it makes no new minimum and keeps Σ positive. Face f is the left face
+// of cell f; its flux is c times the mean of the upwind cell's limited parabola over
+// the fraction. The fluxes go to `spectrum` first, then the update replaces them
+// (F_N = F_0 kept aside, so exactly conservative).
+fn ppm_row(b: u32, j: u32, c: real) {
+    let y = abs(c);
+    let w = real(0.5) * vec2<real>(sign(c) * (real(1.0) - y), y * (real(1.0) - real(2.0 / 3.0) * y));
     let pos = c > real(0.0);
-    // Pass 2: the exact fluxes F_f, kept as the antidiffusive mass flux A_f and the
-    // specific momenta F_q/F_m they carry; R_{f−1} once A_f is known.
-    p = Q5(real(0.0), vec4<real>(real(0.0)));
-    let q_last = row_cell(b, j, NPHI - 1u);
-    var q_prev = q_last;
-    var low_prev = real(0.0);
-    var anti_prev = real(0.0);
-    var low0 = real(0.0);
-    var anti0 = real(0.0);
-    let keep = real(1.0) - real(SHIFT_FLOOR);
     for (var f = 0u; f < NPHI; f++) {
-        let q = row_cell(b, j, f);
-        let high = q5_add(base, p);
-        let low = c * select(q.m, q_prev.m, pos);
-        let anti = high.m - low;
-        anti_store(b, j, f, anti, face_velocity(high, q_prev, q));
-        if (f == 0u) {
-            low0 = low;
-            anti0 = anti;
-        } else {
-            ratio_store(b, j, f - 1u, ratio(q_prev.m - low + low_prev, anti, anti_prev, keep));
-        }
-        p = q5_add(p, q5_sub(q, shifted_load(b, j, f)));
-        q_prev = q;
-        low_prev = low;
-        anti_prev = anti;
+        // The upwind cell u and its neighbours u − 2..u + 2.
+        let u = select(f, f + NPHI - 1u, pos);
+        var q: array<Q5, 5>;
+        q[0] = row_cell(b, j, (u + NPHI - 2u) % NPHI);
+        q[1] = row_cell(b, j, (u + NPHI - 1u) % NPHI);
+        q[2] = row_cell(b, j, u % NPHI);
+        q[3] = row_cell(b, j, (u + 1u) % NPHI);
+        q[4] = row_cell(b, j, (u + 2u) % NPHI);
+        let dm = ppm_slope(q[0].m, q[1].m, q[2].m);
+        let d0 = ppm_slope(q[1].m, q[2].m, q[3].m);
+        let dp = ppm_slope(q[2].m, q[3].m, q[4].m);
+        let dqm = ppm_slope4(q[0].mq, q[1].mq, q[2].mq);
+        let dq0 = ppm_slope4(q[1].mq, q[2].mq, q[3].mq);
+        let dqp = ppm_slope4(q[2].mq, q[3].mq, q[4].mq);
+        let m = ppm_mean(q[2].m, ppm_face(q[1].m, q[2].m, dm, d0), ppm_face(q[2].m, q[3].m, d0, dp), w);
+        let mq = ppm_mean4(q[2].mq, ppm_face4(q[1].mq, q[2].mq, dqm, dq0),
+            ppm_face4(q[2].mq, q[3].mq, dq0, dqp), w);
+        shifted_store(b, j, f, Q5(c * m, c * mq));
     }
-    let r_last = ratio(q_last.m - low0 + low_prev, anti0, anti_prev, keep);
-    ratio_store(b, j, NPHI - 1u, r_last);
-    // Pass 3: the limited fluxes and the update, F_N = F_0 (so exactly conservative).
-    var limited = 0u;
-    let q_first = row_cell(b, j, 0u);
-    let f0 = limited_flux(q_last, q_first, ratio_load(b, j, 0u), r_last, anti_load(b, j, 0u), c);
-    limited += u32(f0.limited);
-    var f_left = f0.f;
-    var q = q_first;
-    var r_i = ratio_load(b, j, 0u);
+    let f0 = shifted_load(b, j, 0u);
     for (var i = 0u; i < NPHI; i++) {
-        var f_right = f0.f;
-        var q_next = q_first;
-        var r_next = r_i;
+        let left = shifted_load(b, j, i);
+        var right = f0;
         if (i + 1u < NPHI) {
-            q_next = row_cell(b, j, i + 1u);
-            r_next = ratio_load(b, j, i + 1u);
-            let fr = limited_flux(q, q_next, r_next, r_i, anti_load(b, j, i + 1u), c);
-            limited += u32(fr.limited);
-            f_right = fr.f;
+            right = shifted_load(b, j, i + 1u);
         }
-        shifted_store(b, j, i, q5_add(q5_sub(q, f_right), f_left));
-        f_left = f_right;
-        q = q_next;
-        r_i = r_next;
+        shifted_store(b, j, i, q5_add(q5_sub(row_cell(b, j, i), right), left));
     }
-    return limited;
-}
-
-// The specific momenta the exact flux `high` carries through the face between cells l
-// and r, F_q/F_m, held within the range of the two cells' own (where F_m is near zero
-// the ratio means nothing; where it is not, an exact shift of resolved rows stays in
-// that range).
-fn face_velocity(high: Q5, l: Q5, r: Q5) -> vec4<real> {
-    let ql = l.mq / l.m;
-    let qr = r.mq / r.m;
-    let u = high.mq / high.m;
-    let inside = abs(high.m) > real(0.0);
-    return clamp(select(select(qr, ql, high.m > real(0.0)), u, vec4<bool>(inside)), min(ql, qr), max(ql, qr));
-}
-
-struct Face {
-    f: Q5,
-    limited: bool,
-}
-
-// The flux through the face between cells l and r (their R: `r_r`, `r_l`): the mass
-// L + C A, C the R of the cell A takes from, and the momenta at the face's specific
-// value (`face_velocity`).
-fn limited_flux(l: Q5, r: Q5, r_r: real, r_l: real, a: Anti, c: real) -> Face {
-    let cf = select(r_r, r_l, a.m > real(0.0));
-    let m = c * select(r.m, l.m, c > real(0.0)) + cf * a.m;
-    var o: Face;
-    o.f = Q5(m, a.u * m);
-    o.limited = cf < real(1.0);
-    return o;
-}
-
-// R of a cell: of its donor-cell mass `low`, (1 − floor) may go to the antidiffusive
-// fluxes through its right face (`right` > 0 leaves) and its left face (`left` < 0).
-fn ratio(low: real, right: real, left: real, keep: real) -> real {
-    let out = max(right, real(0.0)) + max(-left, real(0.0));
-    let room = keep * low;
-    return select(real(1.0), room / out, out > room);
 }
 
 // Whether the row needs the flux correction: the exact shift takes some cell below
@@ -351,7 +236,7 @@ fn ratio(low: real, right: real, left: real, keep: real) -> real {
 // bound, and next to a planet of μ = 1e-2 it stops the run within an orbit. A
 // planet's wake at 2.5 cells per H rings too, harmlessly (Σ varies by per cents from
 // cell to cell): limiting it there moved A's torque by 17% at 192×320, so it is not.
-fn needs_limit(b: u32, j: u32, c: real) -> bool {
+fn needs_fallback(b: u32, j: u32, c: real) -> bool {
     let pos = c > real(0.0);
     let first = row_cell(b, j, 0u);
     var prev = row_cell(b, j, NPHI - 1u);
@@ -398,9 +283,9 @@ fn spectral_shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     // The exact shift by c (`fft_shift`, generated for N) into `spectrum`, then the flux
     // correction where the row needs it.
     fft_shift(b, j, c);
-    if (needs_limit(b, j, c)) {
-        let limited = limit_row(b, j, c);
-        atomicAdd(&status[1u + grid.nmem + b], limited);
+    if (needs_fallback(b, j, c)) {
+        ppm_row(b, j, c);
+        atomicAdd(&status[1u + grid.nmem + b], NPHI);
     }
     // Stage 3: the whole cells, a re-indexing on write.
     for (var i = 0u; i < NPHI; i++) {

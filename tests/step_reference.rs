@@ -77,7 +77,7 @@ impl Noise {
 
 /// The initial disc with Σ perturbed by ±20 %, v_r and δv by ±2 % of v_K per face;
 /// with `notches`, one cell in eight (at random) a thousand times emptier, so that the
-/// Lagrange shift's limiter acts.
+/// spectral shift falls back to PPM in some rows.
 fn perturbed_state(e: &Ensemble, notches: bool) -> Vec<f64> {
     let g = &e.radii;
     let disc = &e.members[0].disc;
@@ -127,7 +127,8 @@ fn compare(precision: Precision, layout: Layout, remap: SubcellRemap, tol: f64) 
 }
 
 /// `compare` on a grid of `nphi` columns, from the notched state if `notches`.
-/// Returns the faces the Lagrange shift's limiter acted on in the all-terms step.
+/// Returns the faces the spectral shift moved with its PPM fallback in the all-terms
+/// step.
 fn compare_at(
     nphi: u32,
     precision: Precision,
@@ -157,14 +158,14 @@ fn compare_at(
     let mut cases: Vec<(Terms, &str)> = Terms::EACH.iter().map(|&(t, n, _)| (t, n)).collect();
     cases.push((Terms::ALL, "all terms"));
     let mut failures = Vec::new();
-    let mut limited = 0;
+    let mut fallback = 0;
     for (terms, name) in cases {
         e.set_terms(terms);
         e.upload_cons(&start);
         let mut step = None;
         e.advance(1, &mut |r| {
             step = Some((r.t_start, r.dt, r.steps));
-            limited = r.limited[0];
+            fallback = r.fallback[0];
             Ok(())
         })
         .unwrap();
@@ -210,7 +211,7 @@ fn compare_at(
         "{precision:?} {layout:?} {remap:?}: GPU step differs from the reference beyond {tol:.0e} in: {}",
         failures.join(", ")
     );
-    limited
+    fallback
 }
 
 /// One remap in every precision and layout: f64 and f32, rows in φ order and
@@ -234,13 +235,13 @@ fn gpu_step_matches_the_reference_weno() {
     compare_every_variant(SubcellRemap::Weno);
 }
 
-/// The spectral shift of each row's uniform fraction (an FFT on the GPU, the textbook
-/// DFT here) with its flux correction, on rows of 48 = 8·2·3 cells in every precision
-/// and layout, and of 64 = 8·8, 80 = 8·2·5, 96 = 8·4·3, 112 = 8·2·7 and 176 = 8·2·11
-/// in f64: every radix of the kernel, 11 as a direct DFT. And from a state with one
-/// cell in eight a thousand times emptier than its neighbours, where the limiter acts
-/// on some faces (the count is the kernel's) and the GPU still follows the reference
-/// face by face.
+/// The spectral shift of each row's uniform fraction (a four-step FFT on the GPU, the
+/// textbook DFT here), on rows of 48 = 6·8 cells in every precision and layout, and of
+/// 64 = 8·8, 80 = 8·10, 96 = 8·12, 112 = 8·14 and 176 = 11·16 in f64: column and row
+/// DFTs with factors 2, 3, 4, 5, 7 and 11 (a direct DFT). And from a state with one
+/// cell in eight a thousand times emptier than its neighbours, where some rows fall
+/// back to PPM (the count is the kernel's) and the GPU still follows the reference
+/// cell by cell.
 /// f32: the FFT's round-off, per stored value about ε·log₂N·|row| for the forward and
 /// inverse transforms together (Higham 2002, §24.1): with N = 48 and ε = 6e-8, about
 /// 2 × 6 × 6e-8 = 7e-7 on top of the other terms' 6e-7, within 2e-6.
@@ -257,11 +258,11 @@ fn gpu_step_matches_the_reference_spectral() {
         );
     }
     compare_every_variant(SubcellRemap::Spectral);
-    // The notched state in f64 only: whether a row is corrected is a comparison with
+    // The notched state in f64 only: whether a row falls back is a comparison with
     // its floor, and f32's rounding may take a row within a few ulps of the floor to
     // the other side of it (measured: 2.4e-5 apart in f32); f64 decides every row as
     // the reference does.
-    let limited = compare_at(
+    let fallback = compare_at(
         48,
         Precision::F64,
         Layout::Natural,
@@ -269,8 +270,11 @@ fn gpu_step_matches_the_reference_spectral() {
         1e-12,
         true,
     );
-    println!("notched: the limiter acted on {limited} faces");
-    assert!(limited > 0, "the limiter never acted on the notched state");
+    println!("notched: the fallback moved {fallback} faces");
+    assert!(
+        fallback > 0,
+        "the fallback never acted on the notched state"
+    );
 }
 
 /// The layout moves cells in memory, not the arithmetic: a run of many steps (the

@@ -72,7 +72,9 @@ impl Grid {
     }
 }
 
-/// The presets': PPM, softening 0.6 (1.5 cells at 192×320).
+/// FARGO3D's scheme, PPM, with the presets' softening 0.6 (1.5 cells at 192×320): the
+/// studies of the remap's error and the comparisons with FARGO3D like for like. The
+/// default, the spectral shift, is `PRESET.with(SubcellRemap::Spectral)`.
 const PRESET: Setup = Setup {
     remap: SubcellRemap::Ppm,
     softening: 0.6,
@@ -447,6 +449,60 @@ fn spectral_shift_keeps_an_eccentric_planet_in_any_frame() {
         rel(turning, inertial) < 0.01,
         "B: Ω_f = 1 {turning:.4e}, Ω_f = 0 {inertial:.4e}"
     );
+}
+
+/// The default (the flux-corrected spectral shift) at 384×640 (H = 5 cells, the
+/// softening 3): A drifting at Ω_f = 1 at CFL 0.44 and 0.11, against A corotating
+/// (Ω_f = 0.5), and A corotating started 0, ¼, ½ and ¾ of a cell from a face, every
+/// pair within 1% (PPM on this grid: 18% between the CFL numbers). At 192×320 the
+/// placements are printed too, held to ±8% as PPM's: there the planet's potential
+/// spans 1.5 cells and where it sits within one moves its torque whatever the remap
+/// (docs/validation.md). The limiter never acts on these planets (μ ≤ 3e-5), so these
+/// are the exact shift's torques.
+/// Grid and length: 384×640 for 3 orbits, [1, 3], FARGO3D's finer runs; 192×320 for
+/// 6, [3, 6], for the placements at the coarser grid.
+#[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
+fn default_shift_at_384x640_is_free_of_frame_timestep_and_placement() {
+    let fine = PRESET.with(SubcellRemap::Spectral).on(Grid::Fine);
+    let a1 = torque_with(Body::A, 1.0, 0.44, 0.0, fine);
+    let a1_small = torque_with(Body::A, 1.0, 0.11, 0.0, fine);
+    let placed: Vec<f64> = [0.0, 0.25, 0.5, 0.75]
+        .iter()
+        .map(|&o| torque_with(Body::A, 0.5, 0.44, o, fine))
+        .collect();
+    let coarse: Vec<f64> = [0.0, 0.25, 0.5, 0.75]
+        .iter()
+        .map(|&o| torque_with(Body::A, 0.5, 0.44, o, PRESET.with(SubcellRemap::Spectral)))
+        .collect();
+    let spread = |v: &[f64]| {
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        v.iter().map(|t| rel(*t, mean)).fold(0.0, f64::max)
+    };
+    println!(
+        "default 384×640: A drifting {a1:.4e} (CFL 0.11 {a1_small:.4e}, {:.2}%), corotating \
+         {:.4e} ({:.2}%); placements {placed:?} ±{:.2}%; at 192×320 {coarse:?} ±{:.2}%",
+        100.0 * rel(a1, a1_small),
+        placed[0],
+        100.0 * rel(a1, placed[0]),
+        100.0 * spread(&placed),
+        100.0 * spread(&coarse)
+    );
+    assert!(
+        rel(a1, a1_small) < 0.01,
+        "A CFL: {a1:.4e} vs {a1_small:.4e}"
+    );
+    assert!(
+        rel(a1, placed[0]) < 0.01,
+        "A frames: {a1:.4e} vs {:.4e}",
+        placed[0]
+    );
+    assert!(
+        rel(a1_small, placed[0]) < 0.01,
+        "A frames at CFL 0.11: {a1_small:.4e}"
+    );
+    assert!(spread(&placed) < 0.01, "placements at 384×640: {placed:?}");
+    assert!(spread(&coarse) < 0.08, "placements at 192×320: {coarse:?}");
 }
 
 // ---------------------------------------------------------------------------------

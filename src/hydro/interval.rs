@@ -202,8 +202,8 @@ impl Ensemble {
             .map(|&b| f32::from_bits(b))
             .collect();
         self.cfl.record(p.index, &cflv, 1);
-        let limited = status[1 + nm..1 + 2 * nm].to_vec();
-        for (total, &n) in self.limited.iter_mut().zip(&limited) {
+        let fallback = status[1 + nm..1 + 2 * nm].to_vec();
+        for (total, &n) in self.fallback.iter_mut().zip(&fallback) {
             *total += n as u64;
         }
         let bodies = torque::reduce(
@@ -222,7 +222,7 @@ impl Ensemble {
             dt: p.dt,
             steps: p.steps,
             bodies,
-            limited,
+            fallback,
         })
     }
 

@@ -149,7 +149,8 @@ impl Buf {
                 "status",
                 "array<atomic<u32>>",
                 "[0] first bad step (complement), [1 + b] CFL inverse time of member b (bits), \
-                 [1 + nmem + b] faces of member b the Lagrange shift's limiter acted on, \
+                 [1 + nmem + b] faces of member b the spectral shift moved with its PPM \
+                 fallback, \
                  [1 + 2 nmem + s] first bad cell of step s (complement); cleared every interval",
             ),
             Buf::Angles => (
@@ -166,8 +167,8 @@ impl Buf {
             Buf::SpectrumL => (
                 "spectrum_l",
                 "array<vec4<real>>",
-                "the spectral shift's row in transform, one plane: Σ (complex), then the \
-                 limiter's antidiffusive mass flux and ratio per cell",
+                "the spectral shift's row in transform, one plane: Σ (complex) per cell, \
+                 then the shifted row's Σ",
             ),
         }
     }
@@ -232,11 +233,12 @@ const REMAPS: [(SubcellRemap, &str); 3] = [
 /// a software adapter's f32 lanes.
 pub const SPECTRAL_WG: u32 = 8;
 
-/// The spectral shift's floor (`shaders/spectral_shift.wgsl`, `limit_row`): the exact
-/// shift may take a cell down to this fraction of its donor-cell value, never below.
-/// A resolved row never comes near it (a shift by at most half a cell changes a cell
-/// by a fraction of its neighbours' difference); a grid-scale spike or a gap edge a
-/// few cells wide does, and there the exact shift would ring below zero.
+/// The spectral shift's floor (`shaders/spectral_shift.wgsl`, `needs_fallback`): a row
+/// whose exact shift takes a cell below this fraction of its donor-cell value is moved
+/// with PPM instead. A resolved row never comes near it (a shift by at most half a
+/// cell changes a cell by a fraction of its neighbours' difference); a grid-scale
+/// spike or a gap edge a few cells wide does, and there the exact shift rings below
+/// zero.
 pub const SHIFT_FLOOR: f64 = 0.5;
 
 /// The constants the host and the kernels share, by name.

@@ -102,7 +102,7 @@ impl BufferSizes {
             nchunk,
             rs,
         ]));
-        // status: see `kernels::Buf::Status` (bad step, CFL and limited faces per
+        // status: see `kernels::Buf::Status` (bad step, CFL and fallback faces per
         // member, bad cells).
         let status = allocated(mul(&[
             members

@@ -126,8 +126,9 @@ pub struct IntervalReport {
     pub steps: u32,
     /// [member][body]
     pub bodies: Vec<Vec<BodyForces>>,
-    /// Per member: the faces the Lagrange shift's limiter acted on in the interval.
-    pub limited: Vec<u32>,
+    /// Per member: the faces the spectral shift moved with its PPM fallback in the
+    /// interval.
+    pub fallback: Vec<u32>,
 }
 
 /// A submitted interval whose readback is pending.
@@ -159,9 +160,9 @@ pub struct Ensemble {
     /// Length of a sample interval in code time.
     pub interval_len: f64,
     pub cfl: CflHistory,
-    /// Per member: the faces the Lagrange shift's limiter acted on, over every step
-    /// taken (0 with the other remaps).
-    pub limited: Vec<u64>,
+    /// Per member: the faces the spectral shift moved with its PPM fallback, over every
+    /// step taken (0 with the other remaps).
+    pub fallback: Vec<u64>,
     /// The terms every step applies (all but in tests of single terms).
     pub terms: reference::Terms,
     bufs: Buffers,
@@ -265,7 +266,7 @@ impl Ensemble {
             interval: 0,
             interval_len,
             cfl,
-            limited: vec![0; nmembers],
+            fallback: vec![0; nmembers],
             terms: reference::Terms::ALL,
             bufs,
             source,

@@ -646,12 +646,10 @@ fn uniform(cons: &[Cell], c: f64, remap: SubcellRemap) -> Vec<Cell> {
 /// Stage 2 with `subcell_remap = "spectral"` on one row: the exact shift by the
 /// fraction c (`spectral_shift`), unless that takes a cell below `SHIFT_FLOOR` of its
 /// donor-cell value or, next to a jump in Σ, a velocity out of its neighbours' range;
-/// then the shift as face fluxes, the mass flux-corrected against the donor-cell shift
-/// (Zalesak 1979) and the momenta carried at the exact fluxes' specific values, held
-/// within the two cells' (`needs_limit` and `limit_row` in spectral_shift.wgsl, where
-/// the derivation is). Input and output are (Σ, Σq) per cell; also returns the faces
-/// limited.
-fn limited_shift(cons: &[Cell], c: f64) -> (Vec<Cell>, usize) {
+/// then PPM (`uniform`) for this row (`needs_fallback` in spectral_shift.wgsl, where
+/// the reasons are). Input and output are (Σ, Σq) per cell; also returns the faces
+/// moved by the fallback (the row's, or none).
+fn shift_or_fallback(cons: &[Cell], c: f64) -> (Vec<Cell>, usize) {
     let n = cons.len();
     let shifted = spectral_shift(cons, c);
     let at = |i: i64| &cons[i.rem_euclid(n as i64) as usize];
@@ -666,91 +664,18 @@ fn limited_shift(cons: &[Cell], c: f64) -> (Vec<Cell>, usize) {
         let v = q.q.map(|x| x / q.s.max(SHIFT_FLOOR * m_low(i)));
         let out = (0..4).any(|k| {
             let vs = nb.map(|e| spec(e)[k]);
-            let (lo, hi) = (
-                vs.iter().cloned().fold(f64::MAX, f64::min),
-                vs.iter().cloned().fold(f64::MIN, f64::max),
-            );
+            let lo = vs.iter().cloned().fold(f64::MAX, f64::min);
+            let hi = vs.iter().cloned().fold(f64::MIN, f64::max);
             let room = (hi - lo) + 1e-3 * lo.abs().max(hi.abs());
             v[k] < lo - room || v[k] > hi + room
         });
         q.s < SHIFT_FLOOR * m_low(i) || steep && out
     });
-    if !needs {
-        return (shifted, 0);
+    if needs {
+        (uniform(cons, c, SubcellRemap::Ppm), n)
+    } else {
+        (shifted, 0)
     }
-    // The exact shift's fluxes through face f (the left face of cell f):
-    // P_f − ⟨P⟩ + c⟨q⟩, P_f = Σ_{i<f} (q_i − q′_i); Σ first, then the momenta.
-    let val = |e: &Cell, k: usize| if k == 0 { e.s } else { e.q[k - 1] };
-    let high: Vec<[f64; 5]> = {
-        let mut p = [0.0; 5];
-        let mut prefix = Vec::with_capacity(n);
-        for (e, e2) in cons.iter().zip(&shifted) {
-            prefix.push(p);
-            for (k, pk) in p.iter_mut().enumerate() {
-                *pk += val(e, k) - val(e2, k);
-            }
-        }
-        let mean = |k: usize, v: &[[f64; 5]]| v.iter().map(|x| x[k]).sum::<f64>() / n as f64;
-        let qs: Vec<[f64; 5]> = cons
-            .iter()
-            .map(|e| [0, 1, 2, 3, 4].map(|k| val(e, k)))
-            .collect();
-        let base = [0, 1, 2, 3, 4].map(|k| c * mean(k, &qs) - mean(k, &prefix));
-        prefix
-            .iter()
-            .map(|p| [0, 1, 2, 3, 4].map(|k| base[k] + p[k]))
-            .collect()
-    };
-    let hi = |f: i64| high[f.rem_euclid(n as i64) as usize];
-    let anti = |f: i64| hi(f)[0] - low(f);
-    // The specific momenta the exact flux carries, held within the two cells'.
-    let face_velocity = |f: i64| -> [f64; 4] {
-        let (l, r) = (spec(at(f - 1)), spec(at(f)));
-        let h = hi(f);
-        [0, 1, 2, 3].map(|k| {
-            let u = if h[0].abs() > 0.0 {
-                h[k + 1] / h[0]
-            } else if h[0] > 0.0 {
-                l[k]
-            } else {
-                r[k]
-            };
-            u.clamp(l[k].min(r[k]), l[k].max(r[k]))
-        })
-    };
-    // Cell i may lose (1 − floor) of its donor-cell mass to the antidiffusive fluxes.
-    let ratio = |i: i64| {
-        let out = anti(i + 1).max(0.0) + (-anti(i)).max(0.0);
-        let room = (1.0 - SHIFT_FLOOR) * m_low(i);
-        if out > room {
-            room / out
-        } else {
-            1.0
-        }
-    };
-    let coef = |f: i64| {
-        if anti(f) > 0.0 {
-            ratio(f - 1)
-        } else {
-            ratio(f)
-        }
-    };
-    let flux = |f: i64| -> (f64, [f64; 4]) {
-        let m = low(f) + coef(f) * anti(f);
-        (m, face_velocity(f).map(|u| u * m))
-    };
-    let limited = (0..n as i64).filter(|&f| coef(f) < 1.0).count();
-    let cells = (0..n as i64)
-        .map(|i| {
-            let ((ml, ql), (mr, qr)) = (flux(i), flux(i + 1));
-            let e = at(i);
-            Cell {
-                s: e.s - mr + ml,
-                q: [0, 1, 2, 3].map(|k| e.q[k] - qr[k] + ql[k]),
-            }
-        })
-        .collect();
-    (cells, limited)
 }
 
 /// The row-uniform motion of one row by s cells with `subcell_remap = "spectral"`:
@@ -829,7 +754,7 @@ pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
         let numerics = &m.cfg.numerics;
         let (stage2, shift) = match numerics.subcell_remap {
             SubcellRemap::Spectral if numerics.spectral_shift() => {
-                (limited_shift(&stage1, c).0, shift)
+                (shift_or_fallback(&stage1, c).0, shift)
             }
             SubcellRemap::Spectral => (stage1, 0),
             remap => (uniform(&stage1, c, remap), shift),
@@ -950,13 +875,13 @@ mod tests {
     /// 10-cell wave of `weno_remap_keeps_a_wave_whatever_the_fraction` 20 cells in
     /// fractions of 0.167 or 0.042 to where it should be, to 1e-10 (PPM and WENO lose
     /// part of it on the way).
-    /// The flux correction leaves a resolved row to the exact shift, bit for bit, and
-    /// keeps a gap edge positive: a row with a step of 10⁴ between two plateaus (a
-    /// deep gap's edge, 1 cell wide) shifted by 0.37 of a cell 50 times. The exact
-    /// shift rings below zero there (Gibbs); the corrected one keeps every cell above
-    /// zero, holds the mass and each momentum to 1e-12, and a uniform q uniform.
+    /// The fallback leaves a resolved row to the exact shift, bit for bit, and keeps a
+    /// gap edge positive: a row with a step of 10⁴ between two plateaus (a deep gap's
+    /// edge, 1 cell wide) shifted by 0.37 of a cell 50 times. The exact shift rings
+    /// below zero there (Gibbs); with the fallback every cell stays above zero, the
+    /// mass and each momentum are held to 1e-12, and a uniform q stays uniform.
     #[test]
-    fn limited_shift_is_exact_where_resolved_and_positive_at_a_gap_edge() {
+    fn spectral_shift_is_exact_where_resolved_and_positive_at_a_gap_edge() {
         let n = 64;
         let smooth: Vec<Cell> = (0..n)
             .map(|i| {
@@ -967,10 +892,10 @@ mod tests {
                 }
             })
             .collect();
-        let (limited, faces) = limited_shift(&smooth, 0.37);
+        let (kept, faces) = shift_or_fallback(&smooth, 0.37);
         assert_eq!(faces, 0);
         let exact = spectral_shift(&smooth, 0.37);
-        for (a, b) in limited.iter().zip(&exact) {
+        for (a, b) in kept.iter().zip(&exact) {
             assert_eq!(
                 (a.s, a.q),
                 (b.s, b.q),
@@ -989,7 +914,7 @@ mod tests {
         let (mut row, mut raw) = (gap.clone(), gap.clone());
         let mut acted = 0;
         for _ in 0..50 {
-            let (r, f) = limited_shift(&row, 0.37);
+            let (r, f) = shift_or_fallback(&row, 0.37);
             row = r;
             acted += f;
             raw = spectral_shift(&raw, 0.37);
@@ -997,13 +922,13 @@ mod tests {
         let raw_min = raw.iter().map(|e| e.s).fold(f64::MAX, f64::min);
         let min = row.iter().map(|e| e.s).fold(f64::MAX, f64::min);
         println!(
-            "gap edge: exact shift min Σ {raw_min:.2e}, corrected {min:.2e}, {acted} faces limited"
+            "gap edge: exact shift min Σ {raw_min:.2e}, with the fallback {min:.2e}, {acted} faces moved by it"
         );
         assert!(
             raw_min < 0.0,
             "the exact shift should ring below zero: {raw_min:e}"
         );
-        assert!(min > 0.0, "corrected shift went to {min:e}");
+        assert!(min > 0.0, "the shift with its fallback went to {min:e}");
         assert!(acted > 0);
         let total = |r: &[Cell], k: usize| -> f64 {
             r.iter()

@@ -20,7 +20,6 @@ pub const SPECTRAL_SHIFT: Kernel = Kernel {
         (Buf::ConsL, ReadWrite),
         (Buf::Spectrum, ReadWrite),
         (Buf::SpectrumL, ReadWrite),
-        (Buf::Star, ReadWrite),
         (Buf::Status, ReadWrite),
     ],
     generated: Some(fft_schedule),

@@ -49,9 +49,10 @@ pub struct Clock {
     pub interval: u64,
     /// CFL measurements: (interval, per-member inverse timestep bits).
     pub cfl: Vec<(u64, Vec<u64>)>,
-    /// Per member: the faces the limiter acted on so far (`Ensemble::limited`).
+    /// Per member: the faces moved by the spectral shift's fallback so far
+    /// (`Ensemble::fallback`).
     #[serde(default)]
-    pub limited: Vec<u64>,
+    pub fallback: Vec<u64>,
 }
 
 impl Clock {
@@ -61,7 +62,7 @@ impl Clock {
             steps: ens.steps,
             interval: ens.interval,
             cfl: cfl_bits(&ens.cfl),
-            limited: ens.limited.clone(),
+            fallback: ens.fallback.clone(),
         }
     }
 }
@@ -174,8 +175,8 @@ pub fn restore_state(dir: &Path, sf: &StateFile, clock: &Clock, ens: &mut Ensemb
     ens.steps = clock.steps;
     ens.interval = clock.interval;
     ens.cfl = cfl_history(&clock.cfl);
-    if clock.limited.len() == ens.members.len() {
-        ens.limited = clock.limited.clone();
+    if clock.fallback.len() == ens.members.len() {
+        ens.fallback = clock.fallback.clone();
     }
     Ok(())
 }

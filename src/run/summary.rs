@@ -81,10 +81,10 @@ pub fn summary(ens: &Ensemble, w: &WindowSums, p: &Progress) -> Value {
         "outputs": p.outputs,
         "wall_seconds": p.wall_seconds,
         "cell_updates_per_second": cups,
-        // Faces the Lagrange shift's limiter acted on, and as a fraction of every
-        // face of every step (one face per cell and step).
-        "limited_faces": ens.limited[0],
-        "limited_fraction": ens.limited[0] as f64 / ((g.nr * g.nphi) as f64 * ens.steps.max(1) as f64),
+        // Faces the spectral shift moved with its PPM fallback, and as a fraction of
+        // every face of every step (one face per cell and step).
+        "fallback_faces": ens.fallback[0],
+        "fallback_fraction": ens.fallback[0] as f64 / ((g.nr * g.nphi) as f64 * ens.steps.max(1) as f64),
         "window_requested": w.requested,
         "window": w.used_orbits(),
         "window_intervals": w.intervals,
