@@ -175,6 +175,18 @@ pub const LINDBLAD: &[(&str, f64)] = &[
         -2.632e-7,
     ),
     (
+        "A Ω_f 0.5 CFL 0.44 offset 0.25 Spectral softening 0.6 Reference",
+        -7.446e-7,
+    ),
+    (
+        "A Ω_f 0.5 CFL 0.44 offset 0.5 Spectral softening 0.6 Reference",
+        -8.034e-7,
+    ),
+    (
+        "A Ω_f 0.5 CFL 0.44 offset 0.75 Spectral softening 0.6 Reference",
+        -8.615e-7,
+    ),
+    (
         "B Ω_f 1 CFL 0.44 offset 0 Spectral softening 0.6 Reference",
         2.476e-7,
     ),
@@ -194,6 +206,30 @@ pub const LINDBLAD: &[(&str, f64)] = &[
     (
         "A Ω_f 0.5 CFL 0.44 offset 0 Weno softening 0.6 Fine",
         -9.367e-7,
+    ),
+    (
+        "A Ω_f 1 CFL 0.44 offset 0 Spectral softening 0.6 Fine",
+        -9.366e-7,
+    ),
+    (
+        "A Ω_f 1 CFL 0.11 offset 0 Spectral softening 0.6 Fine",
+        -9.369e-7,
+    ),
+    (
+        "A Ω_f 0.5 CFL 0.44 offset 0 Spectral softening 0.6 Fine",
+        -9.371e-7,
+    ),
+    (
+        "A Ω_f 0.5 CFL 0.44 offset 0.25 Spectral softening 0.6 Fine",
+        -9.367e-7,
+    ),
+    (
+        "A Ω_f 0.5 CFL 0.44 offset 0.5 Spectral softening 0.6 Fine",
+        -9.365e-7,
+    ),
+    (
+        "A Ω_f 0.5 CFL 0.44 offset 0.75 Spectral softening 0.6 Fine",
+        -9.365e-7,
     ),
     // The validation tier: `circular-planet`, 4 orbits (tests/hydro_physics.rs).
     ("P circular-planet 192x320, orbits [2, 4]", -2.476e-7),
