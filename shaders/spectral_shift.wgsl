@@ -153,15 +153,6 @@ fn q5_sub(a: Q5, b: Q5) -> Q5 {
     return Q5(a.m - b.m, a.mq - b.mq);
 }
 
-fn q5_scale(a: Q5, x: real) -> Q5 {
-    return Q5(a.m * x, a.mq * x);
-}
-
-// b where `pick`, else a (`select` for Q5).
-fn q5_select(a: Q5, b: Q5, pick: bool) -> Q5 {
-    return Q5(select(a.m, b.m, pick), select(a.mq, b.mq, vec4<bool>(pick)));
-}
-
 // The row as transport left it (column i of row j, member b).
 fn row_cell(b: u32, j: u32, i: u32) -> Q5 {
     let c = cell(b, j, i);
