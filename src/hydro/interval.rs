@@ -75,7 +75,7 @@ impl Ensemble {
             .plan(k, self.interval_len, &self.members, &self.radii)?;
         let t_start = self.t;
         // Host time is exact: interval k spans [kΔ, (k+1)Δ] in n steps of Δ/n; the
-        // kernels take that dt rounded to f32 (relative 6e-8, never accumulated).
+        // kernels take that dt as an f32 pair, dt_hi + dt_lo (good to about 4e-15).
         let dt_used = dt;
         self.upload_interval(t_start, dt, nsteps)?;
         let mut enc = self.gpu.device.create_command_encoder(&Default::default());

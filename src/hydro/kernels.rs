@@ -78,11 +78,11 @@ pub const STEP_STRIDE: u64 = 256;
 /// The fields of one body at one step (`Object`, all `real`), in the grid's frame
 /// at the step's start; `BodyStep::gpu` writes them in this order.
 pub const OBJECT_FIELDS: [&str; 8] = [
-    "x", "y", "vx", "vy",   // G M_p / (G M): 0 for passive particles
-    "mu",   // softening length squared
-    "eps2", // μ / |r_p|³, the indirect term's coefficient
-    "ind",  // 1 if the slot is used
-    "present",
+    "x", "y", "vx", "vy",      // position and velocity in the grid frame
+    "mu",      // G M_p / (G M): 0 for passive particles
+    "eps2",    // softening length squared
+    "ind",     // μ / |r_p|³, the indirect term's coefficient
+    "present", // 1 if the slot is used
 ];
 /// Reals per body in `objects`.
 pub const OBJECT_REALS: usize = OBJECT_FIELDS.len();

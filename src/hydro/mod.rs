@@ -1,5 +1,5 @@
-//! The hydro engine: B members on one polar grid, advanced by two WGSL kernels
-//! per step on one shared clock.
+//! The hydro engine: B members on one polar grid, advanced by two WGSL kernels per
+//! step (three with the spectral shift) on one shared clock.
 //!
 //! Design (FARGO3D-class, Benítez-Llambay & Masset 2016; docs/physics.md):
 //! - State between steps is cell-centred and conservative: Σ and four momenta
@@ -9,7 +9,10 @@
 //!   measure, and each row's sum of the new δv) and `transport` (radial van Leer
 //!   transport, then azimuthal in FARGO3D's three stages: the residual from the row's
 //!   mean with van Leer, the row-uniform fraction of a cell with PPM or a
-//!   semi-Lagrangian WENO remap (`numerics.subcell_remap`), the whole-cell shift).
+//!   semi-Lagrangian WENO remap (`numerics.subcell_remap`), the whole-cell shift);
+//!   with `subcell_remap = "spectral"`, `transport` stops after the residual and
+//!   `spectral_shift` moves each row's fraction exactly in Fourier space (PPM for a
+//!   row that shift would ring), then its whole cells.
 //!   One host function per kernel, same name, in the module of the same name; `reference` is the same step as plain per-cell loops, the kernels'
 //!   specification. A kernel thread marches along φ over a run of cells of two rows,
 //!   loading each column once for both (a software adapter pays per load).
