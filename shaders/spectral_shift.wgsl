@@ -22,9 +22,9 @@
 //   SHIFT_FLOOR of its donor-cell value, or rings a velocity next to a jump in Σ, is
 //   moved with PPM instead this step: monotone, conservative, FARGO3D's own. Every
 //   other row (on the paper's planets, every row) keeps the exact shift, bit for bit.
-//   Flux correction of the exact shift against the donor-cell flux (Zalesak 1979)
-//   kept Σ positive but let a cell lose half its mass every step, and a brown dwarf's
-//   run still failed at orbit 6.
+//   Not flux correction against the donor-cell flux (Zalesak 1979): that keeps Σ
+//   positive but lets a nearly empty cell lose half its mass every step, and a brown
+//   dwarf's run failed at orbit 6 with it.
 //
 // One invocation per row; a workgroup of rows runs as one SIMD group of a software
 // adapter, every lane at the same index. The FFT is a four-step transform (Bailey

@@ -451,19 +451,19 @@ fn spectral_shift_keeps_an_eccentric_planet_in_any_frame() {
     );
 }
 
-/// The default (the flux-corrected spectral shift) at 384×640 (H = 5 cells, the
+/// The spectral shift (with its PPM fallback) at 384×640 (H = 5 cells, the
 /// softening 3): A drifting at Ω_f = 1 at CFL 0.44 and 0.11, against A corotating
 /// (Ω_f = 0.5), and A corotating started 0, ¼, ½ and ¾ of a cell from a face, every
 /// pair within 1% (PPM on this grid: 18% between the CFL numbers). At 192×320 the
 /// placements are printed too, held to ±8% as PPM's: there the planet's potential
 /// spans 1.5 cells and where it sits within one moves its torque whatever the remap
-/// (docs/validation.md). The limiter never acts on these planets (μ ≤ 3e-5), so these
-/// are the exact shift's torques.
+/// (docs/validation.md). No row falls back on these planets (μ ≤ 3e-5), so these are
+/// the exact shift's torques.
 /// Grid and length: 384×640 for 3 orbits, [1, 3], FARGO3D's finer runs; 192×320 for
 /// 6, [3, 6], for the placements at the coarser grid.
 #[test]
 #[ignore = "validation tier: cargo test --release -- --ignored"]
-fn default_shift_at_384x640_is_free_of_frame_timestep_and_placement() {
+fn spectral_shift_at_384x640_is_free_of_frame_timestep_and_placement() {
     let fine = PRESET.with(SubcellRemap::Spectral).on(Grid::Fine);
     let a1 = torque_with(Body::A, 1.0, 0.44, 0.0, fine);
     let a1_small = torque_with(Body::A, 1.0, 0.11, 0.0, fine);
@@ -480,7 +480,7 @@ fn default_shift_at_384x640_is_free_of_frame_timestep_and_placement() {
         v.iter().map(|t| rel(*t, mean)).fold(0.0, f64::max)
     };
     println!(
-        "default 384×640: A drifting {a1:.4e} (CFL 0.11 {a1_small:.4e}, {:.2}%), corotating \
+        "spectral 384×640: A drifting {a1:.4e} (CFL 0.11 {a1_small:.4e}, {:.2}%), corotating \
          {:.4e} ({:.2}%); placements {placed:?} ±{:.2}%; at 192×320 {coarse:?} ±{:.2}%",
         100.0 * rel(a1, a1_small),
         placed[0],

@@ -149,9 +149,10 @@ pub enum SubcellRemap {
     Weno,
     /// The row's trigonometric interpolant shifted by the row-uniform fraction, in
     /// Fourier space: shifts compose exactly, so a planet's torque does not depend on
-    /// how it moves over the grid or on dt. Flux-corrected (Zalesak 1979) where the
-    /// exact shift would take a cell below half its donor-cell value (a gap edge, a
-    /// grid-scale spike), so Σ stays positive next to planets of any mass.
+    /// how it moves over the grid or on dt. A row whose exact shift would take a cell
+    /// below half its donor-cell value, or ring a velocity next to a jump in Σ (a gap
+    /// edge, a grid-scale spike), is moved with PPM for that step, so Σ stays positive
+    /// next to planets of any mass. Any `grid.nphi`.
     Spectral,
 }
 

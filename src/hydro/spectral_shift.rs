@@ -1,7 +1,7 @@
 //! Host side of `shaders/spectral_shift.wgsl`: with `subcell_remap = "spectral"`,
-//! each row's uniform fraction as an exact shift of its trigonometric interpolant,
-//! flux-corrected where it would empty a cell, then its whole cells; one invocation
-//! per row.
+//! each row's uniform fraction as an exact shift of its trigonometric interpolant (or
+//! with PPM where that shift would ring), then its whole cells; one invocation per
+//! row.
 
 use super::kernels::{Access::*, Buf, Kernel, Variant};
 use super::Ensemble;
