@@ -193,11 +193,17 @@ fn ppm_face4(ql: vec4<real>, qr: vec4<real>, dl: vec4<real>, dr: vec4<real>) -> 
     return real(0.5) * (ql + qr) - (dr - dl) * real(1.0 / 6.0);
 }
 
+// The weights of a row-uniform fraction c in `ppm_mean`: w = (sign(c)(1 − |c|)/2,
+// |c|(1 − 2|c|/3)/2).
+fn ppm_weights(c: real) -> vec2<real> {
+    let y = abs(c);
+    return real(0.5) * vec2<real>(sign(c) * (real(1.0) - y), y * (real(1.0) - real(2.0 / 3.0) * y));
+}
+
 // Mean of the limited parabola of a cell (mean q, edge values al, ar) over the
 // fraction |c| at its downstream edge (the right one for c > 0, the left one for
 // c < 0): ½(al + ar) + w.x (ar − al) + w.y a6, with the row's constants
-// w = (sign(c)(1 − |c|)/2, |c|(1 − 2|c|/3)/2) (`RowMotion`) in place of a choice of
-// edge per cell. The limiter (CW84 Eq. 1.10) is symmetric in the two edges.
+// w = `ppm_weights(c)` in place of a choice of edge per cell. The limiter (CW84 Eq. 1.10) is symmetric in the two edges.
 fn ppm_mean(q: real, al0: real, ar0: real, w: vec2<real>) -> real {
     let flat = (ar0 - q) * (q - al0) <= real(0.0);
     let da0 = ar0 - al0;

@@ -184,8 +184,7 @@ fn shifted_store(b: u32, j: u32, i: u32, q: Q5) {
 // the fraction. The fluxes go to `spectrum` first, then the update replaces them
 // (F_N = F_0 kept aside, so exactly conservative).
 fn ppm_row(b: u32, j: u32, c: real) {
-    let y = abs(c);
-    let w = real(0.5) * vec2<real>(sign(c) * (real(1.0) - y), y * (real(1.0) - real(2.0 / 3.0) * y));
+    let w = ppm_weights(c);
     let pos = c > real(0.0);
     for (var f = 0u; f < NPHI; f++) {
         // The upwind cell u and its neighbours u − 2..u + 2.

@@ -241,8 +241,7 @@ fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
     m.shift = select(0, i32(whole_cells(n)), moved);
     m.vres = v0 - u;
     m.c = nt - n;
-    let y = abs(m.c);
-    m.w = real(0.5) * vec2<real>(sign(m.c) * (real(1.0) - y), y * (real(1.0) - real(2.0 / 3.0) * y));
+    m.w = ppm_weights(m.c);
     m.weno = weno_row(m.c);
     return m;
 }
