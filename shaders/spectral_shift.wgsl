@@ -217,7 +217,7 @@ fn ppm_row(b: u32, j: u32, c: real) {
     }
 }
 
-// Whether the row needs the flux correction: the exact shift takes some cell below
+// Whether the row needs the fallback: the exact shift takes some cell below
 // SHIFT_FLOOR of its donor-cell value m_i = Σ_i − L_{i+1} + L_i (L_f = c Σ_upwind of
 // face f); or, where Σ changes by more than a factor 2 within the cell and its two
 // neighbours (a gap edge or a spike, not a resolved wave), puts a specific momentum
@@ -226,14 +226,52 @@ fn ppm_row(b: u32, j: u32, c: real) {
 // bound, and next to a planet of μ = 1e-2 it stops the run within an orbit. A
 // planet's wake at 2.5 cells per H rings too, harmlessly (Σ varies by per cents from
 // cell to cell): limiting it there moved A's torque by 17% at 192×320, so it is not.
+// Two sweeps: `floor_or_steep` reads Σ alone; `velocity_rings` reads the momenta and
+// runs only for a row with a steep cell (a loop of no trips costs a software adapter
+// nothing, a masked branch its every load).
 fn needs_fallback(b: u32, j: u32, c: real) -> bool {
+    let fs = floor_or_steep(b, j, c);
+    let len = select(0u, NPHI, fs.y && !fs.x);
+    return fs.x || velocity_rings(b, j, c, len);
+}
+
+// (some cell below the floor, some cell steep), from Σ before and after the shift.
+fn floor_or_steep(b: u32, j: u32, c: real) -> vec2<bool> {
+    let pos = c > real(0.0);
+    let first = cons[cell(b, j, 0u)].x;
+    var prev = cons[cell(b, j, NPHI - 1u)].x;
+    var here = first;
+    var low_left = c * select(here, prev, pos);
+    var below = false;
+    var steep = false;
+    for (var i = 0u; i < NPHI; i++) {
+        var next = first;
+        if (i + 1u < NPHI) {
+            next = cons[cell(b, j, i + 1u)].x;
+        }
+        let low_right = c * select(next, here, pos);
+        below = below || spectrum_l[slot(b, j, i)].x < real(SHIFT_FLOOR) * (here - low_right + low_left);
+        steep = steep || max(max(prev, here), next) > real(2.0) * min(min(prev, here), next);
+        low_left = low_right;
+        prev = here;
+        here = next;
+    }
+    return vec2<bool>(below, steep);
+}
+
+// Whether, at some steep cell among the first `len`, the shift puts a specific
+// momentum out of the cell's and its neighbours' range by more than that range.
+fn velocity_rings(b: u32, j: u32, c: real, len: u32) -> bool {
+    if (len == 0u) {
+        return false;
+    }
     let pos = c > real(0.0);
     let first = row_cell(b, j, 0u);
     var prev = row_cell(b, j, NPHI - 1u);
     var here = first;
     var low_left = c * select(here.m, prev.m, pos);
     var bad = false;
-    for (var i = 0u; i < NPHI; i++) {
+    for (var i = 0u; i < len; i++) {
         var next = first;
         if (i + 1u < NPHI) {
             next = row_cell(b, j, i + 1u);
@@ -241,7 +279,6 @@ fn needs_fallback(b: u32, j: u32, c: real) -> bool {
         let low_right = c * select(next.m, here.m, pos);
         let m_low = here.m - low_right + low_left;
         let q = shifted_load(b, j, i);
-        bad = bad || q.m < real(SHIFT_FLOOR) * m_low;
         let vp = prev.mq / prev.m;
         let vh = here.mq / here.m;
         let vn = next.mq / next.m;
@@ -270,8 +307,8 @@ fn spectral_shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let whole = floor(nt + real(0.5));
     let n = whole_cells(whole);
     let c = nt - whole;
-    // The exact shift by c (`fft_shift`, generated for N) into `spectrum`, then the flux
-    // correction where the row needs it.
+    // The exact shift by c (`fft_shift`, generated for N) into `spectrum`, then PPM
+    // instead where the row needs it.
     fft_shift(b, j, c);
     if (needs_fallback(b, j, c)) {
         ppm_row(b, j, c);
