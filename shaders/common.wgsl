@@ -1,5 +1,5 @@
 // common.wgsl — functions every hydro kernel shares. The host prepends the prelude
-// emitted by src/hydro/kernels.rs: `real`, the constants (WG, MAXOBJ, NOBJ, ROWS, the
+// emitted by src/hydro/kernels.rs: `real`, the constants (WG, MAXOBJ, NOBJ, ROWS, SHIFT_FLOOR, WENO_EPS, the
 // profile planes P_*, their scalar slots M_*, the terms T_*, the torque planes TQ_*),
 // the structs Grid, Step, Object and each kernel's bindings by name.
 //

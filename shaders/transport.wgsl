@@ -278,9 +278,6 @@ fn weno_row(c: real) -> WenoRow {
     return w;
 }
 
-// WENO-Z's ε: below any squared difference of a field that matters, above underflow.
-const WENO_EPS: f32 = 1e-30;
-
 fn weno_mean(vm2: real, vm1: real, v0: real, v1: real, v2: real, w: WenoRow) -> real {
     // Each quadratic as v₀ + b ξ + d (ξ² − 1/12) on the upwind cell.
     let b0 = real(0.5) * (vm2 - real(4.0) * vm1 + real(3.0) * v0);

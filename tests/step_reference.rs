@@ -24,7 +24,8 @@ mod common;
 use common::{gpu, gpu_lock};
 use lindblad::config::{Config, Planet, Precision, SubcellRemap, ORBIT};
 use lindblad::hydro::layout::Layout;
-use lindblad::hydro::reference::{self, Terms};
+use lindblad::hydro::reference;
+use lindblad::hydro::terms::Terms;
 use lindblad::hydro::{body_at, Ensemble};
 
 /// A small grid of the paper's disc with two eccentric planets, a fixed step, one

@@ -5,7 +5,7 @@
 //! emitted from these declarations (`shader_source`), so neither side holds a copy.
 
 use super::profiles::{MISC, NPROF, PLANES};
-use super::reference::Terms;
+use super::terms::Terms;
 use super::torque::TORQUE_PLANES;
 use super::MAXOBJ;
 use crate::config::{Precision, SubcellRemap};
@@ -52,8 +52,6 @@ uniform_struct! {
         terms: u32,
         /// Bit 0: orbital advection; bit 1: rows run-interleaved (layout.rs).
         flags: u32,
-        dr: f32,
-        dphi: f32,
         cfl: f32,
         cvnr: f32,
     }
@@ -241,6 +239,10 @@ pub const SPECTRAL_WG: u32 = 8;
 /// zero.
 pub const SHIFT_FLOOR: f64 = 0.5;
 
+/// WENO-Z's ε (Borges et al. 2008; `transport`'s WENO remap and its reference): below
+/// any squared difference of a field that matters, above f32's underflow.
+pub const WENO_EPS: f32 = 1e-30;
+
 /// The constants the host and the kernels share, by name.
 fn shared_constants(v: Variant) -> Vec<(String, usize)> {
     let (wg, nobj) = (v.wg, v.nobj);
@@ -297,6 +299,7 @@ pub fn shader_source(k: &Kernel, v: Variant) -> String {
         let _ = writeln!(s, "const {name}: u32 = {value}u;");
     }
     let _ = writeln!(s, "const SHIFT_FLOOR: f32 = {SHIFT_FLOOR:?};");
+    let _ = writeln!(s, "const WENO_EPS: f32 = {WENO_EPS:?};");
     if let Some(generate) = k.generated {
         s.push_str(&generate(v));
     }

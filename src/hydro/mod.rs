@@ -47,6 +47,7 @@ pub mod reference;
 mod source;
 mod spectral_shift;
 mod state;
+pub mod terms;
 pub mod timestep;
 pub mod torque;
 mod transport;
@@ -167,7 +168,7 @@ pub struct Ensemble {
     /// step taken (0 with the other remaps).
     pub fallback: Vec<u64>,
     /// The terms every step applies (all but in tests of single terms).
-    pub terms: reference::Terms,
+    pub terms: terms::Terms,
     bufs: Buffers,
     source: Pipeline,
     transport: Pipeline,
@@ -270,7 +271,7 @@ impl Ensemble {
             interval_len,
             cfl,
             fallback: vec![0; nmembers],
-            terms: reference::Terms::ALL,
+            terms: terms::Terms::ALL,
             bufs,
             source,
             transport,
@@ -303,8 +304,6 @@ impl Ensemble {
             terms: self.terms.0,
             flags: self.members[0].cfg.numerics.orbital_advection as u32
                 | ((self.placement.layout == layout::Layout::Interleaved) as u32) << 1,
-            dr: g.dr as f32,
-            dphi: g.dphi as f32,
             cfl: self.members[0].cfg.numerics.cfl as f32,
             cvnr: self.members[0].cfg.numerics.artificial_viscosity as f32,
         };
@@ -324,7 +323,7 @@ impl Ensemble {
 
     /// Apply only `terms` from the next interval on (tests of one term against
     /// `reference::step`).
-    pub fn set_terms(&mut self, terms: reference::Terms) {
+    pub fn set_terms(&mut self, terms: terms::Terms) {
         self.terms = terms;
         self.upload_static();
     }

@@ -10,59 +10,12 @@
 //! state between steps is conservative, five planes Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻, Σδℓ⁺ (the
 //! momenta at a cell's two faces, δℓ = r δv), as FARGO3D's.
 
-use super::kernels::SHIFT_FLOOR;
+use super::kernels::{SHIFT_FLOOR, WENO_EPS};
 use super::profiles::{damping_rate, ell0_slope, Disc, Radii};
+use super::terms::Terms;
 use super::BodyStep;
 use crate::config::{Boundary, Config, SubcellRemap};
 use glam::DVec2;
-
-/// The terms of one step, as bits (the kernels' `grid.terms`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Terms(pub u32);
-
-impl Terms {
-    /// −∇(c_s² Σ)/Σ.
-    pub const PRESSURE: Terms = Terms(1);
-    /// The planets' softened potential and their indirect term.
-    pub const PLANETS: Terms = Terms(2);
-    /// The rotation balance on v_r: curvature v̄_φ²/r and the star's pull.
-    pub const ROTATION: Terms = Terms(4);
-    /// The full viscous stress tensor.
-    pub const VISCOSITY: Terms = Terms(8);
-    /// von Neumann–Richtmyer artificial pressure on compressive zones.
-    pub const ARTIFICIAL: Terms = Terms(16);
-    /// de Val-Borro et al. (2006) wave-killing zones.
-    pub const DAMPING: Terms = Terms(32);
-    /// Radial van Leer transport.
-    pub const RADIAL: Terms = Terms(64);
-    /// Azimuthal transport: residual (van Leer), uniform fraction (PPM or WENO), shift.
-    pub const AZIMUTHAL: Terms = Terms(128);
-    pub const ALL: Terms = Terms(255);
-    /// Each term with its name and its constant in the kernels, in the order of the
-    /// step.
-    pub const EACH: [(Terms, &'static str, &'static str); 8] = [
-        (Terms::PRESSURE, "pressure", "T_PRESSURE"),
-        (Terms::PLANETS, "planets", "T_PLANETS"),
-        (Terms::ROTATION, "rotation", "T_ROTATION"),
-        (Terms::VISCOSITY, "viscosity", "T_VISCOSITY"),
-        (Terms::ARTIFICIAL, "artificial viscosity", "T_ARTIFICIAL"),
-        (Terms::DAMPING, "damping", "T_DAMPING"),
-        (Terms::RADIAL, "radial transport", "T_RADIAL"),
-        (Terms::AZIMUTHAL, "azimuthal transport", "T_AZIMUTHAL"),
-    ];
-
-    pub fn has(self, t: Terms) -> bool {
-        self.0 & t.0 != 0
-    }
-
-    fn on(self, t: Terms) -> f64 {
-        if self.has(t) {
-            1.0
-        } else {
-            0.0
-        }
-    }
-}
 
 /// The fields after the source step: Σ*, v_r* (inner faces), δv* (left faces).
 #[derive(Debug, Clone)]
@@ -556,9 +509,6 @@ fn ppm_mean(q: f64, mut al: f64, mut ar: f64, c: f64) -> f64 {
     }
 }
 
-/// WENO-Z's ε (Borges et al. 2008), the kernel's f32 value.
-const WENO_EPS: f64 = 1e-30_f32 as f64;
-
 /// The fifth-order semi-Lagrangian WENO mean (Qiu & Christlieb 2010) of the upwind
 /// cell v[2] over the fraction y = |c| at the face it shares with v[3]: the three
 /// quadratics through v[0..3], v[1..4], v[2..5], each integrated over the fraction,
@@ -589,7 +539,7 @@ fn weno_mean(v: [f64; 5], y: f64) -> f64 {
     // Jiang & Shu's smoothness indicator of each.
     let beta = bd.map(|(b, d)| b * b + 13.0 / 3.0 * d * d);
     let tau = (beta[0] - beta[2]).abs();
-    let alpha = [0, 1, 2].map(|k| gamma[k] * (1.0 + tau / (beta[k] + WENO_EPS)));
+    let alpha = [0, 1, 2].map(|k| gamma[k] * (1.0 + tau / (beta[k] + f64::from(WENO_EPS))));
     let total: f64 = alpha.iter().sum();
     let omega = alpha.map(|a| a / total);
     // Over ξ ∈ [½ − y, ½]: the mean of ξ and of ξ² − 1/12.
