@@ -13,7 +13,7 @@
 // dispatch covers (row pairs × runs, 1, members). `real` is f32, or f64 where the
 // adapter has SHADER_F64: no transcendental function is used on `real` (SPIR-V's
 // GLSL.std.450 sin/cos/exp/pow are 32-bit only), so every radial profile comes from
-// the host in `geom` and the angles in `angles`.
+// the host in `profiles` and the angles in `angles`.
 //
 // v_φ is stored as the residual δv = v_φ − v_φ0(r) from the initial rotation curve
 // (as GFARGO does), so f32 carries the perturbation, not the Keplerian speed.
@@ -23,16 +23,16 @@ fn plane() -> u32 {
 }
 
 fn prof(b: u32, p: u32, j: u32) -> real {
-    return geom[(b * NPROF + p) * grid.nr + j];
+    return profiles[(b * NPROF + p) * grid.nr + j];
 }
 
 // Grid spacings in the kernels' precision (the uniform holds them in f32 only).
 fn grid_dr() -> real {
-    return geom[P_MISC * grid.nr + M_DR];
+    return profiles[P_MISC * grid.nr + M_DR];
 }
 
 fn grid_dphi() -> real {
-    return geom[P_MISC * grid.nr + M_DPHI];
+    return profiles[P_MISC * grid.nr + M_DPHI];
 }
 
 // The radial boundaries (docs/physics.md), for every kernel: reflecting walls at r_min and

@@ -76,7 +76,7 @@ fn fetch_t(b: u32, j0: i32, c: u32) -> TFetch {
 }
 
 // Radial profiles of rows j−2..j+2 and faces j, j+1, read once per thread.
-struct RowT {
+struct RowProfiles {
     rc: vec4<real>,         // rows j−2..j+1
     rc4: real,              // row j+2
     lslope: vec3<real>,     // dℓ0/dr, rows j−1, j, j+1
@@ -88,9 +88,9 @@ struct RowT {
     dt_rdphi: real,         // Δt/(r_j Δφ)
 }
 
-fn row_t(b: u32, j: i32) -> RowT {
+fn row_profiles(b: u32, j: i32) -> RowProfiles {
     let nr = i32(grid.nr);
-    var k: RowT;
+    var k: RowProfiles;
     k.rc = vec4<real>(
         prof(b, P_RC, u32(clamp(j - 2, 0, nr - 1))),
         prof(b, P_RC, u32(clamp(j - 1, 0, nr - 1))),
@@ -178,7 +178,7 @@ fn radial_face(v: real, dt_dr: real, lo: Slab, hi: Slab, l0_lo: real, l0_hi: rea
 // δℓ is stored, so ℓ0 carried from the row below loses the jump ℓ0(r_j) − ℓ0(r_{j−1})
 // and from the row above gains the next one. The walls carry nothing. `w` is δv* on
 // the cell's left face, carried on to the azimuthal step.
-fn radial_row(k: RowT, j: i32, mid: Slab, fin: RFace, fout: RFace, w: real) -> RCol {
+fn radial_row(k: RowProfiles, j: i32, mid: Slab, fin: RFace, fout: RFace, w: real) -> RCol {
     let nr = i32(grid.nr);
     var m = mid.s;
     var mq = mid.q * mid.s;
@@ -230,7 +230,7 @@ struct RowMotion {
     weno: WenoRow,          // c's weights in `weno_mean`
 }
 
-fn row_motion(b: u32, j: i32, k: RowT) -> RowMotion {
+fn row_motion(b: u32, j: i32, k: RowProfiles) -> RowMotion {
     let v0 = prof(b, P_VROW0, u32(j));
     let u = row_speed(b, u32(j));
     let nt = u * k.dt_rdphi;
@@ -339,7 +339,7 @@ fn uniform_face(e0: MassQ, e1: MassQ, e2: MassQ, e3: MassQ, e4: MassQ, e5: MassQ
 // PPM's slope of column c−5, its interface value on the left face of column c−5 and
 // its upwind mean of column c−6; and stage 2's flux through the left face of column
 // c−6.
-struct TRow {
+struct RowMarch {
     w0: RCol,
     w1: RCol,
     w2: RCol,
@@ -362,7 +362,7 @@ struct TRow {
 // 1 on column x = c − 3; stage 2's flux through the right face of m = x − 3; and, if m
 // is in the run [i0, i1), m's update and write, shifted by whole cells (stage 3, if
 // `write`).
-fn transport_row(st: ptr<function, TRow>, rk: RowT, mo: RowMotion, radial: RCol, b: u32, j: i32, c: i32,
+fn transport_row(st: ptr<function, RowMarch>, rk: RowProfiles, mo: RowMotion, radial: RCol, b: u32, j: i32, c: i32,
                  i0: i32, i1: i32, write: bool) {
     (*st).w0 = (*st).w1;
     (*st).w1 = (*st).w2;
@@ -439,8 +439,8 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i1 = i32(me.i1);
     let has1 = me.has1;
     let j1 = i32(me.j1);
-    let rk0 = row_t(b, j0);
-    let rk1 = row_t(b, j1);
+    let rk0 = row_profiles(b, j0);
+    let rk1 = row_profiles(b, j1);
     let mo0 = row_motion(b, j0, rk0);
     let mo1 = row_motion(b, j1, rk1);
 
@@ -454,8 +454,8 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     // The first column written, i0, needs the residual stage of i0−3..i0+3, hence the
     // radial results from i0−5.
     var pf = fetch_t(b, j0, wrap(i0 - 5));
-    var st0: TRow;
-    var st1: TRow;
+    var st0: RowMarch;
+    var st1: RowMarch;
     for (var c = i0 - 4; c <= i1 + 5; c++) {
         let f = fetch_t(b, j0, wrap(c));
         // Radial step of column c − 1 (`pf`), which needs δv* of column c on its right.

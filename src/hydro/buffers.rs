@@ -8,7 +8,7 @@ use crate::gpu::Gpu;
 
 pub(super) struct Buffers {
     pub(super) grid: wgpu::Buffer,
-    pub(super) geom: wgpu::Buffer,
+    pub(super) profiles: wgpu::Buffer,
     /// (Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻) per cell, then Σδℓ⁺ (`kernels::Buf`).
     pub(super) cons: wgpu::Buffer,
     pub(super) cons_l: wgpu::Buffer,
@@ -50,7 +50,7 @@ impl Buffers {
                     | wgpu::BufferUsages::COPY_DST
                     | wgpu::BufferUsages::COPY_SRC,
             ),
-            geom: mk("geom", sz.geom, storage),
+            profiles: mk("profiles", sz.profiles, storage),
             cons: mk("cons", sz.cons, storage),
             cons_l: mk("cons_l", sz.cons_l, storage),
             star: mk("star", sz.star, storage),
@@ -86,7 +86,7 @@ impl Buffers {
     fn get(&self, b: Buf) -> &wgpu::Buffer {
         match b {
             Buf::Grid => &self.grid,
-            Buf::Geom => &self.geom,
+            Buf::Profiles => &self.profiles,
             Buf::Cons => &self.cons,
             Buf::ConsL => &self.cons_l,
             Buf::Star => &self.star,

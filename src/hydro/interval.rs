@@ -26,7 +26,7 @@ impl Ensemble {
             (&old.cons, &self.bufs.cons),
             (&old.cons_l, &self.bufs.cons_l),
             (&old.angles, &self.bufs.angles),
-            (&old.geom, &self.bufs.geom),
+            (&old.profiles, &self.bufs.profiles),
             (&old.grid, &self.bufs.grid),
         ] {
             enc.copy_buffer_to_buffer(a, 0, b, 0, a.size());

@@ -94,7 +94,7 @@ pub const ROWS_PER_THREAD: usize = 2;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Buf {
     Grid,
-    Geom,
+    Profiles,
     Cons,
     ConsL,
     Star,
@@ -112,8 +112,8 @@ impl Buf {
     const fn wgsl(self) -> (&'static str, &'static str, &'static str) {
         match self {
             Buf::Grid => ("grid", "Grid", "the ensemble's constants"),
-            Buf::Geom => (
-                "geom",
+            Buf::Profiles => (
+                "profiles",
                 "array<real>",
                 "radial profiles: NPROF planes of nr values per member (profiles.rs)",
             ),

@@ -43,7 +43,7 @@ pub struct Shape {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct BufferSizes {
     pub grid: u64,
-    pub geom: u64,
+    pub profiles: u64,
     pub cons: u64,
     pub cons_l: u64,
     pub star: u64,
@@ -113,7 +113,7 @@ impl BufferSizes {
         ]));
         BufferSizes {
             grid: allocated(std::mem::size_of::<GridUniform>() as u64),
-            geom: allocated(mul(&[members, super::profiles::NPROF as u64, nr, rs])),
+            profiles: allocated(mul(&[members, super::profiles::NPROF as u64, nr, rs])),
             cons: allocated(mul(&[4, plane, rs])),
             cons_l: allocated(mul(&[plane, rs])),
             star: allocated(mul(&[4, plane, rs])),
@@ -138,7 +138,7 @@ impl BufferSizes {
     /// The buffers the kernels bind whole as storage.
     pub fn storage(&self) -> [(&'static str, u64); 11] {
         [
-            ("geom", self.geom),
+            ("profiles", self.profiles),
             ("cons", self.cons),
             ("cons_l", self.cons_l),
             ("star", self.star),

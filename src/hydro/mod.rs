@@ -38,10 +38,10 @@ macro_rules! indices {
 mod bodies;
 mod buffers;
 mod interval;
+pub mod kernel_timing;
 pub mod kernels;
 pub mod layout;
 pub mod limits;
-pub mod profile;
 pub mod profiles;
 pub mod reference;
 mod source;
@@ -309,11 +309,15 @@ impl Ensemble {
         };
         let q = &self.gpu.queue;
         q.write_buffer(&self.bufs.grid, 0, bytemuck::bytes_of(&grid));
-        let mut geom = Vec::with_capacity(nm * NPROF * g.nr);
+        let mut profiles = Vec::with_capacity(nm * NPROF * g.nr);
         for m in &self.members {
-            geom.extend(member_profiles(&m.cfg));
+            profiles.extend(member_profiles(&m.cfg));
         }
-        q.write_buffer(&self.bufs.geom, 0, &real_bytes(&geom, self.precision));
+        q.write_buffer(
+            &self.bufs.profiles,
+            0,
+            &real_bytes(&profiles, self.precision),
+        );
         q.write_buffer(
             &self.bufs.angles,
             0,

@@ -11,7 +11,7 @@ pub const SOURCE: Kernel = Kernel {
     wgsl: include_str!("../../shaders/source.wgsl"),
     bindings: &[
         (Buf::Grid, Uniform),
-        (Buf::Geom, Read),
+        (Buf::Profiles, Read),
         (Buf::Cons, Read),
         (Buf::ConsL, Read),
         (Buf::Objects, Read),

@@ -13,7 +13,7 @@ pub const SPECTRAL_SHIFT: Kernel = Kernel {
     wgsl: include_str!("../../shaders/spectral_shift.wgsl"),
     bindings: &[
         (Buf::Grid, Uniform),
-        (Buf::Geom, Read),
+        (Buf::Profiles, Read),
         (Buf::Rowsum, Read),
         (Buf::Angles, Read),
         (Buf::Cons, ReadWrite),

@@ -11,7 +11,7 @@ pub const TRANSPORT: Kernel = Kernel {
     wgsl: include_str!("../../shaders/transport.wgsl"),
     bindings: &[
         (Buf::Grid, Uniform),
-        (Buf::Geom, Read),
+        (Buf::Profiles, Read),
         (Buf::Star, Read),
         (Buf::Rowsum, Read),
         (Buf::Cons, ReadWrite),

@@ -9,7 +9,7 @@ use super::summary::precision_name;
 use crate::config::ConfigArgs;
 use crate::error::{Error, Result};
 use crate::gpu::{Gpu, GpuArgs};
-use crate::hydro::profile::KERNELS;
+use crate::hydro::kernel_timing::KERNELS;
 use crate::hydro::Ensemble;
 use serde_json::json;
 use std::sync::Arc;

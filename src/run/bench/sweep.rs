@@ -18,7 +18,7 @@ use super::super::summary::precision_name;
 use crate::config::{Config, ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
-use crate::hydro::profile::KERNELS;
+use crate::hydro::kernel_timing::KERNELS;
 use crate::hydro::profiles::Radii;
 use crate::hydro::timestep::CflHistory;
 use crate::hydro::{Ensemble, Member};
