@@ -440,7 +440,7 @@ fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, 
         let s_new = damping(rs, a.s, rs.sig0);
         (*st).dv_sum += dv_new;
         if (write) {
-            star[cell(b, u32(rs.j), i)] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
+            sourced[cell(b, u32(rs.j), i)] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
         }
         (*st).inv_max = max((*st).inv_max, cfl_cell(rs, a));
     }

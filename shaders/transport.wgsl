@@ -57,7 +57,7 @@ struct TFetch {
 fn star_row(b: u32, j0: i32, d: i32, c: u32) -> vec4<real> {
     let nr = i32(grid.nr);
     let row = j0 + d;
-    let q = star[cell(b, u32(clamp(row, 0, nr - 1)), c)];
+    let q = sourced[cell(b, u32(clamp(row, 0, nr - 1)), c)];
     return vec4<real>(q.x, select(real(0.0), q.y, vr_face_open(row)), q.z, real(0.0));
 }
 
@@ -71,7 +71,7 @@ fn fetch_t(b: u32, j0: i32, c: u32) -> TFetch {
     f.q4 = star_row(b, j0, 2, c);
     f.q5 = star_row(b, j0, 3, c);
     let row = j0 + 4;
-    f.vr6 = select(real(0.0), star[cell(b, u32(clamp(row, 0, nr - 1)), c)].y, vr_face_open(row));
+    f.vr6 = select(real(0.0), sourced[cell(b, u32(clamp(row, 0, nr - 1)), c)].y, vr_face_open(row));
     return f;
 }
 

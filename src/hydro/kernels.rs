@@ -97,7 +97,7 @@ pub enum Buf {
     Profiles,
     Cons,
     ConsL,
-    Star,
+    Sourced,
     Objects,
     Torque,
     Rowsum,
@@ -123,8 +123,8 @@ impl Buf {
                 "the conservative state between steps: (Σ, Σ v_r⁻, Σ v_r⁺, Σ δℓ⁻) per cell",
             ),
             Buf::ConsL => ("cons_l", "array<real>", "Σ δℓ⁺ per cell"),
-            Buf::Star => (
-                "star",
+            Buf::Sourced => (
+                "sourced",
                 "array<vec4<real>>",
                 "after the source step: (Σ*, v_r* on the inner face, δv* on the left face, 0)",
             ),

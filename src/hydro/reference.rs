@@ -19,7 +19,7 @@ use glam::DVec2;
 
 /// The fields after the source step: Σ*, v_r* (inner faces), δv* (left faces).
 #[derive(Debug, Clone)]
-pub struct Star {
+pub struct Sourced {
     pub sigma: Vec<f64>,
     pub vr: Vec<f64>,
     pub dv: Vec<f64>,
@@ -270,11 +270,11 @@ fn artificial(p: &Prim, j: i64, i: i64) -> (f64, f64) {
 /// The source step: every force on the velocities from the state at the start of the
 /// step (unsplit), then the wave-killing zones' relaxation of Σ, v_r, δv toward
 /// Σ0, 0, 0 with q ← q + (q0 − q) k/(1 + k), k = Δt/τ (de Val-Borro et al. 2006).
-pub fn source(cfg: &Config, cons: &[f64], bodies: &[BodyStep], dt: f64, terms: Terms) -> Star {
+pub fn source(cfg: &Config, cons: &[f64], bodies: &[BodyStep], dt: f64, terms: Terms) -> Sourced {
     let m = Mesh::new(cfg);
     let p = face_velocities(&m, cons);
     let n = m.g.nr * m.g.nphi;
-    let mut out = Star {
+    let mut out = Sourced {
         sigma: vec![0.0; n],
         vr: vec![0.0; n],
         dv: vec![0.0; n],
@@ -339,23 +339,23 @@ impl Cell {
 /// The radial step: Σ and Σq through the inner and outer faces with van Leer's
 /// upwind, time-centred face values (zero slopes next to the walls); ℓ0 = r v_φ0 is
 /// interpolated exactly, so only δℓ is reconstructed.
-fn radial(m: &Mesh, star: &Star, dt: f64) -> Vec<Cell> {
+fn radial(m: &Mesh, sourced: &Sourced, dt: f64) -> Vec<Cell> {
     let (nr, nphi) = (m.nr(), m.g.nphi as i64);
     let dr = m.g.dr;
     let vr = |j: i64, i: i64| {
         if j <= 0 || j >= nr {
             0.0
         } else {
-            star.vr[m.at(j, i)]
+            sourced.vr[m.at(j, i)]
         }
     };
     let cell = |j: i64, i: i64| Cell {
-        s: star.sigma[m.at(j, i)],
+        s: sourced.sigma[m.at(j, i)],
         q: [
             vr(j, i),
             vr(j + 1, i),
-            m.rc(j) * star.dv[m.at(j, i)],
-            m.rc(j) * star.dv[m.at(j, i + 1)],
+            m.rc(j) * sourced.dv[m.at(j, i)],
+            m.rc(j) * sourced.dv[m.at(j, i + 1)],
         ],
     };
     let slopes = |j: i64, i: i64| -> Cell {
@@ -417,11 +417,14 @@ fn radial(m: &Mesh, star: &Star, dt: f64) -> Vec<Cell> {
 /// The row-uniform part of row j's azimuthal motion (Masset 2000, FARGO3D's
 /// ComputeResidual): u_j = v_φ0 − Ω_f r + ⟨δv*⟩_j as n_j whole cells and a fraction c_j,
 /// and the residual offset vres added to δv* on each face.
-fn row_motion(m: &Mesh, star: &Star, j: i64, dt: f64) -> (i64, f64, f64) {
+fn row_motion(m: &Mesh, sourced: &Sourced, j: i64, dt: f64) -> (i64, f64, f64) {
     let nphi = m.g.nphi;
     let r = m.rc(j);
     let v0 = m.disc.vphi(r) - m.cfg.numerics.frame_rotation * r;
-    let mean = (0..nphi as i64).map(|i| star.dv[m.at(j, i)]).sum::<f64>() / nphi as f64;
+    let mean = (0..nphi as i64)
+        .map(|i| sourced.dv[m.at(j, i)])
+        .sum::<f64>()
+        / nphi as f64;
     let u = if m.cfg.numerics.orbital_advection {
         v0 + mean
     } else {
@@ -681,21 +684,21 @@ fn spectral_shift(cons: &[Cell], s: f64) -> Vec<Cell> {
 /// The transport step: radial, then azimuthal in three stages (residual with van
 /// Leer, uniform fraction with PPM or semi-Lagrangian WENO, whole-cell shift).
 /// Returns the five conservative planes.
-pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
+pub fn transport(cfg: &Config, sourced: &Sourced, dt: f64, terms: Terms) -> Vec<f64> {
     let m = Mesh::new(cfg);
     let (nr, nphi) = (m.g.nr, m.g.nphi);
     let cells = if terms.has(Terms::RADIAL) {
-        radial(&m, star, dt)
+        radial(&m, sourced, dt)
     } else {
-        radial(&m, star, 0.0)
+        radial(&m, sourced, 0.0)
     };
     let n = nr * nphi;
     let mut out = vec![0.0; 5 * n];
     for j in 0..nr {
         let row = &cells[j * nphi..(j + 1) * nphi];
-        let w = &star.dv[j * nphi..(j + 1) * nphi];
+        let w = &sourced.dv[j * nphi..(j + 1) * nphi];
         let (shift, c, vres) = if terms.has(Terms::AZIMUTHAL) {
-            row_motion(&m, star, j as i64, dt)
+            row_motion(&m, sourced, j as i64, dt)
         } else {
             (0, 0.0, 0.0)
         };
@@ -722,8 +725,8 @@ pub fn transport(cfg: &Config, star: &Star, dt: f64, terms: Terms) -> Vec<f64> {
 
 /// One whole step: source, then transport.
 pub fn step(cfg: &Config, cons: &[f64], bodies: &[BodyStep], dt: f64, terms: Terms) -> Vec<f64> {
-    let star = source(cfg, cons, bodies, dt, terms);
-    transport(cfg, &star, dt, terms)
+    let sourced = source(cfg, cons, bodies, dt, terms);
+    transport(cfg, &sourced, dt, terms)
 }
 
 #[cfg(test)]

@@ -16,7 +16,7 @@ pub const SOURCE: Kernel = Kernel {
         (Buf::ConsL, Read),
         (Buf::Objects, Read),
         (Buf::Angles, Read),
-        (Buf::Star, ReadWrite),
+        (Buf::Sourced, ReadWrite),
         (Buf::Torque, ReadWrite),
         (Buf::Rowsum, ReadWrite),
         (Buf::Status, ReadWrite),

@@ -12,7 +12,7 @@ pub const TRANSPORT: Kernel = Kernel {
     bindings: &[
         (Buf::Grid, Uniform),
         (Buf::Profiles, Read),
-        (Buf::Star, Read),
+        (Buf::Sourced, Read),
         (Buf::Rowsum, Read),
         (Buf::Cons, ReadWrite),
         (Buf::ConsL, ReadWrite),
