@@ -86,9 +86,7 @@ impl Ensemble {
             });
             for s in 0..nsteps {
                 let offset = (s as u64 * STEP_STRIDE) as u32;
-                self.source(&mut pass, offset);
-                self.transport(&mut pass, offset);
-                self.spectral_shift(&mut pass, offset);
+                self.record_step(&mut pass, offset);
             }
         }
         // Everything the host needs from this interval, into the next ring buffer.

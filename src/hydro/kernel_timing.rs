@@ -8,16 +8,11 @@ use super::kernels::STEP_STRIDE;
 use super::Ensemble;
 use crate::error::{Error, Result};
 
-/// The kernels timed, in step order; `spectral_shift` only where the scheme has it
-/// (`Ensemble::kernels_per_step`).
-pub const KERNELS: [&str; 3] = ["source", "transport", "spectral_shift"];
-
 impl Ensemble {
-    /// Mean GPU seconds per step of each kernel of the step (the first
-    /// `kernels_per_step` of `KERNELS`) over `steps` steps of the next interval's plan,
-    /// or `None` without TIMESTAMP_QUERY.
-    pub fn profile_kernels(&mut self, steps: u32) -> Result<Option<Vec<f64>>> {
-        let kernels = &KERNELS[..self.kernels_per_step()];
+    /// Mean GPU seconds per step of each kernel of the step, by name in step order
+    /// (`step_kernel_names`), over `steps` steps of the next interval's plan, or
+    /// `None` without TIMESTAMP_QUERY.
+    pub fn profile_kernels(&mut self, steps: u32) -> Result<Option<Vec<(&'static str, f64)>>> {
         if !self.gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY) {
             return Ok(None);
         }
@@ -26,7 +21,8 @@ impl Ensemble {
         self.advance(1, &mut |_| Ok(()))?;
         let gpu = self.gpu.clone();
         let d = &gpu.device;
-        let count = 2 * kernels.len() as u32 * steps;
+        let nk = self.step_kernels.len();
+        let count = 2 * nk as u32 * steps;
         let qs = d.create_query_set(&wgpu::QuerySetDescriptor {
             label: Some("profile"),
             ty: wgpu::QueryType::Timestamp,
@@ -47,21 +43,17 @@ impl Ensemble {
         let mut enc = d.create_command_encoder(&Default::default());
         for s in 0..steps {
             let offset = (s as u64 * STEP_STRIDE) as u32;
-            for (k, name) in kernels.iter().enumerate() {
-                let q = (s * kernels.len() as u32 + k as u32) * 2;
+            for (k, sk) in self.step_kernels.iter().enumerate() {
+                let q = (s * nk as u32 + k as u32) * 2;
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some(name),
+                    label: Some(sk.kernel.name),
                     timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
                         query_set: &qs,
                         beginning_of_pass_write_index: Some(q),
                         end_of_pass_write_index: Some(q + 1),
                     }),
                 });
-                match k {
-                    0 => self.source(&mut pass, offset),
-                    1 => self.transport(&mut pass, offset),
-                    _ => self.spectral_shift(&mut pass, offset),
-                }
+                self.dispatch(&mut pass, sk, offset);
             }
         }
         enc.resolve_query_set(&qs, 0..count, &resolve, 0);
@@ -69,10 +61,10 @@ impl Ensemble {
         let raw = self.gpu.read_buffer(&resolve, 0, bytes);
         let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&raw);
         let period = self.gpu.queue.get_timestamp_period() as f64 * 1e-9;
-        let mut out = vec![0.0; kernels.len()];
+        let mut out = vec![0.0; nk];
         for s in 0..steps as usize {
             for (k, o) in out.iter_mut().enumerate() {
-                let q = (s * kernels.len() + k) * 2;
+                let q = (s * nk + k) * 2;
                 let dtk = ticks[q + 1].wrapping_sub(ticks[q]) as f64 * period;
                 if !(0.0..1e3).contains(&dtk) {
                     return Err(Error::Run("GPU timestamps out of order".into()));
@@ -82,6 +74,8 @@ impl Ensemble {
         }
         self.t += steps as f64 * dt;
         self.steps += steps as u64;
-        Ok(Some(out))
+        Ok(Some(
+            self.step_kernel_names().into_iter().zip(out).collect(),
+        ))
     }
 }

@@ -8,7 +8,7 @@ use super::profiles::{MISC, NPROF, PLANES};
 use super::terms::Terms;
 use super::torque::TORQUE_PLANES;
 use super::MAXOBJ;
-use crate::config::{Precision, SubcellRemap};
+use crate::config::{Numerics, Precision, SubcellRemap};
 use crate::gpu::Gpu;
 use std::fmt::Write;
 
@@ -184,9 +184,21 @@ pub enum Access {
     ReadWrite,
 }
 
-/// One compute kernel: its entry point (= its file's name) and its bindings of group
-/// 0, numbered in the order listed; each is declared next to its host function
-/// (`source::SOURCE`, `transport::TRANSPORT`). Group 1 holds `step` for every kernel.
+/// How a kernel covers the grid: its workgroups along x (z is the member).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Groups {
+    /// A thread per run of `ROWS_PER_THREAD` rows (`Placement::groups`): the marches.
+    Runs,
+    /// An invocation per row, `SPECTRAL_WG` rows a workgroup.
+    Rows,
+}
+
+/// One compute kernel of the step: its entry point (= its file's name), its bindings of
+/// group 0 numbered in the order listed, when it runs and how it covers the grid. Each
+/// is declared in the host file of its name (`source::SOURCE`, `transport::TRANSPORT`,
+/// `spectral_shift::SPECTRAL_SHIFT`) and listed once in `STEP_KERNELS`, which the
+/// ensemble, the interval, the profiler and the limits check iterate. Group 1 holds
+/// `step` for every kernel.
 pub struct Kernel {
     pub name: &'static str,
     pub wgsl: &'static str,
@@ -194,17 +206,35 @@ pub struct Kernel {
     /// WGSL the kernel's file calls, written for the variant (the FFT schedule of
     /// `spectral_shift`, unrolled for the row length).
     pub generated: Option<fn(Variant) -> String>,
+    /// Whether a step with these numerics runs it.
+    pub runs: fn(&Numerics) -> bool,
+    pub groups: Groups,
+}
+
+/// For the kernels every step runs.
+pub fn always(_: &Numerics) -> bool {
+    true
 }
 
 use Access::{Read, ReadWrite, Uniform};
 
-/// The kernels of a step, in order; `spectral_shift` only with
-/// `subcell_remap = "spectral"` and orbital advection.
+/// The kernels of a step, in order (each runs where its `runs` says).
 pub const STEP_KERNELS: [&Kernel; 3] = [
     &super::source::SOURCE,
     &super::transport::TRANSPORT,
     &super::spectral_shift::SPECTRAL_SHIFT,
 ];
+
+/// The names of `STEP_KERNELS`, in order (the profiler's and the sweep's columns).
+pub const STEP_KERNEL_NAMES: [&str; STEP_KERNELS.len()] = {
+    let mut names = [""; STEP_KERNELS.len()];
+    let mut k = 0;
+    while k < STEP_KERNELS.len() {
+        names[k] = STEP_KERNELS[k].name;
+        k += 1;
+    }
+    names
+};
 
 /// What a pipeline is built for: fixed per ensemble, so the kernels' loops over
 /// bodies unroll and the unused sub-cell remap compiles away.
@@ -409,6 +439,21 @@ impl Kernel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_step_kernel_has_its_own_name_and_entry_point() {
+        for (i, k) in STEP_KERNELS.iter().enumerate() {
+            assert_eq!(STEP_KERNEL_NAMES[i], k.name);
+            assert!(
+                k.wgsl.contains(&format!("fn {}(", k.name)),
+                "{}: no entry point of its name",
+                k.name
+            );
+            for other in &STEP_KERNELS[i + 1..] {
+                assert_ne!(k.name, other.name);
+            }
+        }
+    }
 
     #[test]
     fn every_kernel_binds_each_buffer_once_and_grid_first() {

@@ -170,16 +170,11 @@ pub struct Ensemble {
     /// The terms every step applies (all but in tests of single terms).
     pub terms: terms::Terms,
     bufs: Buffers,
-    source: Pipeline,
-    transport: Pipeline,
+    /// The kernels of `kernels::STEP_KERNELS` that these numerics run, in order.
+    step_kernels: Vec<StepKernel>,
     step_layout: wgpu::BindGroupLayout,
-    /// Group 0 of `source` and `transport`, and group 1 (`step`) of both.
-    bind_source: wgpu::BindGroup,
-    bind_transport: wgpu::BindGroup,
+    /// Group 1 (`step`) of every kernel.
     bind_step: wgpu::BindGroup,
-    /// `spectral_shift`'s pipeline and group 0, with `subcell_remap = "spectral"` and
-    /// orbital advection.
-    spectral: Option<(Pipeline, wgpu::BindGroup)>,
     capacity: usize,
     pending: std::collections::VecDeque<Pending>,
     next_ring: usize,
@@ -232,8 +227,11 @@ impl Ensemble {
             remap: first.numerics.subcell_remap,
             nphi: radii.nphi as u32,
         };
-        let source = source::SOURCE.pipeline(&gpu, &step_layout, variant);
-        let transport = transport::TRANSPORT.pipeline(&gpu, &step_layout, variant);
+        let pipelines: Vec<_> = kernels::STEP_KERNELS
+            .into_iter()
+            .filter(|k| (k.runs)(&first.numerics))
+            .map(|k| (k, k.pipeline(&gpu, &step_layout, variant)))
+            .collect();
         let interval_len = ORBIT / first.run.torque_samples_per_orbit as f64;
         let cfl = CflHistory::new(members.len());
         let nmembers = members.len();
@@ -249,14 +247,14 @@ impl Ensemble {
             spectral: spectral_on,
         };
         let bufs = Buffers::new(&gpu, &shape, nchunk);
-        let bind_source = bufs.bind_group(&gpu, &source::SOURCE, &source);
-        let bind_transport = bufs.bind_group(&gpu, &transport::TRANSPORT, &transport);
-        let spectral = spectral_on.then(|| {
-            let k = &spectral_shift::SPECTRAL_SHIFT;
-            let p = k.pipeline(&gpu, &step_layout, variant);
-            let bind = bufs.bind_group(&gpu, k, &p);
-            (p, bind)
-        });
+        let step_kernels = pipelines
+            .into_iter()
+            .map(|(kernel, pipeline)| StepKernel {
+                kernel,
+                bind: bufs.bind_group(&gpu, kernel, &pipeline),
+                pipeline,
+            })
+            .collect();
         let bind_step = bufs.bind_step(&gpu, &step_layout);
         let mut e = Ensemble {
             gpu,
@@ -273,13 +271,9 @@ impl Ensemble {
             fallback: vec![0; nmembers],
             terms: terms::Terms::ALL,
             bufs,
-            source,
-            transport,
+            step_kernels,
             step_layout,
-            bind_source,
-            bind_transport,
             bind_step,
-            spectral,
             capacity: 1,
             pending: Default::default(),
             next_ring: 0,
@@ -394,7 +388,7 @@ impl Ensemble {
             precision: self.precision,
             software: self.gpu.is_software(),
             capacity: capacity as u64,
-            spectral: self.spectral.is_some(),
+            spectral: self.members[0].cfg.numerics.spectral_shift(),
         }
     }
 
@@ -404,36 +398,51 @@ impl Ensemble {
     }
 }
 
+/// One kernel of the step as an ensemble runs it.
+struct StepKernel {
+    kernel: &'static kernels::Kernel,
+    pipeline: Pipeline,
+    /// Its group 0, over the ensemble's buffers.
+    bind: wgpu::BindGroup,
+}
+
 impl Ensemble {
-    /// Record one dispatch of a kernel for the step whose uniforms sit at `offset`.
-    fn dispatch(
-        &self,
-        pass: &mut wgpu::ComputePass<'_>,
-        kernel: &Pipeline,
-        bind: &wgpu::BindGroup,
-        offset: u32,
-    ) {
-        // The limits check has held the group count to the device's, far below u32.
-        let groups = self.placement.groups(self.radii.nr as u64) as u32;
-        pass.set_pipeline(&kernel.pipeline);
-        pass.set_bind_group(0, bind, &[]);
+    /// Kernel dispatches per step: the step kernels these numerics run.
+    pub fn kernels_per_step(&self) -> usize {
+        self.step_kernels.len()
+    }
+
+    /// The names of the kernels of a step, in order.
+    pub fn step_kernel_names(&self) -> Vec<&'static str> {
+        self.step_kernels.iter().map(|k| k.kernel.name).collect()
+    }
+
+    /// Record every kernel of the step whose uniforms sit at `offset`.
+    fn record_step(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {
+        for k in &self.step_kernels {
+            self.dispatch(pass, k, offset);
+        }
+    }
+
+    /// Record one dispatch of a step kernel for the step whose uniforms sit at `offset`.
+    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, k: &StepKernel, offset: u32) {
+        let nr = self.radii.nr as u64;
+        // The limits check has held the group counts to the device's, far below u32.
+        let groups = match k.kernel.groups {
+            kernels::Groups::Runs => self.placement.groups(nr),
+            kernels::Groups::Rows => nr.div_ceil(kernels::SPECTRAL_WG as u64),
+        } as u32;
+        pass.set_pipeline(&k.pipeline.pipeline);
+        pass.set_bind_group(0, &k.bind, &[]);
         pass.set_bind_group(1, &self.bind_step, &[offset]);
         pass.dispatch_workgroups(groups, 1, self.members.len() as u32);
     }
 
     /// Rebuild every bind group (after the buffers grew).
     fn rebind(&mut self) {
-        self.bind_source = self
-            .bufs
-            .bind_group(&self.gpu, &source::SOURCE, &self.source);
-        self.bind_transport =
-            self.bufs
-                .bind_group(&self.gpu, &transport::TRANSPORT, &self.transport);
-        self.bind_step = self.bufs.bind_step(&self.gpu, &self.step_layout);
-        if let Some((p, bind)) = &mut self.spectral {
-            *bind = self
-                .bufs
-                .bind_group(&self.gpu, &spectral_shift::SPECTRAL_SHIFT, p);
+        for k in &mut self.step_kernels {
+            k.bind = self.bufs.bind_group(&self.gpu, k.kernel, &k.pipeline);
         }
+        self.bind_step = self.bufs.bind_step(&self.gpu, &self.step_layout);
     }
 }

@@ -1,8 +1,7 @@
 //! Host side of `shaders/source.wgsl`: forces, viscosity, artificial viscosity,
 //! damping, and the disc's force on every body (summed along each thread's run).
 
-use super::kernels::{Access::*, Buf, Kernel};
-use super::Ensemble;
+use super::kernels::{always, Access::*, Buf, Groups, Kernel};
 
 /// Forces, viscosity, damping, the disc's pull on the bodies, the CFL measure and
 /// the row sums of δv*.
@@ -22,11 +21,6 @@ pub const SOURCE: Kernel = Kernel {
         (Buf::Status, ReadWrite),
     ],
     generated: None,
+    runs: always,
+    groups: Groups::Runs,
 };
-
-impl Ensemble {
-    /// Record one `source` dispatch of the step whose uniforms sit at `offset`.
-    pub(super) fn source(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {
-        self.dispatch(pass, &self.source, &self.bind_source, offset);
-    }
-}

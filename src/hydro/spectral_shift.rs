@@ -3,8 +3,8 @@
 //! with PPM where that shift would ring), then its whole cells; one invocation per
 //! row.
 
-use super::kernels::{Access::*, Buf, Kernel, Variant};
-use super::Ensemble;
+use super::kernels::{Access::*, Buf, Groups, Kernel, Variant};
+use crate::config::Numerics;
 use std::fmt::Write;
 
 /// The row-uniform shift of the orbital advection, in Fourier space.
@@ -23,6 +23,8 @@ pub const SPECTRAL_SHIFT: Kernel = Kernel {
         (Buf::Status, ReadWrite),
     ],
     generated: Some(fft_schedule),
+    runs: Numerics::spectral_shift,
+    groups: Groups::Rows,
 };
 
 /// The row lengths of the four-step transform of a row of n cells (Bailey 1990):
@@ -232,26 +234,5 @@ impl Emit {
                 })
                 .collect(),
         }
-    }
-}
-
-impl Ensemble {
-    /// Kernel dispatches per step: `source`, `transport` and, with the spectral
-    /// shift, `spectral_shift`.
-    pub fn kernels_per_step(&self) -> usize {
-        2 + self.spectral.is_some() as usize
-    }
-
-    /// Record one `spectral_shift` dispatch (one invocation per row and member) of the
-    /// step whose uniforms sit at `offset`, if this ensemble's scheme has one.
-    pub(super) fn spectral_shift(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {
-        let Some((pipeline, bind)) = &self.spectral else {
-            return;
-        };
-        pass.set_pipeline(&pipeline.pipeline);
-        pass.set_bind_group(0, bind, &[]);
-        pass.set_bind_group(1, &self.bind_step, &[offset]);
-        let groups = (self.radii.nr as u32).div_ceil(super::kernels::SPECTRAL_WG);
-        pass.dispatch_workgroups(groups, 1, self.members.len() as u32);
     }
 }

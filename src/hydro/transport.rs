@@ -2,8 +2,7 @@
 //! transport with FARGO orbital advection (residual with van Leer, row-uniform
 //! fraction with PPM or a semi-Lagrangian WENO remap, whole-cell shift).
 
-use super::kernels::{Access::*, Buf, Kernel};
-use super::Ensemble;
+use super::kernels::{always, Access::*, Buf, Groups, Kernel};
 
 /// Radial then azimuthal transport with orbital advection.
 pub const TRANSPORT: Kernel = Kernel {
@@ -19,11 +18,6 @@ pub const TRANSPORT: Kernel = Kernel {
         (Buf::Status, ReadWrite),
     ],
     generated: None,
+    runs: always,
+    groups: Groups::Runs,
 };
-
-impl Ensemble {
-    /// Record one `transport` dispatch of the step whose uniforms sit at `offset`.
-    pub(super) fn transport(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {
-        self.dispatch(pass, &self.transport, &self.bind_transport, offset);
-    }
-}

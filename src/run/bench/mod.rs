@@ -9,7 +9,6 @@ use super::summary::precision_name;
 use crate::config::ConfigArgs;
 use crate::error::{Error, Result};
 use crate::gpu::{Gpu, GpuArgs};
-use crate::hydro::kernel_timing::KERNELS;
 use crate::hydro::Ensemble;
 use serde_json::json;
 use std::sync::Arc;
@@ -108,10 +107,10 @@ pub fn run_bench(a: &BenchArgs) -> Result<()> {
     let profile = ens.profile_kernels(a.profile_steps)?;
     let (per_step, fraction) = match &profile {
         Some(secs) => {
-            let total: f64 = secs.iter().sum();
+            let total: f64 = secs.iter().map(|(_, v)| v).sum();
             let mut s = serde_json::Map::new();
             let mut f = serde_json::Map::new();
-            for (name, v) in KERNELS.iter().zip(secs.iter()) {
+            for (name, v) in secs {
                 s.insert(name.to_string(), json!(v));
                 f.insert(
                     name.to_string(),

@@ -18,7 +18,7 @@ use super::super::summary::precision_name;
 use crate::config::{Config, ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
-use crate::hydro::kernel_timing::KERNELS;
+use crate::hydro::kernels::STEP_KERNEL_NAMES;
 use crate::hydro::profiles::Radii;
 use crate::hydro::timestep::CflHistory;
 use crate::hydro::{Ensemble, Member};
@@ -169,20 +169,20 @@ pub struct Measured {
     pub intervals: u64,
     pub wall_seconds: f64,
     pub cell_updates_per_second: f64,
-    /// GPU seconds per step of each kernel the step runs, in [`KERNELS`]' order;
+    /// GPU seconds per step of each kernel the step runs, by name in step order;
     /// `None` without timestamps.
-    pub kernel_seconds: Option<Vec<f64>>,
+    pub kernel_seconds: Option<Vec<(&'static str, f64)>>,
 }
 
 impl Measured {
     pub fn seconds_per_step(&self) -> f64 {
         self.wall_seconds / self.steps as f64
     }
-    pub fn kernel_fraction(&self) -> Option<Vec<f64>> {
+    pub fn kernel_fraction(&self) -> Option<Vec<(&'static str, f64)>> {
         self.kernel_seconds.as_ref().map(|s| {
-            let total: f64 = s.iter().sum();
+            let total: f64 = s.iter().map(|(_, v)| v).sum();
             s.iter()
-                .map(|v| if total > 0.0 { v / total } else { 0.0 })
+                .map(|&(k, v)| (k, if total > 0.0 { v / total } else { 0.0 }))
                 .collect()
         })
     }
@@ -377,12 +377,12 @@ pub fn table_row(c: &Case) -> String {
                 format!("{:.3e}", m.cell_updates_per_second),
                 c.efficiency.map_or(NONE.to_string(), |e| format!("{e:.2}")),
             ]);
-            for k in 0..KERNELS.len() {
+            for name in STEP_KERNEL_NAMES {
                 cells.push(
                     shares
                         .as_ref()
-                        .and_then(|f| f.get(k))
-                        .map_or(NONE.to_string(), |f| format!("{:.0}%", 100.0 * f)),
+                        .and_then(|f| f.iter().find(|(k, _)| *k == name))
+                        .map_or(NONE.to_string(), |(_, f)| format!("{:.0}%", 100.0 * f)),
                 );
             }
             cells.push(format!("{} steps/interval", c.steps_per_interval));
@@ -397,11 +397,9 @@ pub fn table_row(c: &Case) -> String {
 
 /// The whole sweep as JSON: the header facts and one object per case.
 pub fn to_json(h: &Header, plan: &SweepPlan, cases: &[Case]) -> serde_json::Value {
-    let per_kernel = |v: Option<Vec<f64>>| match v {
+    let per_kernel = |v: Option<Vec<(&str, f64)>>| match v {
         Some(v) => serde_json::Value::Object(
-            KERNELS
-                .iter()
-                .zip(v)
+            v.into_iter()
                 .map(|(k, x)| (k.to_string(), json!(x)))
                 .collect(),
         ),
@@ -450,7 +448,7 @@ pub fn to_json(h: &Header, plan: &SweepPlan, cases: &[Case]) -> serde_json::Valu
         "seconds_per_case": plan.seconds,
         "interval_steps": plan.interval_steps,
         "profile_steps": plan.profile_steps,
-        "kernels": KERNELS,
+        "kernels": STEP_KERNEL_NAMES,
         "timestamps": h.timestamps,
         "max_storage_buffer_binding_size": h.max_storage_buffer,
         "cases": rows,
@@ -493,6 +491,16 @@ pub fn run(gpu_args: crate::gpu::GpuArgs, plan: &SweepPlan, as_json: bool) -> Re
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_table_has_a_column_for_every_step_kernel() {
+        for name in STEP_KERNEL_NAMES {
+            assert!(
+                COLUMNS.iter().any(|(t, _)| *t == name),
+                "no column for kernel {name}"
+            );
+        }
+    }
 
     #[test]
     fn grids_and_member_counts_parse_or_name_the_flag() {
