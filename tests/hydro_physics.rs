@@ -767,12 +767,13 @@ fn paardekooper2010_linear_torque(alpha: f64, beta: f64, b: f64) -> f64 {
 /// the grid corotating with P) for `HP_ORBITS` (default 4) orbits, the mean over the
 /// last 2 against FARGO3D's settled torque (−2.496e-7 over orbits [15, 25]) within 10%
 /// and against the linear torque of PBCK10 within 20%. Four orbits suffice: the
-/// per-orbit torque (`lindblad run --preset circular-planet --orbits 12`: −2.22,
-/// −2.19, −2.36, −2.46, −2.48, −2.47, −2.46, −2.45, −2.44, −2.42, −2.43, −2.42 e-7)
-/// is within 3% of its settled value from orbit 3 on, and the 25 orbits of the
-/// reference run would take six minutes here. Linear theory: PBCK10 for α = 0.5,
-/// β = 1 (flat h: T ∝ r^-1), b = 0.6 gives Γ/Γ0 = −1.88, i.e. −2.26e-7 per unit planet
-/// mass; FARGO3D itself is 10% from it. Tolerance 20%: the fit's own accuracy (~5–10%
+/// per-orbit torque (`HP_ORBITS=12`, the default spectral shift: −2.34, −2.29, −2.50,
+/// −2.63, −2.65, −2.62, −2.60, −2.61, −2.60, −2.60, −2.59, −2.59 e-7; with PPM
+/// −2.22, −2.19, −2.36, −2.46, −2.48, −2.47, −2.46, −2.45, −2.44, −2.42, −2.43,
+/// −2.42 e-7) is within 3% of its settled value from orbit 3 on, and the 25 orbits of
+/// the reference run would take about eight minutes here (12 took 219 s). Linear
+/// theory: PBCK10 for α = 0.5, β = 1 (flat h: T ∝ r^-1), b = 0.6 gives Γ/Γ0 = −1.88,
+/// i.e. −2.26e-7 per unit planet mass; FARGO3D itself is 10% from it. Tolerance 20%: the fit's own accuracy (~5–10%
 /// against linear calculations), the horseshoe region this grid does not resolve (the
 /// corotation part, 22% of the total) and the short time.
 #[test]

@@ -78,6 +78,12 @@ fn interference_writes_its_outputs_and_the_passive_particle_agrees_with_pair_min
     }
     assert_eq!(s["grid"], serde_json::json!([96, 160]));
     assert_eq!(s["members"].as_array().unwrap().len(), 4);
+    // The paper's planets (μ ≤ 3e-5) never need the spectral shift's fallback: every
+    // member's every row is the exact shift.
+    for m in s["members"].as_array().unwrap() {
+        assert_eq!(m["fallback_faces"], 0, "{m}");
+        assert_eq!(m["fallback_fraction"], 0.0, "{m}");
+    }
     assert_eq!(s["m"], 2);
     assert!(num(&s, "resonant_angle_Q").abs() < 1e-12);
     // Keplerian ILR of A: a_A (1/2)^(2/3) = a_B ((1+μ_A)/(1+μ_B))^(1/3).
@@ -93,9 +99,14 @@ fn interference_writes_its_outputs_and_the_passive_particle_agrees_with_pair_min
     // Superposition: A's waves on B's orbit (passive in A alone − empty disc) carry
     // τ_int up to the disc's nonlinear response (B: μ/h³ = 0.08) and up to how the
     // transport's limiters treat one wake and two on a coarse grid: measured over
-    // [0.5, 1] orbit with the grid corotating with B, −7.7% at 96×160 (+7.6% at
-    // 128×256, +27% at 64×128), so the same sign and within 25%.
+    // [0.5, 1] orbit with the grid corotating with B, −1.4% at 96×160 with the default
+    // spectral shift (with PPM −7.7%; +7.6% at 128×256, +27% at 64×128), so the same
+    // sign and within 25%.
     let (ti, tp) = (num(&s, "interference_B"), num(&s, "passive_B"));
+    eprintln!(
+        "superposition: τ_int {ti:e}, passive {tp:e}: {:+.1}%",
+        100.0 * (tp / ti - 1.0)
+    );
     assert!(
         ti != 0.0 && (tp / ti - 1.0).abs() < 0.25,
         "τ_int {ti:e}, passive {tp:e}"
@@ -366,8 +377,18 @@ fn the_cumulative_interference_torque_jumps_at_the_inner_lindblad_resonance_of_a
     for &(r, c) in pts.iter().filter(|p| p.0 < ilr - 3.0 * w) {
         assert!(c.abs() < 0.1 * total.abs(), "r = {r}: {c:e} of {total:e}");
     }
-    // Outside r_ILR + 3w the curve still moves by ~12% (measured) at this resolution
-    // and time: A's own unsettled wake (a_A = 1.59) contributes there. 25% allowed.
+    let outside = pts
+        .iter()
+        .filter(|p| p.0 > ilr + 3.0 * w)
+        .map(|p| (p.1 - total).abs() / total.abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "outside r_ILR + 3w: up to {:.1}% from the total",
+        100.0 * outside
+    );
+    // Outside r_ILR + 3w the curve still moves by up to 11% (measured) at this
+    // resolution and time: A's own unsettled wake (a_A = 1.59) contributes there. 25%
+    // allowed.
     for &(r, c) in pts.iter().filter(|p| p.0 > ilr + 3.0 * w) {
         assert!(
             (c - total).abs() < 0.25 * total.abs(),

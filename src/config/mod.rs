@@ -296,7 +296,7 @@ impl Default for Numerics {
             frame_rotation: 1.0,
             precision: Precision::F32,
             boundary: Boundary::Fargo,
-            subcell_remap: SubcellRemap::Ppm,
+            subcell_remap: SubcellRemap::Spectral,
             fixed_dt: None,
             disc_indirect_term: false,
         }

@@ -373,7 +373,14 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         "window": run.windows[PAIR].used_orbits(),
         "window_intervals": run.windows[PAIR].intervals,
         "grid": [g.nr, g.nphi],
-        "members": names.iter().zip(&members).map(|(n, c)| member_json(n, c)).collect::<Vec<_>>(),
+        // Each member with the faces the spectral shift moved with its PPM fallback, also
+        // as a fraction of every face of every step (as `run`'s summary.json).
+        "members": names.iter().zip(&members).zip(&ens.fallback).map(|((n, c), &f)| {
+            let mut m = member_json(n, c);
+            m["fallback_faces"] = json!(f);
+            m["fallback_fraction"] = json!(f as f64 / ((g.nr * g.nphi) as f64 * ens.steps.max(1) as f64));
+            m
+        }).collect::<Vec<_>>(),
         "wall_seconds": wall,
         "steps": ens.steps,
         "orbits": ens.t / ORBIT,
