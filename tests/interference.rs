@@ -7,7 +7,9 @@ mod common;
 
 use common::{fresh_dir, gpu_lock, lindblad, num, ok, summary};
 use lindblad::config::{ConfigArgs, ORBIT};
-use lindblad::interference::cli::{interference_members, A_ALONE, B_ALONE, DISC_ALONE, PAIR};
+use lindblad::interference::comparison::{
+    interference_members, A_ALONE, B_ALONE, DISC_ALONE, PAIR,
+};
 use lindblad::interference::{at_q, project_n1, q_points, roles, run_ensemble};
 use serde_json::Value;
 use std::path::PathBuf;

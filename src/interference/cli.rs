@@ -1,6 +1,7 @@
-//! `lindblad interference` and `lindblad scan`: flags, members, outputs
-//! (docs/interference.md).
+//! `lindblad interference` and `lindblad scan`: flags, the drivers and their outputs (the
+//! members and the comparison are `comparison.rs`; docs/interference.md).
 
+use super::comparison::*;
 use super::*;
 use crate::config::ConfigArgs;
 use crate::gpu::GpuArgs;
@@ -8,7 +9,7 @@ use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::frames::{frame_range, side_by_side, write_frames, Frame, Marker};
 use crate::output::lock::lock_folder;
 use crate::output::plot::{save_panels, Panel, Series};
-use crate::run::folder::{self, Kind};
+use crate::run::folder::{self, finished, mkdir, record_failure, Kind};
 use crate::run::outputs::perturbation_of;
 use crate::run::provenance;
 use resume::{run_checkpointed, Outcome, StopAfter};
@@ -101,10 +102,6 @@ pub struct ScanArgs {
     pub quiet: bool,
 }
 
-pub(crate) fn mkdir(d: &Path) -> Result<()> {
-    std::fs::create_dir_all(d).map_err(|e| Error::Run(format!("create {}: {e}", d.display())))
-}
-
 pub(crate) fn progress_printer(tag: &'static str, quiet: bool) -> impl FnMut(u64, u64) {
     let start = Instant::now();
     move |done, total| {
@@ -115,94 +112,6 @@ pub(crate) fn progress_printer(tag: &'static str, quiet: bool) -> impl FnMut(u64
             );
         }
     }
-}
-
-/// Window mean torque and power of (member, body).
-fn means(w: &[WindowSums], b: usize, k: usize) -> (f64, f64) {
-    w[b].means(k).unwrap_or((f64::NAN, f64::NAN))
-}
-
-/// Member indices of `lindblad interference`.
-pub const PAIR: usize = 0;
-pub const B_ALONE: usize = 1;
-pub const A_ALONE: usize = 2;
-pub const DISC_ALONE: usize = 3;
-
-/// The numbers of one pair/single comparison, window means (NaN before the window).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Comparison {
-    pub torque_b_pair: f64,
-    pub torque_b_single: f64,
-    pub power_b_pair: f64,
-    pub power_b_single: f64,
-    pub torque_a_pair: f64,
-    pub power_a_pair: f64,
-}
-
-impl Comparison {
-    pub fn interference_b(&self) -> f64 {
-        self.torque_b_pair - self.torque_b_single
-    }
-}
-
-pub(crate) fn compare(
-    run: &EnsembleRun,
-    pair: usize,
-    single: usize,
-    r: &Roles,
-) -> Result<Comparison> {
-    let kb = body_index(&run.ens, pair, &r.b)?;
-    let ka = body_index(&run.ens, pair, &r.a)?;
-    let kbs = body_index(&run.ens, single, &r.b)?;
-    let (tbp, pbp) = means(&run.windows, pair, kb);
-    let (tbs, pbs) = means(&run.windows, single, kbs);
-    let (tap, pap) = means(&run.windows, pair, ka);
-    Ok(Comparison {
-        torque_b_pair: tbp,
-        torque_b_single: tbs,
-        power_b_pair: pbp,
-        power_b_single: pbs,
-        torque_a_pair: tap,
-        power_a_pair: pap,
-    })
-}
-
-fn member_json(name: &str, c: &Config) -> Value {
-    let axes = c.planet_semi_major_axes().unwrap_or_default();
-    json!({
-        "name": name,
-        "planets": c.planets.iter().zip(&axes).map(|(p, a)| json!({
-            "name": p.name, "mass": p.mass, "a": a, "e": p.e,
-            "varpi": p.varpi, "lambda0": p.lambda0,
-        })).collect::<Vec<_>>(),
-        "passives": c.passives.iter().map(|p| json!({
-            "name": p.name, "a": p.a, "e": p.e, "varpi": p.varpi,
-            "lambda0": p.lambda0, "mu_for_mean_motion": p.mu,
-        })).collect::<Vec<_>>(),
-    })
-}
-
-fn roles_json(r: &Roles) -> Value {
-    json!({
-        "inner_B": r.b, "outer_A": r.a, "a_B": r.a_b, "a_A": r.a_a,
-        "period_ratio": r.period_ratio, "m": r.m, "near_resonance": r.near_resonance,
-        "resonant_angle_Q": r.q,
-        "ilr_A_radius": r.ilr_a,
-        "ilr_A_note": "Keplerian: a_A ((m-1)/m)^(2/3)",
-        "resonance_width": r.resonance_width,
-    })
-}
-
-/// The three members of `lindblad interference` for a pair configuration.
-pub fn interference_members(cfg: &Config) -> Result<(Roles, Vec<Config>)> {
-    let r = roles(cfg)?;
-    let members = vec![
-        cfg.clone(),
-        single_inner(cfg, &r)?,
-        single_outer(cfg, &r)?,
-        empty_disc(cfg, &r)?,
-    ];
-    Ok((r, members))
 }
 
 impl ResumeArgs {
@@ -216,25 +125,6 @@ impl ResumeArgs {
             ));
         }
         Ok(())
-    }
-}
-
-/// A finished run's summary says so; it is written last.
-pub(crate) fn finished(dir: &Path) -> bool {
-    std::fs::read_to_string(dir.join("summary.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
-        .is_some_and(|v| v["status"] == "finished")
-}
-
-/// A run that failed (not bad input: that writes nothing) says so in its summary;
-/// its folder and last checkpoint are kept.
-pub(crate) fn record_failure(dir: &Path, e: &Error) {
-    if let Error::Run(m) = e {
-        let _ = write_json_atomic(
-            &dir.join("summary.json"),
-            &json!({"status": "failed", "error": m}),
-        );
     }
 }
 
@@ -521,37 +411,6 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         );
     }
     Ok(())
-}
-
-fn stats_json(s: &WindowStats) -> Value {
-    json!({"mean": s.mean, "rms_instantaneous": s.rms, "stderr": s.stderr, "intervals": s.intervals})
-}
-
-/// Keys written with the placeholders B and A get the planets' names.
-pub(crate) fn rename_keys(v: Value, r: &Roles) -> Value {
-    let Value::Object(m) = v else { return v };
-    let mut out = serde_json::Map::new();
-    for (k, x) in m {
-        let parts: Vec<String> = k
-            .split('_')
-            .map(|p| match p {
-                "B" => r.b.clone(),
-                "A" => r.a.clone(),
-                p => p.to_string(),
-            })
-            .collect();
-        let key = if k.starts_with("torque_")
-            || k.starts_with("power_")
-            || k.starts_with("interference_")
-            || k.starts_with("passive_")
-        {
-            parts.join("_")
-        } else {
-            k
-        };
-        out.insert(key, x);
-    }
-    Value::Object(out)
 }
 
 /// torques.csv: per sample interval, per member and body, the instantaneous torque

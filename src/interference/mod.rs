@@ -18,6 +18,7 @@
 //!   writes each member as a run folder of its own.
 
 pub mod cli;
+pub mod comparison;
 pub mod members;
 pub mod resume;
 pub mod scan;

@@ -15,16 +15,15 @@
 //! give the same numbers on the same adapter: the batches are fixed at prepare time
 //! (members of one ensemble share dt, so the batching is part of the result).
 
-use super::cli::{
-    compare, finished, mkdir, progress_printer, record_failure, rename_keys, Comparison, ScanArgs,
-};
+use super::cli::{progress_printer, ScanArgs};
+use super::comparison::{compare, rename_keys, Comparison};
 use super::resume::{has_checkpoint, run_checkpointed, Outcome, StopAfter};
 use super::*;
 use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::lock::lock_folder;
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::checkpoint::{read_checked_json, write_checked_json};
-use crate::run::folder::{self, Kind};
+use crate::run::folder::{self, finished, mkdir, record_failure, Kind};
 use crate::run::provenance;
 use crate::slurm;
 use clap::ValueEnum;

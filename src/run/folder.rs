@@ -8,7 +8,8 @@
 //!   one level down, without a `config.toml`).
 //!
 //! Every folder appears whole (`output::atomic::create_dir_atomic`), so these files are
-//! there from the moment the folder is.
+//! there from the moment the folder is. Also a folder's status as its summary.json says
+//! it (`finished`, `record_failure`).
 
 use crate::config::{Config, ConfigArgs};
 use crate::error::{Error, Result};
@@ -146,6 +147,30 @@ pub fn expect_empty(dir: &Path) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// A finished run's summary says so; it is written last.
+pub(crate) fn finished(dir: &Path) -> bool {
+    std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .is_some_and(|v| v["status"] == "finished")
+}
+
+/// A run that failed (not bad input: that writes nothing) says so in its summary;
+/// its folder and last checkpoint are kept.
+pub(crate) fn record_failure(dir: &Path, e: &Error) {
+    if let Error::Run(m) = e {
+        let _ = crate::output::atomic::write_json_atomic(
+            &dir.join("summary.json"),
+            &serde_json::json!({"status": "failed", "error": m}),
+        );
+    }
+}
+
+/// A folder and its parents, or a run error naming it.
+pub(crate) fn mkdir(d: &Path) -> Result<()> {
+    std::fs::create_dir_all(d).map_err(|e| Error::Run(format!("create {}: {e}", d.display())))
 }
 
 #[cfg(test)]
