@@ -193,6 +193,17 @@ pub enum Groups {
     Rows,
 }
 
+impl Groups {
+    /// Workgroups along x over `nr` rows of one member (the dispatch and the limits
+    /// check both count them here).
+    pub fn count(self, placement: &super::layout::Placement, nr: u64) -> u64 {
+        match self {
+            Groups::Runs => placement.groups(nr),
+            Groups::Rows => nr.div_ceil(SPECTRAL_WG as u64),
+        }
+    }
+}
+
 /// One compute kernel of the step: its entry point (= its file's name), its bindings of
 /// group 0 numbered in the order listed, when it runs and how it covers the grid. Each
 /// is declared in the host file of its name (`source::SOURCE`, `transport::TRANSPORT`,

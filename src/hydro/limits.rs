@@ -12,7 +12,7 @@
 //! error scopes around resource creation and by the device's uncaptured-error handler
 //! (`Gpu::take_error`), and reaches the user as a run error, never as a panic.
 
-use super::kernels::{Access, GridUniform, OBJECT_REALS, STEP_KERNELS, STEP_STRIDE};
+use super::kernels::{Access, GridUniform, Groups, OBJECT_REALS, STEP_KERNELS, STEP_STRIDE};
 use super::layout::Placement;
 use super::profiles::Radii;
 use super::timestep::CflHistory;
@@ -188,10 +188,18 @@ impl Shape {
         BufferSizes::of(self, self.nchunk())
     }
 
-    /// Workgroups of one kernel dispatch: (x, z); x covers a member's threads, z the
-    /// members (`Ensemble::dispatch`).
+    /// Workgroups of the largest kernel dispatch of a step: (x, z); x covers a member's
+    /// rows, z the members (`Ensemble::dispatch`). The spectral shift's one invocation
+    /// per row counts where the shape has it.
     pub fn workgroups(&self) -> (u64, u64) {
-        (self.placement().groups(self.nr), self.members)
+        let p = self.placement();
+        let runs = Groups::Runs.count(&p, self.nr);
+        let rows = if self.spectral {
+            Groups::Rows.count(&p, self.nr)
+        } else {
+            0
+        };
+        (runs.max(rows), self.members)
     }
 
     fn with_grid(&self, nr: u64, nphi: u64) -> Shape {
@@ -728,6 +736,23 @@ mod tests {
         assert_eq!(
             excess(&m, &l).map(|e| (e.limit, e.asked)),
             Some(("max_compute_workgroups_per_dimension", 101))
+        );
+        // The spectral shift dispatches one invocation per row, 8 rows a workgroup:
+        // 128 groups for 1024 rows, more than the marches' 104.
+        let l = wgpu::Limits {
+            max_compute_workgroups_per_dimension: 120,
+            ..l
+        };
+        assert!(excess(&s, &l).is_none());
+        let sp = Shape {
+            spectral: true,
+            ..s
+        };
+        assert_eq!(sp.workgroups(), (128, 1));
+        let e = excess(&sp, &l).expect("128 workgroups > 120");
+        assert_eq!(
+            (e.limit, e.asked),
+            ("max_compute_workgroups_per_dimension", 128)
         );
     }
 

@@ -426,12 +426,8 @@ impl Ensemble {
 
     /// Record one dispatch of a step kernel for the step whose uniforms sit at `offset`.
     fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, k: &StepKernel, offset: u32) {
-        let nr = self.radii.nr as u64;
         // The limits check has held the group counts to the device's, far below u32.
-        let groups = match k.kernel.groups {
-            kernels::Groups::Runs => self.placement.groups(nr),
-            kernels::Groups::Rows => nr.div_ceil(kernels::SPECTRAL_WG as u64),
-        } as u32;
+        let groups = k.kernel.groups.count(&self.placement, self.radii.nr as u64) as u32;
         pass.set_pipeline(&k.pipeline.pipeline);
         pass.set_bind_group(0, &k.bind, &[]);
         pass.set_bind_group(1, &self.bind_step, &[offset]);
