@@ -412,6 +412,13 @@ impl Ensemble {
         self.step_kernels.len()
     }
 
+    /// Member b's faces moved by the spectral shift's PPM fallback, as a fraction of
+    /// every face of every step taken (one face per cell and step).
+    pub fn fallback_fraction(&self, b: usize) -> f64 {
+        let faces = (self.radii.nr * self.radii.nphi) as f64 * self.steps.max(1) as f64;
+        self.fallback[b] as f64 / faces
+    }
+
     /// The names of the kernels of a step, in order.
     pub fn step_kernel_names(&self) -> Vec<&'static str> {
         self.step_kernels.iter().map(|k| k.kernel.name).collect()

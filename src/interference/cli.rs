@@ -265,10 +265,10 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         "grid": [g.nr, g.nphi],
         // Each member with the faces the spectral shift moved with its PPM fallback, also
         // as a fraction of every face of every step (as `run`'s summary.json).
-        "members": names.iter().zip(&members).zip(&ens.fallback).map(|((n, c), &f)| {
+        "members": names.iter().zip(&members).enumerate().map(|(b, (n, c))| {
             let mut m = member_json(n, c);
-            m["fallback_faces"] = json!(f);
-            m["fallback_fraction"] = json!(f as f64 / ((g.nr * g.nphi) as f64 * ens.steps.max(1) as f64));
+            m["fallback_faces"] = json!(ens.fallback[b]);
+            m["fallback_fraction"] = json!(ens.fallback_fraction(b));
             m
         }).collect::<Vec<_>>(),
         "wall_seconds": wall,

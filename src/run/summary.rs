@@ -84,7 +84,7 @@ pub fn summary(ens: &Ensemble, w: &WindowSums, p: &Progress) -> Value {
         // Faces the spectral shift moved with its PPM fallback, and as a fraction of
         // every face of every step (one face per cell and step).
         "fallback_faces": ens.fallback[0],
-        "fallback_fraction": ens.fallback[0] as f64 / ((g.nr * g.nphi) as f64 * ens.steps.max(1) as f64),
+        "fallback_fraction": ens.fallback_fraction(0),
         "window_requested": w.requested,
         "window": w.used_orbits(),
         "window_intervals": w.intervals,
