@@ -1,194 +1,25 @@
 //! The torque on a planet does not depend on how the grid turns, nor (where FARGO3D's
-//! own torque does not either) on the timestep: the planets and disc of
-//! `../shared/reference/fargo3d-moving-planets.md` (the paper's disc, one planet on a
-//! fixed orbit), compared with FARGO3D's values from that file.
-//!
-//! - A: μ = 3e-5 at a = 1.5874 (Ω_p = 0.5), the paper's outer planet;
-//! - P: μ = 1e-5 at a = 1 (Ω_p = 1), the `circular-planet` preset;
-//! - B: μ = 1e-5 at a = 1, e = 0.1, the `paper-single-inner` preset.
+//! own torque does not either) on the timestep: the planets A, P and B of
+//! `common::torques` on the paper's disc, compared with FARGO3D's values from
+//! `../shared/reference/fargo3d-moving-planets.md`.
 //!
 //! Two tiers. The tests marked `#[ignore]` are the validation tier (`cargo test
-//! --release -- --ignored`): the reference file's configurations, 192×320 for 6 orbits
-//! (mean over orbits [3, 6]) and 384×640 for 3 ([1, 3]); on lavapipe with two cores a
-//! run takes 12 s (PPM, CFL 0.44) to 3 minutes (the spectral shift, CFL 0.11) at
-//! 192×320 and half a minute to two minutes at 384×640, and the tests share their
-//! runs. The others are the fast tier's regressions of the same claims at 96×160 for 2
-//! orbits ([1, 2]), 1 to 20 s a run, each saying why that grid and length still prove
-//! its claim. `cargo test --release --test
-//! torque_frames -- --include-ignored --nocapture` prints every torque and run time.
+//! --release -- --ignored`): the reference file's configurations at 192×320 for 6
+//! orbits (mean over orbits [3, 6]); on lavapipe with two cores a run takes 12 to
+//! 50 s (PPM and the spectral shift at CFL 0.44) to 3 minutes (CFL 0.11) on a quiet
+//! machine, and the tests share their runs. The others are the fast tier's
+//! regressions of the same claims at 96×160 for 2 orbits ([1, 2]), 1 to 20 s a run,
+//! each saying why that grid and length still prove its claim. The 384×640 runs and
+//! PPM's drifting error at CFL 0.11 are `tests/studies.rs`. `cargo test --release
+//! --test torque_frames -- --include-ignored --nocapture` prints every torque and run
+//! time.
 
 mod common;
 
-use common::measured::{self, FARGO3D};
-use common::{gpu, gpu_lock, preset, rel};
-use lindblad::config::{Config, SubcellRemap, ORBIT};
-use lindblad::hydro::Ensemble;
-use std::collections::HashMap;
-use std::sync::Mutex;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-enum Body {
-    A,
-    P,
-    /// The eccentric inner planet alone (`paper-single-inner`).
-    B,
-}
-
-/// The numerics beyond frame and CFL number: the sub-cell remap, the planet's
-/// softening (in H at the planet) and the grid with its run length.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Setup {
-    remap: SubcellRemap,
-    softening: f64,
-    grid: Grid,
-}
-
-/// A grid and how long it runs: `orbits`, the mean taken over [`from`, `orbits`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-enum Grid {
-    /// 96×160 for 2 orbits, [1, 2]: the fast tier.
-    Small,
-    /// 192×320 for 6 orbits, [3, 6]: the reference file's runs.
-    Reference,
-    /// 384×640 for 3 orbits, [1, 3]: the reference file's finer runs.
-    Fine,
-}
-
-impl Grid {
-    fn cells(self) -> (u32, u32) {
-        match self {
-            Grid::Small => (96, 160),
-            Grid::Reference => (192, 320),
-            Grid::Fine => (384, 640),
-        }
-    }
-
-    fn orbits(self) -> (u64, f64) {
-        match self {
-            Grid::Small => (2, 1.0),
-            Grid::Reference => (6, 3.0),
-            Grid::Fine => (3, 1.0),
-        }
-    }
-}
-
-/// FARGO3D's scheme, PPM, with the presets' softening 0.6 (1.5 cells at 192×320): the
-/// studies of the remap's error and the comparisons with FARGO3D like for like. The
-/// default, the spectral shift, is `PRESET.with(SubcellRemap::Spectral)`.
-const PRESET: Setup = Setup {
-    remap: SubcellRemap::Ppm,
-    softening: 0.6,
-    grid: Grid::Reference,
-};
-
-impl Setup {
-    fn with(self, remap: SubcellRemap) -> Setup {
-        Setup { remap, ..self }
-    }
-
-    fn on(self, grid: Grid) -> Setup {
-        Setup { grid, ..self }
-    }
-}
-
-/// `offset`: the planet's start λ0 in cells of Δφ (0: on a cell face).
-fn config(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) -> Config {
-    let mut c = match body {
-        Body::B => {
-            let mut c = preset("paper-single-inner");
-            c.run.torque_samples_per_orbit = 20;
-            c
-        }
-        Body::A | Body::P => preset("circular-planet"),
-    };
-    if let Body::A = body {
-        c.planets[0].mass = 3e-5;
-        c.planets[0].a = Some(1.5874116344655045);
-    }
-    c.numerics.frame_rotation = omega_f;
-    c.numerics.cfl = cfl;
-    c.numerics.subcell_remap = setup.remap;
-    c.planets[0].softening = setup.softening;
-    (c.grid.nr, c.grid.nphi) = setup.grid.cells();
-    c.planets[0].lambda0 += offset * std::f64::consts::TAU / c.grid.nphi as f64;
-    c.validate().unwrap_or_else(|e| panic!("{e}"));
-    c
-}
-
-/// A run: the planet, the bits of Ω_f, of the CFL number, of the offset and of the
-/// softening, the remap and the grid.
-type Case = (Body, u64, u64, u64, u64, SubcellRemap, Grid);
-
-/// Runs already made by another test of this file (the tests share cases).
-static DONE: Mutex<Option<HashMap<Case, f64>>> = Mutex::new(None);
-
-/// Mean torque per unit planet mass over the reference window of a reference run,
-/// the planet starting on a cell face.
-fn torque(body: Body, omega_f: f64, cfl: f64) -> f64 {
-    torque_with(body, omega_f, cfl, 0.0, PRESET)
-}
-
-/// The same, the planet starting `offset` cells from a face.
-fn torque_at(body: Body, omega_f: f64, cfl: f64, offset: f64) -> f64 {
-    torque_with(body, omega_f, cfl, offset, PRESET)
-}
-
-/// The same, with other numerics.
-fn torque_with(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) -> f64 {
-    let _g = gpu_lock();
-    let key = (
-        body,
-        omega_f.to_bits(),
-        cfl.to_bits(),
-        offset.to_bits(),
-        setup.softening.to_bits(),
-        setup.remap,
-        setup.grid,
-    );
-    if let Some(t) = DONE
-        .lock()
-        .unwrap()
-        .get_or_insert_with(HashMap::new)
-        .get(&key)
-    {
-        return *t;
-    }
-    let c = config(body, omega_f, cfl, offset, setup);
-    let (orbits, from) = setup.grid.orbits();
-    let t0 = std::time::Instant::now();
-    let t = mean_torque(&c, orbits, from);
-    let name = format!(
-        "{body:?} Ω_f {omega_f} CFL {cfl} offset {offset} {:?} softening {} {:?}",
-        setup.remap, setup.softening, setup.grid
-    );
-    println!(
-        "{name}: torque {t:.4e} ({:.0} s)",
-        t0.elapsed().as_secs_f64()
-    );
-    measured::check(&name, t);
-    DONE.lock()
-        .unwrap()
-        .get_or_insert_with(HashMap::new)
-        .insert(key, t);
-    t
-}
-
-/// A run of `c` for `orbits` orbits: the first planet's mean torque per unit mass
-/// over [from, orbits].
-fn mean_torque(c: &Config, orbits: u64, from: f64) -> f64 {
-    let mut e = Ensemble::new(gpu(), vec![c.clone()]).unwrap_or_else(|err| panic!("{err}"));
-    let per_orbit = c.run.torque_samples_per_orbit as u64;
-    let (mut sum, mut time) = (0.0, 0.0);
-    e.advance(orbits * per_orbit, &mut |r| {
-        if r.t_start >= from * ORBIT - 1e-9 {
-            sum += r.bodies[0][0].torque_dt;
-            time += r.t_end - r.t_start;
-        }
-        Ok(())
-    })
-    .unwrap_or_else(|err| panic!("{err}"));
-    sum / time
-}
+use common::measured::FARGO3D;
+use common::rel;
+use common::torques::{torque, torque_at, torque_with, Body, Grid, Setup, PRESET};
+use lindblad::config::SubcellRemap;
 
 /// FARGO3D at CFL 0.44 with the planet corotating with its grid (`measured::FARGO3D`).
 /// Tolerance 5%: the codes differ in their sub-cell remap's
@@ -238,29 +69,23 @@ fn torque_is_the_same_in_two_frames() {
     assert!(rel(p0, FARGO3D.p_drifting) < 0.10, "P drifting: {p0:.4e}");
 }
 
-/// CFL 0.44 against 0.11. Corotating, nothing in the step depends on the frame:
-/// within 3% (measured 0.05%). Drifting, the sub-cell remap's error accumulates with
-/// the number of steps: P forwards within 8% (measured 5.9%), A backwards at Ω_f = 1
-/// within 14% (measured 11.1%; FARGO3D's own torque moves 13% between these CFL
-/// numbers). Those two bounds guard the level, they are not the goal (3%).
-/// Grid and length: those of the CFL 0.44 runs it compares with, which FARGO3D's set
-/// (192×320, [3, 6]); the drifting gaps grow with time over the first orbits, so a
-/// shorter run would measure another gap.
+/// CFL 0.44 against 0.11 with the planet corotating: nothing in the step depends on
+/// the frame there, and the torque on A moves by 0.05% (tolerance 3%). Drifting, PPM's
+/// error grows with the number of steps (`tests/studies.rs`).
+/// Grid and length: those of the CFL 0.44 run it compares with, which FARGO3D's set
+/// (192×320, [3, 6]).
 #[test]
 #[ignore = "validation tier: cargo test --release -- --ignored"]
-fn torque_converges_with_the_timestep() {
-    let a05 = (torque(Body::A, 0.5, 0.44), torque(Body::A, 0.5, 0.11));
-    let p0 = (torque(Body::P, 0.0, 0.44), torque(Body::P, 0.0, 0.11));
-    let a1 = (torque(Body::A, 1.0, 0.44), torque(Body::A, 1.0, 0.11));
+fn corotating_torque_is_free_of_the_timestep() {
+    let (fast, small) = (torque(Body::A, 0.5, 0.44), torque(Body::A, 0.5, 0.11));
     println!(
-        "CFL 0.44 vs 0.11: A corotating {:.1}%, P drifting {:.1}%, A drifting {:.1}%",
-        100.0 * rel(a05.0, a05.1),
-        100.0 * rel(p0.0, p0.1),
-        100.0 * rel(a1.0, a1.1)
+        "PPM, A corotating: CFL 0.44 {fast:.4e}, 0.11 {small:.4e} ({:.2}%)",
+        100.0 * rel(fast, small)
     );
-    assert!(rel(a05.0, a05.1) < 0.03, "A corotating: {a05:?}");
-    assert!(rel(p0.0, p0.1) < 0.08, "P drifting: {p0:?}");
-    assert!(rel(a1.0, a1.1) < 0.14, "A drifting: {a1:?}");
+    assert!(
+        rel(fast, small) < 0.03,
+        "A corotating: {fast:.4e} vs {small:.4e}"
+    );
 }
 
 /// A corotating planet sits at one place within its cell for the whole run, and at
@@ -336,47 +161,6 @@ fn weno_takes_the_timestep_out_of_a_resolved_planet() {
     );
 }
 
-/// At 384×640 (H = 5 cells, the preset's softening 3 cells) with the WENO remap, A's
-/// torque is the same in both frames and at both CFL numbers, within 3% (measured:
-/// drifting at CFL 0.44 and 0.11 1.7% apart; corotating 2.0% and 3.7% from them: the
-/// frames at CFL 0.11 are held to 5%), and each within 3% of FARGO3D's (drifting and
-/// corotating, CFL 0.44; measured 0.4% and 0.2%). PPM on the same grid moves by 15% between the CFL numbers.
-/// Grid and length: 384×640 for 3 orbits, [1, 3], FARGO3D's finer runs.
-#[test]
-#[ignore = "validation tier: cargo test --release -- --ignored"]
-fn weno_at_384x640_matches_in_frames_timesteps_and_fargo3d() {
-    let weno = PRESET.with(SubcellRemap::Weno).on(Grid::Fine);
-    let drift = torque_with(Body::A, 1.0, 0.44, 0.0, weno);
-    let drift_small = torque_with(Body::A, 1.0, 0.11, 0.0, weno);
-    let corot = torque_with(Body::A, 0.5, 0.44, 0.0, weno);
-    println!(
-        "WENO 384×640: A drifting {drift:.4e} (CFL 0.11 {drift_small:.4e}), corotating {corot:.4e}: \
-         CFL {:.1}%, frames {:.1}%",
-        100.0 * rel(drift, drift_small),
-        100.0 * rel(drift, corot)
-    );
-    assert!(
-        rel(drift, drift_small) < 0.03,
-        "CFL: {drift:.4e} vs {drift_small:.4e}"
-    );
-    assert!(
-        rel(drift, corot) < 0.03,
-        "frames: {drift:.4e} vs {corot:.4e}"
-    );
-    assert!(
-        rel(drift_small, corot) < 0.05,
-        "frames at CFL 0.11: {drift_small:.4e} vs {corot:.4e}"
-    );
-    assert!(
-        rel(drift, FARGO3D.a_drifting_fine) < 0.03,
-        "drifting vs FARGO3D: {drift:.4e}"
-    );
-    assert!(
-        rel(corot, FARGO3D.a_corotating_fine) < 0.03,
-        "corotating vs FARGO3D: {corot:.4e}"
-    );
-}
-
 /// The spectral shift (`subcell_remap = "spectral"`) at the preset's 192×320 and
 /// softening (1.5 cells): A's torque is the same in both frames and at both CFL
 /// numbers, and P's in both frames. Measured: A drifting at Ω_f = 1, CFL 0.44 against
@@ -449,60 +233,6 @@ fn spectral_shift_keeps_an_eccentric_planet_in_any_frame() {
         rel(turning, inertial) < 0.01,
         "B: Ω_f = 1 {turning:.4e}, Ω_f = 0 {inertial:.4e}"
     );
-}
-
-/// The spectral shift (with its PPM fallback) at 384×640 (H = 5 cells, the
-/// softening 3): A drifting at Ω_f = 1 at CFL 0.44 and 0.11, against A corotating
-/// (Ω_f = 0.5), and A corotating started 0, ¼, ½ and ¾ of a cell from a face, every
-/// pair within 1% (PPM on this grid: 18% between the CFL numbers). At 192×320 the
-/// placements are printed too, held to ±8% as PPM's: there the planet's potential
-/// spans 1.5 cells and where it sits within one moves its torque whatever the remap
-/// (docs/validation.md). No row falls back on these planets (μ ≤ 3e-5), so these are
-/// the exact shift's torques.
-/// Grid and length: 384×640 for 3 orbits, [1, 3], FARGO3D's finer runs; 192×320 for
-/// 6, [3, 6], for the placements at the coarser grid.
-#[test]
-#[ignore = "validation tier: cargo test --release -- --ignored"]
-fn spectral_shift_at_384x640_is_free_of_frame_timestep_and_placement() {
-    let fine = PRESET.with(SubcellRemap::Spectral).on(Grid::Fine);
-    let a1 = torque_with(Body::A, 1.0, 0.44, 0.0, fine);
-    let a1_small = torque_with(Body::A, 1.0, 0.11, 0.0, fine);
-    let placed: Vec<f64> = [0.0, 0.25, 0.5, 0.75]
-        .iter()
-        .map(|&o| torque_with(Body::A, 0.5, 0.44, o, fine))
-        .collect();
-    let coarse: Vec<f64> = [0.0, 0.25, 0.5, 0.75]
-        .iter()
-        .map(|&o| torque_with(Body::A, 0.5, 0.44, o, PRESET.with(SubcellRemap::Spectral)))
-        .collect();
-    let spread = |v: &[f64]| {
-        let mean = v.iter().sum::<f64>() / v.len() as f64;
-        v.iter().map(|t| rel(*t, mean)).fold(0.0, f64::max)
-    };
-    println!(
-        "spectral 384×640: A drifting {a1:.4e} (CFL 0.11 {a1_small:.4e}, {:.2}%), corotating \
-         {:.4e} ({:.2}%); placements {placed:?} ±{:.2}%; at 192×320 {coarse:?} ±{:.2}%",
-        100.0 * rel(a1, a1_small),
-        placed[0],
-        100.0 * rel(a1, placed[0]),
-        100.0 * spread(&placed),
-        100.0 * spread(&coarse)
-    );
-    assert!(
-        rel(a1, a1_small) < 0.01,
-        "A CFL: {a1:.4e} vs {a1_small:.4e}"
-    );
-    assert!(
-        rel(a1, placed[0]) < 0.01,
-        "A frames: {a1:.4e} vs {:.4e}",
-        placed[0]
-    );
-    assert!(
-        rel(a1_small, placed[0]) < 0.01,
-        "A frames at CFL 0.11: {a1_small:.4e}"
-    );
-    assert!(spread(&placed) < 0.01, "placements at 384×640: {placed:?}");
-    assert!(spread(&coarse) < 0.08, "placements at 192×320: {coarse:?}");
 }
 
 // ---------------------------------------------------------------------------------

@@ -7,6 +7,7 @@
 #![allow(dead_code)]
 
 pub mod measured;
+pub mod torques;
 
 use lindblad::config::{preset_text, Config};
 use lindblad::gpu::Gpu;

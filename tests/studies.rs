@@ -1,0 +1,131 @@
+//! The studies: the torque claims on the reference file's finer grid, 384×640 for 3
+//! orbits (mean over [1, 3]), and PPM's drifting error at CFL 0.11, the planets A and
+//! B of `common::torques`. Each run is held to its record like the other tiers'.
+//!
+//! Not run by `cargo test`: this target has `test = false` in Cargo.toml, and runs by
+//! name, `cargo test --release --test studies -- --nocapture`. On lavapipe with two
+//! cores a 384×640 run takes 2 to 8 minutes at CFL 0.44 on a quiet machine and four
+//! times that at CFL 0.11, about an hour and a half in all, four times as long on a
+//! slow day: too long for CI's 90 minutes with the other tiers. On a GPU they take
+//! minutes. The validation tier (`tests/torque_frames.rs`) holds the same claims at
+//! 192×320.
+
+mod common;
+
+use common::measured::FARGO3D;
+use common::rel;
+use common::torques::{torque, torque_with, Body, Grid, PRESET};
+use lindblad::config::SubcellRemap;
+
+/// Drifting over the grid, PPM's sub-cell remap error accumulates with the number of
+/// steps: CFL 0.44 against 0.11 at 192×320, P drifting forwards (Ω_f = 0) within 8%
+/// (measured 5.9%), A backwards at Ω_f = 1 within 14% (measured 11.1%; FARGO3D's own
+/// torque moves 13% between these CFL numbers). The bounds guard PPM's level, FARGO3D's;
+/// the spectral shift's, the default, is 0.02% (`tests/torque_frames.rs`).
+/// Grid and length: the reference runs' (192×320, [3, 6]); the drifting gaps grow with
+/// time over the first orbits, so a shorter run would measure another gap.
+#[test]
+fn ppm_drifting_torque_moves_with_the_timestep() {
+    let p0 = (torque(Body::P, 0.0, 0.44), torque(Body::P, 0.0, 0.11));
+    let a1 = (torque(Body::A, 1.0, 0.44), torque(Body::A, 1.0, 0.11));
+    println!(
+        "PPM, CFL 0.44 vs 0.11: P drifting {:.1}%, A drifting {:.1}%",
+        100.0 * rel(p0.0, p0.1),
+        100.0 * rel(a1.0, a1.1)
+    );
+    assert!(rel(p0.0, p0.1) < 0.08, "P drifting: {p0:?}");
+    assert!(rel(a1.0, a1.1) < 0.14, "A drifting: {a1:?}");
+}
+
+/// At 384×640 (H = 5 cells, the preset's softening 3 cells) with the WENO remap, A's
+/// torque is the same in both frames and at both CFL numbers, within 3% (measured:
+/// drifting at CFL 0.44 and 0.11 1.7% apart; corotating 2.0% and 3.7% from them: the
+/// frames at CFL 0.11 are held to 5%), and each within 3% of FARGO3D's (drifting and
+/// corotating, CFL 0.44; measured 0.4% and 0.2%). PPM on the same grid moves by 15% between the CFL numbers.
+/// Grid and length: 384×640 for 3 orbits, [1, 3], FARGO3D's finer runs.
+#[test]
+fn weno_at_384x640_matches_in_frames_timesteps_and_fargo3d() {
+    let weno = PRESET.with(SubcellRemap::Weno).on(Grid::Fine);
+    let drift = torque_with(Body::A, 1.0, 0.44, 0.0, weno);
+    let drift_small = torque_with(Body::A, 1.0, 0.11, 0.0, weno);
+    let corot = torque_with(Body::A, 0.5, 0.44, 0.0, weno);
+    println!(
+        "WENO 384×640: A drifting {drift:.4e} (CFL 0.11 {drift_small:.4e}), corotating {corot:.4e}: \
+         CFL {:.1}%, frames {:.1}%",
+        100.0 * rel(drift, drift_small),
+        100.0 * rel(drift, corot)
+    );
+    assert!(
+        rel(drift, drift_small) < 0.03,
+        "CFL: {drift:.4e} vs {drift_small:.4e}"
+    );
+    assert!(
+        rel(drift, corot) < 0.03,
+        "frames: {drift:.4e} vs {corot:.4e}"
+    );
+    assert!(
+        rel(drift_small, corot) < 0.05,
+        "frames at CFL 0.11: {drift_small:.4e} vs {corot:.4e}"
+    );
+    assert!(
+        rel(drift, FARGO3D.a_drifting_fine) < 0.03,
+        "drifting vs FARGO3D: {drift:.4e}"
+    );
+    assert!(
+        rel(corot, FARGO3D.a_corotating_fine) < 0.03,
+        "corotating vs FARGO3D: {corot:.4e}"
+    );
+}
+
+/// The spectral shift (with its PPM fallback) at 384×640 (H = 5 cells, the
+/// softening 3): A drifting at Ω_f = 1 at CFL 0.44 and 0.11, against A corotating
+/// (Ω_f = 0.5), and A corotating started 0, ¼, ½ and ¾ of a cell from a face, every
+/// pair within 1% (PPM on this grid: 18% between the CFL numbers). At 192×320 the
+/// placements are printed too, held to ±8% as PPM's: there the planet's potential
+/// spans 1.5 cells and where it sits within one moves its torque whatever the remap
+/// (docs/validation.md). No row falls back on these planets (μ ≤ 3e-5), so these are
+/// the exact shift's torques.
+/// Grid and length: 384×640 for 3 orbits, [1, 3], FARGO3D's finer runs; 192×320 for
+/// 6, [3, 6], for the placements at the coarser grid.
+#[test]
+fn spectral_shift_at_384x640_is_free_of_frame_timestep_and_placement() {
+    let fine = PRESET.with(SubcellRemap::Spectral).on(Grid::Fine);
+    let a1 = torque_with(Body::A, 1.0, 0.44, 0.0, fine);
+    let a1_small = torque_with(Body::A, 1.0, 0.11, 0.0, fine);
+    let placed: Vec<f64> = [0.0, 0.25, 0.5, 0.75]
+        .iter()
+        .map(|&o| torque_with(Body::A, 0.5, 0.44, o, fine))
+        .collect();
+    let coarse: Vec<f64> = [0.0, 0.25, 0.5, 0.75]
+        .iter()
+        .map(|&o| torque_with(Body::A, 0.5, 0.44, o, PRESET.with(SubcellRemap::Spectral)))
+        .collect();
+    let spread = |v: &[f64]| {
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        v.iter().map(|t| rel(*t, mean)).fold(0.0, f64::max)
+    };
+    println!(
+        "spectral 384×640: A drifting {a1:.4e} (CFL 0.11 {a1_small:.4e}, {:.2}%), corotating \
+         {:.4e} ({:.2}%); placements {placed:?} ±{:.2}%; at 192×320 {coarse:?} ±{:.2}%",
+        100.0 * rel(a1, a1_small),
+        placed[0],
+        100.0 * rel(a1, placed[0]),
+        100.0 * spread(&placed),
+        100.0 * spread(&coarse)
+    );
+    assert!(
+        rel(a1, a1_small) < 0.01,
+        "A CFL: {a1:.4e} vs {a1_small:.4e}"
+    );
+    assert!(
+        rel(a1, placed[0]) < 0.01,
+        "A frames: {a1:.4e} vs {:.4e}",
+        placed[0]
+    );
+    assert!(
+        rel(a1_small, placed[0]) < 0.01,
+        "A frames at CFL 0.11: {a1_small:.4e}"
+    );
+    assert!(spread(&placed) < 0.01, "placements at 384×640: {placed:?}");
+    assert!(spread(&coarse) < 0.08, "placements at 192×320: {coarse:?}");
+}
