@@ -1,41 +1,328 @@
-//! The ensemble's GPU buffers by name (`kernels::Buf`), their sizes, and the bind
-//! group each kernel gets from its declared bindings.
+//! The ensemble's GPU buffers, in one table: each `Buf` knows its name in the
+//! kernels, its WGSL type, what it holds, how it is used and its size for a `Shape`
+//! (`Buf::spec`). `Buffers` allocates them all from that table and is indexed by
+//! `Buf`; the limits check (`limits.rs`) reads the same sizes; the kernels' preludes
+//! declare them from the same names and types (`kernels::shader_source`). Adding a
+//! buffer is a variant and its arm of `spec`.
 
-use super::kernels::{Buf, Kernel, Pipeline};
-use super::{limits, RING};
+use super::kernels::{GridUniform, Kernel, Pipeline, StepUniform, OBJECT_REALS, STEP_STRIDE};
+use super::limits::Shape;
+use super::torque::TORQUE_PLANES;
+use super::{MAXOBJ, RING};
 use crate::config::Precision;
 use crate::gpu::Gpu;
 
+/// Every buffer of an ensemble, by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Buf {
+    Grid,
+    Profiles,
+    Cons,
+    ConsL,
+    Sourced,
+    Objects,
+    Torque,
+    Rowsum,
+    Status,
+    Angles,
+    Spectrum,
+    SpectrumL,
+    Steps,
+}
+
+/// How a buffer is used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// Group 0 of every kernel, `var<uniform>`, written once by the host.
+    Uniform,
+    /// Group 0, `var<storage>`: bound whole by the kernels that list it, and copied.
+    Storage,
+    /// Group 1, one step's uniforms at a dynamic offset of `STEP_STRIDE`.
+    Steps,
+}
+
+/// One row of the table.
+pub struct BufSpec {
+    /// Its name in the kernels and its label.
+    pub name: &'static str,
+    /// Its WGSL type (`real` is the ensemble's precision).
+    pub wgsl: &'static str,
+    /// What it holds, as the prelude's comment says.
+    pub holds: &'static str,
+    pub role: Role,
+    /// It holds the run's state or its constants, so its bytes are carried over when
+    /// the buffers grow (`Ensemble::ensure_capacity`); the others are rewritten every
+    /// interval.
+    pub keeps: bool,
+    /// Bytes before rounding up (`Sizes::of`): of `shape` marched in `nchunk` runs per
+    /// row.
+    pub bytes: fn(&Shape, u64) -> u64,
+}
+
+/// Products saturate: a size past u64 is refused like any size past the limit.
+pub(super) fn mul(factors: &[u64]) -> u64 {
+    factors.iter().fold(1u64, |a, &b| a.saturating_mul(b))
+}
+
+fn real(s: &Shape) -> u64 {
+    match s.precision {
+        Precision::F32 => 4,
+        Precision::F64 => 8,
+    }
+}
+
+/// Cells of every member.
+fn plane(s: &Shape) -> u64 {
+    mul(&[s.members, s.nr, s.nphi])
+}
+
+/// The spectral shift's banks exist only where it runs.
+fn spectral_bank(s: &Shape) -> u64 {
+    if s.spectral {
+        mul(&[4, plane(s), real(s)])
+    } else {
+        0
+    }
+}
+
+impl Buf {
+    /// Every buffer, in the order `Buffers` holds them.
+    pub const ALL: [Buf; 13] = [
+        Buf::Grid,
+        Buf::Profiles,
+        Buf::Cons,
+        Buf::ConsL,
+        Buf::Sourced,
+        Buf::Objects,
+        Buf::Torque,
+        Buf::Rowsum,
+        Buf::Status,
+        Buf::Angles,
+        Buf::Spectrum,
+        Buf::SpectrumL,
+        Buf::Steps,
+    ];
+
+    /// Its row of the table.
+    pub fn spec(self) -> BufSpec {
+        use Role::{Steps, Storage, Uniform};
+        let b = |name, wgsl, role, bytes, holds| BufSpec {
+            name,
+            wgsl,
+            holds,
+            role,
+            keeps: matches!(
+                self,
+                Buf::Grid | Buf::Profiles | Buf::Cons | Buf::ConsL | Buf::Angles
+            ),
+            bytes,
+        };
+        match self {
+            Buf::Grid => b(
+                "grid",
+                "Grid",
+                Uniform,
+                |_, _| size_of::<GridUniform>() as u64,
+                "the ensemble's constants",
+            ),
+            Buf::Profiles => b(
+                "profiles",
+                "array<real>",
+                Storage,
+                |s, _| mul(&[s.members, super::profiles::NPROF as u64, s.nr, real(s)]),
+                "radial profiles: NPROF planes of nr values per member (profiles.rs)",
+            ),
+            Buf::Cons => b(
+                "cons",
+                "array<vec4<real>>",
+                Storage,
+                |s, _| mul(&[4, plane(s), real(s)]),
+                "the conservative state between steps: (Σ, Σ v_r⁻, Σ v_r⁺, Σ δℓ⁻) per cell",
+            ),
+            Buf::ConsL => b(
+                "cons_l",
+                "array<real>",
+                Storage,
+                |s, _| mul(&[plane(s), real(s)]),
+                "Σ δℓ⁺ per cell",
+            ),
+            Buf::Sourced => b(
+                "sourced",
+                "array<vec4<real>>",
+                Storage,
+                |s, _| mul(&[4, plane(s), real(s)]),
+                "after the source step: (Σ*, v_r* on the inner face, δv* on the left face, 0)",
+            ),
+            Buf::Objects => b(
+                "objects",
+                "array<Object>",
+                Storage,
+                |s, _| {
+                    mul(&[
+                        s.capacity,
+                        s.members,
+                        MAXOBJ as u64,
+                        OBJECT_REALS as u64,
+                        real(s),
+                    ])
+                },
+                "the bodies of every step of the interval [step][member][MAXOBJ]",
+            ),
+            Buf::Torque => b(
+                "torque",
+                "array<real>",
+                Storage,
+                |s, nchunk| {
+                    mul(&[
+                        TORQUE_PLANES.len() as u64,
+                        s.members,
+                        s.nobj,
+                        s.nr,
+                        nchunk,
+                        real(s),
+                    ])
+                },
+                "TORQUE_PLANES planes of [member][body][row][run] (torque.rs)",
+            ),
+            Buf::Rowsum => b(
+                "rowsum",
+                "array<real>",
+                Storage,
+                |s, nchunk| mul(&[s.members, s.nr, nchunk, real(s)]),
+                "Σ of δv* over each run of each row [member][row][run], for the row means",
+            ),
+            Buf::Status => b(
+                "status",
+                "array<atomic<u32>>",
+                Storage,
+                |s, _| {
+                    mul(&[
+                        s.members
+                            .saturating_mul(2)
+                            .saturating_add(s.capacity)
+                            .saturating_add(1),
+                        4,
+                    ])
+                },
+                "[0] first bad step (complement), [1 + b] CFL inverse time of member b (bits), \
+                 [1 + nmem + b] faces of member b the spectral shift moved with its PPM \
+                 fallback, [1 + 2 nmem + s] first bad cell of step s (complement); cleared \
+                 every interval",
+            ),
+            Buf::Angles => b(
+                "angles",
+                "array<vec4<real>>",
+                Storage,
+                |s, _| mul(&[4, s.nphi, real(s)]),
+                "per column: (cos φ, sin φ) at the cell centre and at the left face φ_i = iΔφ",
+            ),
+            Buf::Spectrum => b(
+                "spectrum",
+                "array<vec4<real>>",
+                Storage,
+                |s, _| spectral_bank(s),
+                "the spectral shift's row in transform, one plane: (Σv_r⁻ + iΣv_r⁺, \
+                 Σδℓ⁻ + iΣδℓ⁺) per cell, then the momenta of the shifted row",
+            ),
+            Buf::SpectrumL => b(
+                "spectrum_l",
+                "array<vec4<real>>",
+                Storage,
+                |s, _| spectral_bank(s),
+                "the spectral shift's row in transform, one plane: Σ (complex) per cell, \
+                 then the shifted row's Σ",
+            ),
+            Buf::Steps => b(
+                "step",
+                "Step",
+                Steps,
+                |s, _| mul(&[s.capacity, STEP_STRIDE]),
+                "one step of the interval, at a dynamic offset",
+            ),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        self.spec().name
+    }
+
+    fn usage(self) -> wgpu::BufferUsages {
+        use wgpu::BufferUsages as U;
+        match self.spec().role {
+            Role::Uniform => U::UNIFORM | U::COPY_DST | U::COPY_SRC,
+            Role::Storage => U::STORAGE | U::COPY_DST | U::COPY_SRC,
+            Role::Steps => U::UNIFORM | U::COPY_DST,
+        }
+    }
+}
+
+/// Bytes of every buffer of an ensemble, as allocated (at least 16, a multiple of 16).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sizes {
+    bytes: [u64; Buf::ALL.len()],
+}
+
+fn allocated(bytes: u64) -> u64 {
+    bytes
+        .max(16)
+        .checked_next_multiple_of(16)
+        .unwrap_or(u64::MAX)
+}
+
+impl Sizes {
+    /// The buffers of `shape` marched in runs of `nchunk` per row.
+    pub fn of(shape: &Shape, nchunk: u64) -> Sizes {
+        Sizes {
+            bytes: Buf::ALL.map(|b| allocated((b.spec().bytes)(shape, nchunk))),
+        }
+    }
+
+    pub fn get(&self, b: Buf) -> u64 {
+        self.bytes[b as usize]
+    }
+
+    /// Each of the `RING` readback buffers: the torques, then the status words.
+    pub fn readback(&self) -> u64 {
+        self.get(Buf::Torque).saturating_add(self.get(Buf::Status))
+    }
+
+    /// The buffers the kernels bind whole as storage.
+    pub fn storage(&self) -> impl Iterator<Item = (&'static str, u64)> + '_ {
+        Buf::ALL
+            .into_iter()
+            .filter(|b| b.spec().role == Role::Storage)
+            .map(|b| (b.name(), self.get(b)))
+    }
+
+    /// Every buffer (the readback ring once: its `RING` buffers are alike).
+    pub fn all(&self) -> impl Iterator<Item = (&'static str, u64)> + '_ {
+        Buf::ALL
+            .into_iter()
+            .map(|b| (b.name(), self.get(b)))
+            .chain([("readback", self.readback())])
+    }
+}
+
+/// The ensemble's buffers, indexed by `Buf`, and the readback ring the host maps.
 pub(super) struct Buffers {
-    pub(super) grid: wgpu::Buffer,
-    pub(super) profiles: wgpu::Buffer,
-    /// (Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻) per cell, then Σδℓ⁺ (`kernels::Buf`).
-    pub(super) cons: wgpu::Buffer,
-    pub(super) cons_l: wgpu::Buffer,
-    pub(super) sourced: wgpu::Buffer,
-    pub(super) angles: wgpu::Buffer,
-    pub(super) objects: wgpu::Buffer,
-    pub(super) torque: wgpu::Buffer,
-    /// Σ of δv* per run of each row: the source step's share of the row means.
-    pub(super) rowsum: wgpu::Buffer,
-    pub(super) status: wgpu::Buffer,
-    /// The spectral shift's banks (`kernels::Buf::Spectrum`, `SpectrumL`).
-    pub(super) spectrum: wgpu::Buffer,
-    pub(super) spectrum_l: wgpu::Buffer,
-    pub(super) steps: wgpu::Buffer,
+    bufs: Vec<wgpu::Buffer>,
     pub(super) ring: Vec<wgpu::Buffer>,
+}
+
+impl std::ops::Index<Buf> for Buffers {
+    type Output = wgpu::Buffer;
+
+    fn index(&self, b: Buf) -> &wgpu::Buffer {
+        &self.bufs[b as usize]
+    }
 }
 
 impl Buffers {
     /// The buffers of `shape`, marched in runs of `nchunk` per row.
-    pub(super) fn new(gpu: &Gpu, shape: &limits::Shape, nchunk: usize) -> Buffers {
-        let sz = limits::BufferSizes::of(shape, nchunk as u64);
-        let d = &gpu.device;
-        let storage = wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::COPY_DST
-            | wgpu::BufferUsages::COPY_SRC;
+    pub(super) fn new(gpu: &Gpu, shape: &Shape, nchunk: usize) -> Buffers {
+        let sizes = Sizes::of(shape, nchunk as u64);
         let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
-            d.create_buffer(&wgpu::BufferDescriptor {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
                 size,
                 usage,
@@ -43,60 +330,19 @@ impl Buffers {
             })
         };
         Buffers {
-            grid: mk(
-                "grid",
-                sz.grid,
-                wgpu::BufferUsages::UNIFORM
-                    | wgpu::BufferUsages::COPY_DST
-                    | wgpu::BufferUsages::COPY_SRC,
-            ),
-            profiles: mk("profiles", sz.profiles, storage),
-            cons: mk("cons", sz.cons, storage),
-            cons_l: mk("cons_l", sz.cons_l, storage),
-            sourced: mk("sourced", sz.sourced, storage),
-            angles: mk("angles", sz.angles, storage),
-            objects: mk("objects", sz.objects, storage),
-            torque: mk("torque", sz.torque, storage),
-            rowsum: mk("rowsum", sz.rowsum, storage),
-            status: mk("status", sz.status, storage),
-            spectrum: mk("spectrum", sz.spectrum, storage),
-            spectrum_l: mk("spectrum_l", sz.spectrum_l, storage),
-            steps: mk(
-                "steps",
-                sz.steps,
-                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            ),
+            bufs: Buf::ALL
+                .iter()
+                .map(|&b| mk(b.name(), sizes.get(b), b.usage()))
+                .collect(),
             ring: (0..RING)
                 .map(|_| {
                     mk(
                         "readback",
-                        sz.ring,
+                        sizes.readback(),
                         wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                     )
                 })
                 .collect(),
-        }
-    }
-
-    pub(super) fn status_len(&self) -> u64 {
-        self.status.size()
-    }
-
-    /// The buffer a kernel binds as `b`.
-    fn get(&self, b: Buf) -> &wgpu::Buffer {
-        match b {
-            Buf::Grid => &self.grid,
-            Buf::Profiles => &self.profiles,
-            Buf::Cons => &self.cons,
-            Buf::ConsL => &self.cons_l,
-            Buf::Sourced => &self.sourced,
-            Buf::Objects => &self.objects,
-            Buf::Torque => &self.torque,
-            Buf::Rowsum => &self.rowsum,
-            Buf::Status => &self.status,
-            Buf::Angles => &self.angles,
-            Buf::Spectrum => &self.spectrum,
-            Buf::SpectrumL => &self.spectrum_l,
         }
     }
 
@@ -108,7 +354,7 @@ impl Buffers {
             .enumerate()
             .map(|(i, &(b, _))| wgpu::BindGroupEntry {
                 binding: i as u32,
-                resource: self.get(b).as_entire_binding(),
+                resource: self[b].as_entire_binding(),
             })
             .collect();
         gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -126,11 +372,9 @@ impl Buffers {
             entries: &[wgpu::BindGroupEntry {
                 binding: 0,
                 resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &self.steps,
+                    buffer: &self[Buf::Steps],
                     offset: 0,
-                    size: wgpu::BufferSize::new(
-                        std::mem::size_of::<super::kernels::StepUniform>() as u64
-                    ),
+                    size: wgpu::BufferSize::new(size_of::<StepUniform>() as u64),
                 }),
             }],
         })
@@ -154,5 +398,20 @@ pub(super) fn real_values(bytes: &[u8], precision: Precision) -> Vec<f64> {
             .map(f64::from)
             .collect(),
         Precision::F64 => bytemuck::pod_collect_to_vec::<u8, f64>(bytes),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_buffer_is_in_the_table_once_in_its_place() {
+        for (i, b) in Buf::ALL.iter().enumerate() {
+            assert_eq!(*b as usize, i, "{b:?} out of place in Buf::ALL");
+            for other in &Buf::ALL[i + 1..] {
+                assert_ne!(b.name(), other.name());
+            }
+        }
     }
 }

@@ -3,7 +3,7 @@
 //! one interval late, and the decoding of the status words into errors.
 
 use super::bodies::body_at;
-use super::buffers::{real_bytes, real_values, Buffers};
+use super::buffers::{real_bytes, real_values, Buf, Buffers};
 use super::kernels::{StepUniform, OBJECT_REALS, STEP_STRIDE};
 use super::{limits, torque, Ensemble, IntervalReport, Pending, MAXOBJ, RING};
 use crate::config::ORBIT;
@@ -22,14 +22,8 @@ impl Ensemble {
         let old = std::mem::replace(&mut self.bufs, bufs);
         // Carry the state and the static data over.
         let mut enc = self.gpu.device.create_command_encoder(&Default::default());
-        for (a, b) in [
-            (&old.cons, &self.bufs.cons),
-            (&old.cons_l, &self.bufs.cons_l),
-            (&old.angles, &self.bufs.angles),
-            (&old.profiles, &self.bufs.profiles),
-            (&old.grid, &self.bufs.grid),
-        ] {
-            enc.copy_buffer_to_buffer(a, 0, b, 0, a.size());
+        for b in Buf::ALL.into_iter().filter(|b| b.spec().keeps) {
+            enc.copy_buffer_to_buffer(&old[b], 0, &self.bufs[b], 0, old[b].size());
         }
         self.gpu.queue.submit([enc.finish()]);
         self.rebind();
@@ -92,12 +86,12 @@ impl Ensemble {
         // Everything the host needs from this interval, into the next ring buffer.
         let slot = self.next_ring;
         self.next_ring = (self.next_ring + 1) % RING;
-        let tb = self.bufs.torque.size();
-        let sb = self.bufs.status_len();
-        enc.copy_buffer_to_buffer(&self.bufs.torque, 0, &self.bufs.ring[slot], 0, tb);
-        enc.copy_buffer_to_buffer(&self.bufs.status, 0, &self.bufs.ring[slot], tb, sb);
-        enc.clear_buffer(&self.bufs.torque, 0, None);
-        enc.clear_buffer(&self.bufs.status, 0, Some(sb));
+        let tb = self.bufs[Buf::Torque].size();
+        let sb = self.bufs[Buf::Status].size();
+        enc.copy_buffer_to_buffer(&self.bufs[Buf::Torque], 0, &self.bufs.ring[slot], 0, tb);
+        enc.copy_buffer_to_buffer(&self.bufs[Buf::Status], 0, &self.bufs.ring[slot], tb, sb);
+        enc.clear_buffer(&self.bufs[Buf::Torque], 0, None);
+        enc.clear_buffer(&self.bufs[Buf::Status], 0, Some(sb));
         let submission = self.gpu.queue.submit([enc.finish()]);
         let t_end = (k + 1) as f64 * self.interval_len;
         self.t = t_end;
@@ -143,11 +137,11 @@ impl Ensemble {
         }
         let q = &self.gpu.queue;
         q.write_buffer(
-            &self.bufs.objects,
+            &self.bufs[Buf::Objects],
             0,
             &real_bytes(objs.as_flattened(), self.precision),
         );
-        q.write_buffer(&self.bufs.steps, 0, &uniforms);
+        q.write_buffer(&self.bufs[Buf::Steps], 0, &uniforms);
         Ok(())
     }
 
@@ -173,7 +167,7 @@ impl Ensemble {
         ring.unmap();
         let nm = self.members.len();
         let g = &self.radii;
-        let tb = self.bufs.torque.size() as usize;
+        let tb = self.bufs[Buf::Torque].size() as usize;
         let torque = real_values(&bytes[..tb], self.precision);
         let status: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes[tb..]);
         if status[0] != 0 {

@@ -4,6 +4,7 @@
 //! every constant the kernels share with the host. The WGSL prelude of each kernel is
 //! emitted from these declarations (`shader_source`), so neither side holds a copy.
 
+pub use super::buffers::Buf;
 use super::profiles::{MISC, NPROF, PLANES};
 use super::terms::Terms;
 use super::torque::TORQUE_PLANES;
@@ -89,92 +90,6 @@ pub const OBJECT_REALS: usize = OBJECT_FIELDS.len();
 /// adapter the load instructions, not the arithmetic, dominate). The kernels are
 /// written for two.
 pub const ROWS_PER_THREAD: usize = 2;
-
-/// Every buffer a kernel can bind, by name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Buf {
-    Grid,
-    Profiles,
-    Cons,
-    ConsL,
-    Sourced,
-    Objects,
-    Torque,
-    Rowsum,
-    Status,
-    Angles,
-    Spectrum,
-    SpectrumL,
-}
-
-impl Buf {
-    /// Its name in the kernels, its WGSL type and what it holds.
-    const fn wgsl(self) -> (&'static str, &'static str, &'static str) {
-        match self {
-            Buf::Grid => ("grid", "Grid", "the ensemble's constants"),
-            Buf::Profiles => (
-                "profiles",
-                "array<real>",
-                "radial profiles: NPROF planes of nr values per member (profiles.rs)",
-            ),
-            Buf::Cons => (
-                "cons",
-                "array<vec4<real>>",
-                "the conservative state between steps: (Σ, Σ v_r⁻, Σ v_r⁺, Σ δℓ⁻) per cell",
-            ),
-            Buf::ConsL => ("cons_l", "array<real>", "Σ δℓ⁺ per cell"),
-            Buf::Sourced => (
-                "sourced",
-                "array<vec4<real>>",
-                "after the source step: (Σ*, v_r* on the inner face, δv* on the left face, 0)",
-            ),
-            Buf::Objects => (
-                "objects",
-                "array<Object>",
-                "the bodies of every step of the interval [step][member][MAXOBJ]",
-            ),
-            Buf::Torque => (
-                "torque",
-                "array<real>",
-                "TORQUE_PLANES planes of [member][body][row][run] (torque.rs)",
-            ),
-            Buf::Rowsum => (
-                "rowsum",
-                "array<real>",
-                "Σ of δv* over each run of each row [member][row][run], for the row means",
-            ),
-            Buf::Status => (
-                "status",
-                "array<atomic<u32>>",
-                "[0] first bad step (complement), [1 + b] CFL inverse time of member b (bits), \
-                 [1 + nmem + b] faces of member b the spectral shift moved with its PPM \
-                 fallback, \
-                 [1 + 2 nmem + s] first bad cell of step s (complement); cleared every interval",
-            ),
-            Buf::Angles => (
-                "angles",
-                "array<vec4<real>>",
-                "per column: (cos φ, sin φ) at the cell centre and at the left face φ_i = iΔφ",
-            ),
-            Buf::Spectrum => (
-                "spectrum",
-                "array<vec4<real>>",
-                "the spectral shift's row in transform, one plane: (Σv_r⁻ + iΣv_r⁺, \
-                 Σδℓ⁻ + iΣδℓ⁺) per cell, then the momenta of the shifted row",
-            ),
-            Buf::SpectrumL => (
-                "spectrum_l",
-                "array<vec4<real>>",
-                "the spectral shift's row in transform, one plane: Σ (complex) per cell, \
-                 then the shifted row's Σ",
-            ),
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        self.wgsl().0
-    }
-}
 
 /// How a kernel uses a buffer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -352,16 +267,26 @@ pub fn shader_source(k: &Kernel, v: Variant) -> String {
     }
     s.push_str("}\n");
     for (i, &(buf, access)) in k.bindings.iter().enumerate() {
-        let (name, ty, doc) = buf.wgsl();
+        let b = buf.spec();
         let space = match access {
             Uniform => "uniform",
             Read => "storage, read",
             ReadWrite => "storage, read_write",
         };
-        let _ = writeln!(s, "// {doc}");
-        let _ = writeln!(s, "@group(0) @binding({i}) var<{space}> {name}: {ty};");
+        let _ = writeln!(s, "// {}", b.holds);
+        let _ = writeln!(
+            s,
+            "@group(0) @binding({i}) var<{space}> {}: {};",
+            b.name, b.wgsl
+        );
     }
-    s.push_str("@group(1) @binding(0) var<uniform> step: Step;\n");
+    let step = Buf::Steps.spec();
+    let _ = writeln!(s, "// {}", step.holds);
+    let _ = writeln!(
+        s,
+        "@group(1) @binding(0) var<uniform> {}: {};",
+        step.name, step.wgsl
+    );
     format!("{s}\n{common}\n{body}")
 }
 

@@ -12,12 +12,13 @@
 //! error scopes around resource creation and by the device's uncaptured-error handler
 //! (`Gpu::take_error`), and reaches the user as a run error, never as a panic.
 
-use super::kernels::{Access, GridUniform, Groups, OBJECT_REALS, STEP_KERNELS, STEP_STRIDE};
+use super::buffers::{mul, Sizes};
+use super::kernels::{Access, Groups, STEP_KERNELS};
 use super::layout::Placement;
 use super::profiles::Radii;
 use super::timestep::CflHistory;
 use super::torque::TORQUE_PLANES;
-use super::{MAXOBJ, WORKGROUP_SIZE};
+use super::WORKGROUP_SIZE;
 use crate::config::{Config, Precision, MIN_NR, NPHI_BLOCK, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
@@ -37,131 +38,6 @@ pub struct Shape {
     pub capacity: u64,
     /// The spectral shift's banks are allocated (`subcell_remap = "spectral"`).
     pub spectral: bool,
-}
-
-/// Bytes of every buffer of an ensemble, as allocated (at least 16, a multiple of 16).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct BufferSizes {
-    pub grid: u64,
-    pub profiles: u64,
-    pub cons: u64,
-    pub cons_l: u64,
-    pub sourced: u64,
-    pub angles: u64,
-    pub objects: u64,
-    pub torque: u64,
-    pub rowsum: u64,
-    pub status: u64,
-    pub steps: u64,
-    /// Each of the `RING` readback buffers: the torques, then the status words.
-    pub ring: u64,
-    /// The spectral shift's two banks between passes (16 bytes without it).
-    pub spectrum: u64,
-    pub spectrum_l: u64,
-}
-
-/// Products saturate: a size past u64 is refused like any size past the limit.
-fn mul(factors: &[u64]) -> u64 {
-    factors.iter().fold(1u64, |a, &b| a.saturating_mul(b))
-}
-
-fn allocated(bytes: u64) -> u64 {
-    bytes
-        .max(16)
-        .checked_next_multiple_of(16)
-        .unwrap_or(u64::MAX)
-}
-
-fn real_size(precision: Precision) -> u64 {
-    match precision {
-        Precision::F32 => 4,
-        Precision::F64 => 8,
-    }
-}
-
-impl BufferSizes {
-    /// The buffers of `shape` marched in runs of `nchunk` per row.
-    pub fn of(shape: &Shape, nchunk: u64) -> BufferSizes {
-        let Shape {
-            nr,
-            nphi,
-            members,
-            nobj,
-            precision,
-            capacity,
-            spectral,
-            ..
-        } = *shape;
-        let rs = real_size(precision);
-        let plane = mul(&[members, nr, nphi]);
-        let torque = allocated(mul(&[
-            TORQUE_PLANES.len() as u64,
-            members,
-            nobj,
-            nr,
-            nchunk,
-            rs,
-        ]));
-        // status: see `kernels::Buf::Status` (bad step, CFL and fallback faces per
-        // member, bad cells).
-        let status = allocated(mul(&[
-            members
-                .saturating_mul(2)
-                .saturating_add(capacity)
-                .saturating_add(1),
-            4,
-        ]));
-        BufferSizes {
-            grid: allocated(std::mem::size_of::<GridUniform>() as u64),
-            profiles: allocated(mul(&[members, super::profiles::NPROF as u64, nr, rs])),
-            cons: allocated(mul(&[4, plane, rs])),
-            cons_l: allocated(mul(&[plane, rs])),
-            sourced: allocated(mul(&[4, plane, rs])),
-            angles: allocated(mul(&[4, nphi, rs])),
-            objects: allocated(mul(&[
-                capacity,
-                members,
-                MAXOBJ as u64,
-                OBJECT_REALS as u64,
-                rs,
-            ])),
-            torque,
-            rowsum: allocated(mul(&[members, nr, nchunk, rs])),
-            status,
-            steps: allocated(mul(&[capacity, STEP_STRIDE])),
-            ring: torque.saturating_add(status),
-            spectrum: allocated(if spectral { mul(&[4, plane, rs]) } else { 0 }),
-            spectrum_l: allocated(if spectral { mul(&[4, plane, rs]) } else { 0 }),
-        }
-    }
-
-    /// The buffers the kernels bind whole as storage.
-    pub fn storage(&self) -> [(&'static str, u64); 11] {
-        [
-            ("profiles", self.profiles),
-            ("cons", self.cons),
-            ("cons_l", self.cons_l),
-            ("sourced", self.sourced),
-            ("objects", self.objects),
-            ("torque", self.torque),
-            ("rowsum", self.rowsum),
-            ("status", self.status),
-            ("angles", self.angles),
-            ("spectrum", self.spectrum),
-            ("spectrum_l", self.spectrum_l),
-        ]
-    }
-
-    /// Every buffer (the ring once: its `RING` buffers are alike).
-    pub fn all(&self) -> Vec<(&'static str, u64)> {
-        let mut v = self.storage().to_vec();
-        v.extend([
-            ("grid", self.grid),
-            ("steps", self.steps),
-            ("readback", self.ring),
-        ]);
-        v
-    }
 }
 
 impl Shape {
@@ -184,8 +60,8 @@ impl Shape {
         self.placement().nchunk as u64
     }
 
-    pub fn sizes(&self) -> BufferSizes {
-        BufferSizes::of(self, self.nchunk())
+    pub fn sizes(&self) -> Sizes {
+        Sizes::of(self, self.nchunk())
     }
 
     /// Workgroups of the largest kernel dispatch of a step: (x, z); x covers a member's

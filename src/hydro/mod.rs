@@ -59,7 +59,7 @@ use crate::config::{Config, Precision, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::planets::{orbits_of, Orbit};
-use buffers::{real_bytes, Buffers};
+use buffers::{real_bytes, Buf, Buffers};
 use kernels::{GridUniform, Pipeline};
 use profiles::{angle_tables, member_profiles, Disc, Radii, NPROF};
 use std::sync::Arc;
@@ -302,18 +302,18 @@ impl Ensemble {
             cvnr: self.members[0].cfg.numerics.artificial_viscosity as f32,
         };
         let q = &self.gpu.queue;
-        q.write_buffer(&self.bufs.grid, 0, bytemuck::bytes_of(&grid));
+        q.write_buffer(&self.bufs[Buf::Grid], 0, bytemuck::bytes_of(&grid));
         let mut profiles = Vec::with_capacity(nm * NPROF * g.nr);
         for m in &self.members {
             profiles.extend(member_profiles(&m.cfg));
         }
         q.write_buffer(
-            &self.bufs.profiles,
+            &self.bufs[Buf::Profiles],
             0,
             &real_bytes(&profiles, self.precision),
         );
         q.write_buffer(
-            &self.bufs.angles,
+            &self.bufs[Buf::Angles],
             0,
             &real_bytes(&angle_tables(g), self.precision),
         );

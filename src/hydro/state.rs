@@ -1,7 +1,7 @@
 //! The conservative state on the GPU: the initial disc, uploads and readbacks of the
 //! five planes, and the primitive fields for outputs.
 
-use super::buffers::{real_bytes, real_values};
+use super::buffers::{real_bytes, real_values, Buf};
 use super::profiles::Radii;
 use super::timestep::CflHistory;
 use super::{Ensemble, Member};
@@ -37,9 +37,13 @@ impl Ensemble {
             .flat_map(|c| (0..4).map(move |f| cons[c + f * n]))
             .collect();
         let q = &self.gpu.queue;
-        q.write_buffer(&self.bufs.cons, 0, &real_bytes(&packed, self.precision));
         q.write_buffer(
-            &self.bufs.cons_l,
+            &self.bufs[Buf::Cons],
+            0,
+            &real_bytes(&packed, self.precision),
+        );
+        q.write_buffer(
+            &self.bufs[Buf::ConsL],
             0,
             &real_bytes(&cons[4 * n..], self.precision),
         );
@@ -50,11 +54,15 @@ impl Ensemble {
         let n = self.plane();
         let rs = self.real_size();
         let packed = real_values(
-            &self.gpu.read_buffer(&self.bufs.cons, 0, rs * 4 * n as u64),
+            &self
+                .gpu
+                .read_buffer(&self.bufs[Buf::Cons], 0, rs * 4 * n as u64),
             self.precision,
         );
         let last = real_values(
-            &self.gpu.read_buffer(&self.bufs.cons_l, 0, rs * n as u64),
+            &self
+                .gpu
+                .read_buffer(&self.bufs[Buf::ConsL], 0, rs * n as u64),
             self.precision,
         );
         let mut cons = vec![0.0; 5 * n];
