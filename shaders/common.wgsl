@@ -154,45 +154,6 @@ fn torque_plane() -> u32 {
     return grid.nmem * grid.nobj * grid.nr * grid.nchunk;
 }
 
-// van Leer's monotonised slope (per cell) from the three values around a cell.
-fn van_leer(qm: real, q0: real, qp: real) -> real {
-    let a = q0 - qm;
-    let b = qp - q0;
-    if (a * b <= real(0.0)) {
-        return real(0.0);
-    }
-    return real(2.0) * a * b / (a + b);
-}
-
-// Stage 2 with `subcell_remap = "ppm"`: the piecewise parabolic method (Colella &
-// Woodward 1984, FARGO3D's PPA) for a row-uniform Courant number c: per cell, the
-// monotonised slope (their Eq. 1.8), the interface value between two cells (Eq. 1.6),
-// and the limited parabola's mean over the part of the cell that crosses its downstream
-// face in the step (Eqs. 1.10, 1.12). A pure remap: Σ and the momenta Σq are each
-// reconstructed and moved (the limiter is odd and of degree one, so a uniform q stays
-// uniform); one copy of each formula for the scalar, one for vec4.
-fn ppm_slope(qm: real, q0: real, qp: real) -> real {
-    let dl = q0 - qm;
-    let dr = qp - q0;
-    let d = min(min(abs(real(0.5) * (qp - qm)), real(2.0) * abs(dl)), real(2.0) * abs(dr));
-    return select(real(0.0), sign(qp - qm) * d, dl * dr > real(0.0));
-}
-
-fn ppm_slope4(qm: vec4<real>, q0: vec4<real>, qp: vec4<real>) -> vec4<real> {
-    let dl = q0 - qm;
-    let dr = qp - q0;
-    let d = min(min(abs(real(0.5) * (qp - qm)), real(2.0) * abs(dl)), real(2.0) * abs(dr));
-    return select(vec4<real>(0.0), sign(qp - qm) * d, dl * dr > vec4<real>(0.0));
-}
-
-fn ppm_face(ql: real, qr: real, dl: real, dr: real) -> real {
-    return real(0.5) * (ql + qr) - (dr - dl) * real(1.0 / 6.0);
-}
-
-fn ppm_face4(ql: vec4<real>, qr: vec4<real>, dl: vec4<real>, dr: vec4<real>) -> vec4<real> {
-    return real(0.5) * (ql + qr) - (dr - dl) * real(1.0 / 6.0);
-}
-
 // The weights of a row-uniform fraction c in `ppm_mean`: w = (sign(c)(1 − |c|)/2,
 // |c|(1 − 2|c|/3)/2).
 fn ppm_weights(c: real) -> vec2<real> {
@@ -200,12 +161,43 @@ fn ppm_weights(c: real) -> vec2<real> {
     return real(0.5) * vec2<real>(sign(c) * (real(1.0) - y), y * (real(1.0) - real(2.0 / 3.0) * y));
 }
 
+// generic<T>: from here to `end generic<T>` each function is emitted twice by the
+// prelude (`kernels::expand_generic`): with T = real under its name (`$` dropped), and
+// with T = vec4<real> for the four momenta at once under its name with the suffix 4.
+
+// van Leer's monotonised slope (per cell) from the three values around a cell.
+fn van_leer$(qm: T, q0: T, qp: T) -> T {
+    let a = q0 - qm;
+    let b = qp - q0;
+    let ab = a * b;
+    return select(T(0.0), real(2.0) * ab / (a + b), ab > T(0.0));
+}
+
+// Stage 2 with `subcell_remap = "ppm"`: the piecewise parabolic method (Colella &
+// Woodward 1984, FARGO3D's PPA) for a row-uniform Courant number c: per cell, the
+// monotonised slope (their Eq. 1.8), the interface value between two cells (Eq. 1.6),
+// and the limited parabola's mean over the part of the cell that crosses its downstream
+// face in the step (Eqs. 1.10, 1.12, `ppm_mean`). A pure remap: Σ and the momenta Σq
+// are each reconstructed and moved (the limiter is odd and of degree one, so a uniform
+// q stays uniform).
+fn ppm_slope$(qm: T, q0: T, qp: T) -> T {
+    let dl = q0 - qm;
+    let dr = qp - q0;
+    let d = min(min(abs(real(0.5) * (qp - qm)), real(2.0) * abs(dl)), real(2.0) * abs(dr));
+    return select(T(0.0), sign(qp - qm) * d, dl * dr > T(0.0));
+}
+
+fn ppm_face$(ql: T, qr: T, dl: T, dr: T) -> T {
+    return real(0.5) * (ql + qr) - (dr - dl) * real(1.0 / 6.0);
+}
+
 // Mean of the limited parabola of a cell (mean q, edge values al, ar) over the
 // fraction |c| at its downstream edge (the right one for c > 0, the left one for
 // c < 0): ½(al + ar) + w.x (ar − al) + w.y a6, with the row's constants
-// w = `ppm_weights(c)` in place of a choice of edge per cell. The limiter (CW84 Eq. 1.10) is symmetric in the two edges.
-fn ppm_mean(q: real, al0: real, ar0: real, w: vec2<real>) -> real {
-    let flat = (ar0 - q) * (q - al0) <= real(0.0);
+// w = `ppm_weights(c)` in place of a choice of edge per cell. The limiter (CW84 Eq.
+// 1.10) is symmetric in the two edges.
+fn ppm_mean$(q: T, al0: T, ar0: T, w: vec2<real>) -> T {
+    let flat = (ar0 - q) * (q - al0) <= T(0.0);
     let da0 = ar0 - al0;
     let mid = da0 * (q - real(0.5) * (al0 + ar0));
     let d2 = da0 * da0 * real(1.0 / 6.0);
@@ -215,13 +207,5 @@ fn ppm_mean(q: real, al0: real, ar0: real, w: vec2<real>) -> real {
     return real(0.5) * sum + w.x * (ar - al) + w.y * (real(6.0) * q - real(3.0) * sum);
 }
 
-fn ppm_mean4(q: vec4<real>, al0: vec4<real>, ar0: vec4<real>, w: vec2<real>) -> vec4<real> {
-    let flat = (ar0 - q) * (q - al0) <= vec4<real>(0.0);
-    let da0 = ar0 - al0;
-    let mid = da0 * (q - real(0.5) * (al0 + ar0));
-    let d2 = da0 * da0 * real(1.0 / 6.0);
-    let al = select(select(al0, real(3.0) * q - real(2.0) * ar0, mid > d2), q, flat);
-    let ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -d2 > mid), q, flat);
-    let sum = al + ar;
-    return real(0.5) * sum + w.x * (ar - al) + w.y * (real(6.0) * q - real(3.0) * sum);
-}
+// end generic<T>
+

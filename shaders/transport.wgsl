@@ -116,13 +116,6 @@ fn row_profiles(b: u32, j: i32) -> RowProfiles {
     return k;
 }
 
-fn van_leer4(qm: vec4<real>, q0: vec4<real>, qp: vec4<real>) -> vec4<real> {
-    let a = q0 - qm;
-    let b = qp - q0;
-    let ab = a * b;
-    return select(vec4<real>(0.0), real(2.0) * ab / (a + b), ab > vec4<real>(0.0));
-}
-
 // One row of a column ready for radial transport: Σ*, the four specific quantities
 // q = (v_r⁻, v_r⁺, δℓ⁻, δℓ⁺) and their radial van Leer slopes (0 next to the walls:
 // first order there). Built once per column for rows j0−1..j0+2 and shared by the
@@ -278,7 +271,8 @@ fn weno_row(c: real) -> WenoRow {
     return w;
 }
 
-fn weno_mean(vm2: real, vm1: real, v0: real, v1: real, v2: real, w: WenoRow) -> real {
+// generic<T>
+fn weno_mean$(vm2: T, vm1: T, v0: T, v1: T, v2: T, w: WenoRow) -> T {
     // Each quadratic as v₀ + b ξ + d (ξ² − 1/12) on the upwind cell.
     let b0 = real(0.5) * (vm2 - real(4.0) * vm1 + real(3.0) * v0);
     let d0 = real(0.5) * (vm2 - real(2.0) * vm1 + v0);
@@ -286,35 +280,20 @@ fn weno_mean(vm2: real, vm1: real, v0: real, v1: real, v2: real, w: WenoRow) -> 
     let d1 = real(0.5) * (v1 - real(2.0) * v0 + vm1);
     let b2 = real(0.5) * (real(4.0) * v1 - real(3.0) * v0 - v2);
     let d2 = real(0.5) * (v0 - real(2.0) * v1 + v2);
-    // Jiang & Shu's smoothness indicators, β = b² + 13/3 d².
-    let be = vec3<real>(b0 * b0, b1 * b1, b2 * b2) + real(13.0 / 3.0) * vec3<real>(d0 * d0, d1 * d1, d2 * d2);
-    let tau = abs(be.x - be.z);
-    let a = w.g * (vec3<real>(real(1.0)) + tau / (be + vec3<real>(real(WENO_EPS))));
-    let bb = dot(a, vec3<real>(b0, b1, b2));
-    let dd = dot(a, vec3<real>(d0, d1, d2));
-    return v0 + (bb * w.p.x + dd * w.p.y) / (a.x + a.y + a.z);
-}
-
-fn weno_mean4(vm2: vec4<real>, vm1: vec4<real>, v0: vec4<real>, v1: vec4<real>, v2: vec4<real>,
-              w: WenoRow) -> vec4<real> {
-    let b0 = real(0.5) * (vm2 - real(4.0) * vm1 + real(3.0) * v0);
-    let d0 = real(0.5) * (vm2 - real(2.0) * vm1 + v0);
-    let b1 = real(0.5) * (v1 - vm1);
-    let d1 = real(0.5) * (v1 - real(2.0) * v0 + vm1);
-    let b2 = real(0.5) * (real(4.0) * v1 - real(3.0) * v0 - v2);
-    let d2 = real(0.5) * (v0 - real(2.0) * v1 + v2);
+    // Jiang & Shu's smoothness indicators, β = b² + 13/3 d², and WENO-Z's weights.
     let be0 = b0 * b0 + real(13.0 / 3.0) * d0 * d0;
     let be1 = b1 * b1 + real(13.0 / 3.0) * d1 * d1;
     let be2 = b2 * b2 + real(13.0 / 3.0) * d2 * d2;
     let tau = abs(be0 - be2);
-    let eps = vec4<real>(real(WENO_EPS));
-    let a0 = w.g.x * (vec4<real>(real(1.0)) + tau / (be0 + eps));
-    let a1 = w.g.y * (vec4<real>(real(1.0)) + tau / (be1 + eps));
-    let a2 = w.g.z * (vec4<real>(real(1.0)) + tau / (be2 + eps));
+    let eps = T(real(WENO_EPS));
+    let a0 = w.g.x * (T(1.0) + tau / (be0 + eps));
+    let a1 = w.g.y * (T(1.0) + tau / (be1 + eps));
+    let a2 = w.g.z * (T(1.0) + tau / (be2 + eps));
     let bb = a0 * b0 + a1 * b1 + a2 * b2;
     let dd = a0 * d0 + a1 * d1 + a2 * d2;
     return v0 + (bb * w.p.x + dd * w.p.y) / (a0 + a1 + a2);
 }
+// end generic<T>
 
 // Stage 2's flux through the face between e2 and e3 of the window e0..e5 (stage-1
 // results of six neighbouring columns): c times the upwind mean, from e2 and its

@@ -287,7 +287,52 @@ pub fn shader_source(k: &Kernel, v: Variant) -> String {
         "@group(1) @binding(0) var<uniform> {}: {};",
         step.name, step.wgsl
     );
-    format!("{s}\n{common}\n{body}")
+    format!(
+        "{s}\n{}\n{}",
+        expand_generic(&common),
+        expand_generic(&body)
+    )
+}
+
+/// The scalar and the vec4 case of a formula are written once, in a block of a WGSL
+/// file between `// generic<T>` and `// end generic<T>`: each function there is emitted
+/// with `T` = `real` and its name's `$` dropped, then with `T` = `vec4<real>` and `$`
+/// read as `4` (`ppm_slope` and `ppm_slope4`). WGSL has no generics; its operators
+/// and built-ins act on a vec4 lane by lane, so one text serves both.
+pub fn expand_generic(src: &str) -> String {
+    const BEGIN: &str = "// generic<T>";
+    const END: &str = "// end generic<T>";
+    let mut out = String::with_capacity(2 * src.len());
+    let mut rest = src;
+    while let Some(start) = rest.find(BEGIN) {
+        out.push_str(&rest[..start]);
+        let block = &rest[start..];
+        let end = block.find(END).map_or(block.len(), |e| e + END.len());
+        for (ty, suffix) in [("real", ""), ("vec4<real>", "4")] {
+            out.push_str(&substitute_t(&block[..end], ty).replace('$', suffix));
+        }
+        rest = &block[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// `src` with every identifier `T` replaced by `ty`.
+fn substitute_t(src: &str, ty: &str) -> String {
+    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let chars: Vec<char> = src.chars().collect();
+    let mut out = String::with_capacity(src.len());
+    for (i, &c) in chars.iter().enumerate() {
+        let alone = c == 'T'
+            && (i == 0 || !ident(chars[i - 1]))
+            && chars.get(i + 1).is_none_or(|&n| !ident(n));
+        if alone {
+            out.push_str(ty);
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// A kernel's pipeline and the layout of its group 0.
@@ -422,6 +467,29 @@ mod tests {
                 1,
                 "{name} declared twice"
             );
+        }
+    }
+
+    #[test]
+    fn a_generic_block_is_emitted_for_the_scalar_and_the_vec4() {
+        let src = "fn a() {}\n// generic<T>\nfn f$(x: T) -> T { return T(0.0) + x; }\n\
+                   // end generic<T>\nfn Tb(t: real) {}\n";
+        let out = expand_generic(src);
+        assert!(out.contains("fn f(x: real) -> real { return real(0.0) + x; }"));
+        assert!(out.contains(
+            "fn f4(x: vec4<real>) -> vec4<real> { return vec4<real>(0.0) + x; }"
+        ));
+        assert!(out.starts_with("fn a() {}\n") && out.ends_with("fn Tb(t: real) {}\n"));
+        for k in STEP_KERNELS {
+            let v = Variant {
+                precision: Precision::F32,
+                wg: 64,
+                nobj: 2,
+                remap: SubcellRemap::Ppm,
+                nphi: 320,
+            };
+            let s = shader_source(k, v);
+            assert!(!s.contains('$'), "{}: a `$` left after expansion", k.name);
         }
     }
 
