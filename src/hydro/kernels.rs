@@ -476,9 +476,7 @@ mod tests {
                    // end generic<T>\nfn Tb(t: real) {}\n";
         let out = expand_generic(src);
         assert!(out.contains("fn f(x: real) -> real { return real(0.0) + x; }"));
-        assert!(out.contains(
-            "fn f4(x: vec4<real>) -> vec4<real> { return vec4<real>(0.0) + x; }"
-        ));
+        assert!(out.contains("fn f4(x: vec4<real>) -> vec4<real> { return vec4<real>(0.0) + x; }"));
         assert!(out.starts_with("fn a() {}\n") && out.ends_with("fn Tb(t: real) {}\n"));
         for k in STEP_KERNELS {
             let v = Variant {
