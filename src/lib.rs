@@ -15,6 +15,7 @@ pub mod gpu;
 pub mod hydro;
 pub mod interference;
 pub mod output;
+pub mod pair;
 pub mod planets;
 pub mod run;
 pub mod slurm;

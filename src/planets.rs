@@ -9,6 +9,7 @@
 use crate::config::Config;
 use crate::error::{Error, Result};
 use glam::{DMat2, DVec2};
+use std::f64::consts::{PI, TAU};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Orbit {
@@ -114,6 +115,15 @@ impl Orbit {
 /// n = sqrt(G M (1 + μ) / a³) in code units (G = M = 1).
 pub fn mean_motion(mu: f64, a: f64) -> f64 {
     ((1.0 + mu) / (a * a * a)).sqrt()
+}
+
+/// An angle wrapped to (−π, π].
+pub fn wrap_angle(p: f64) -> f64 {
+    let mut p = p.rem_euclid(TAU);
+    if p > PI {
+        p -= TAU;
+    }
+    p
 }
 
 /// Every planet of a configuration, then every passive particle, in config order.

@@ -10,7 +10,8 @@ use lindblad::config::{ConfigArgs, ORBIT};
 use lindblad::interference::comparison::{
     interference_members, A_ALONE, B_ALONE, DISC_ALONE, PAIR,
 };
-use lindblad::interference::{at_q, project_n1, q_points, roles, run_ensemble};
+use lindblad::interference::{at_q, project_n1, q_points, run_ensemble};
+use lindblad::pair::roles;
 use serde_json::Value;
 use std::path::PathBuf;
 

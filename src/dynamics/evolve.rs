@@ -6,7 +6,7 @@ use super::integrator::{integrate, Stats, Tolerances};
 use super::params::RunConfig;
 use super::{Model, Obs};
 use crate::error::{Error, Result};
-use std::f64::consts::{PI, TAU};
+use crate::planets::wrap_angle;
 
 /// One CSV row.
 #[derive(Debug, Clone, Copy)]
@@ -24,15 +24,6 @@ pub struct Row {
     pub varpi_outer: f64,
 }
 
-pub fn wrap(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(TAU) - PI;
-    if w == -PI {
-        PI
-    } else {
-        w
-    }
-}
-
 impl Row {
     fn from_obs(t: f64, o: &Obs) -> Row {
         let q = o.y.atan2(o.x);
@@ -42,12 +33,12 @@ impl Row {
             n_inner: o.n_in,
             n_outer: o.n_out,
             e: o.x.hypot(o.y),
-            q: wrap(q),
-            varpi: wrap(o.theta - q),
+            q: wrap_angle(q),
+            varpi: wrap_angle(o.theta - q),
             period_ratio: o.n_in / o.n_out,
             e_outer: o.xa.hypot(o.ya),
-            q_outer: wrap(qa),
-            varpi_outer: wrap(o.theta - qa),
+            q_outer: wrap_angle(qa),
+            varpi_outer: wrap_angle(o.theta - qa),
         }
     }
 }

@@ -4,6 +4,7 @@
 //! after the planets). `cli.rs` and `scan.rs` both build on it.
 
 use super::*;
+use crate::pair::{roles, Roles};
 use serde_json::{json, Value};
 
 /// Window mean torque and power of (member, body).

@@ -22,6 +22,7 @@ use super::*;
 use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::lock::lock_folder;
 use crate::output::plot::{save_panels, Panel, Series};
+use crate::pair::roles;
 use crate::run::checkpoint::{read_checked_json, write_checked_json};
 use crate::run::folder::{self, finished, mkdir, record_failure, Kind};
 use crate::run::provenance;
@@ -793,5 +794,5 @@ pub fn theory_curve(cfg: &Config, m: u32) -> Option<(f64, f64)> {
     let z = crate::theory::softened::softened_torque(&sys, 1201).t_b;
     let z = z.scale(1.0 / sys.b.mu);
     let amp = (z.re * z.re + z.im * z.im).sqrt();
-    amp.is_finite().then(|| (amp, wrap(z.im.atan2(z.re))))
+    amp.is_finite().then(|| (amp, wrap_angle(z.im.atan2(z.re))))
 }

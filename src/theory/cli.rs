@@ -14,6 +14,8 @@ use super::{Body, Disc, System};
 use crate::config::{Config, ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
 use crate::output::plot::{save_panels, Panel, Series};
+use crate::pair;
+use crate::planets::wrap_angle;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
 use std::path::PathBuf;
@@ -30,37 +32,19 @@ pub struct TheoryArgs {
     pub out: PathBuf,
 }
 
-/// Tolerance on |P_A/P_B − m/(m−1)| / (m/(m−1)) for a pair to count as near resonance.
-const RATIO_TOL: f64 = 0.02;
-
-/// The pair of a configuration: exactly two massive planets, inner = B, outer = A
-/// (by semi-major axis, not by name), and m from the period ratio or `--m`.
+/// The pair of a configuration (`pair::roles`: exactly two massive planets, inner = B,
+/// outer = A by semi-major axis, not by name), and m from the period ratio or `--m`.
 pub fn system_from_config(cfg: &Config, m_flag: Option<u32>) -> Result<(System, [String; 2], f64)> {
-    let axes = cfg.planet_semi_major_axes()?;
-    if cfg.planets.len() != 2 {
-        return Err(Error::field(
-            "planet",
-            format!("{} planets", cfg.planets.len()),
-            "`lindblad theory` needs exactly one pair: two [[planet]] entries",
-        ));
-    }
-    let (ib, ia) = if axes[0] < axes[1] { (0, 1) } else { (1, 0) };
-    if axes[ib] == axes[ia] {
-        return Err(Error::field(
-            "planet.a",
-            axes[0],
-            "the two planets need different semi-major axes",
-        ));
-    }
-    let (pb, pa) = (&cfg.planets[ib], &cfg.planets[ia]);
+    let roles = pair::roles(cfg)?;
+    let (pb, pa) = (&cfg.planets[roles.inner], &cfg.planets[roles.outer]);
     let body = |p: &crate::config::Planet, a: f64| Body {
         mu: p.mass,
         a,
         e: p.e,
         softening: p.softening,
     };
-    let b = body(pb, axes[ib]);
-    let a = body(pa, axes[ia]);
+    let b = body(pb, roles.a_b);
+    let a = body(pa, roles.a_a);
     for (p, bd) in [(pb, &b), (pa, &a)] {
         if bd.mu.is_nan() || bd.mu <= 0.0 {
             return Err(Error::field(
@@ -91,38 +75,27 @@ pub fn system_from_config(cfg: &Config, m_flag: Option<u32>) -> Result<(System, 
             "> 0: the interference torque is first order in the inner planet's eccentricity",
         ));
     }
-    let ratio = b.n() / a.n();
+    let ratio = roles.period_ratio;
+    let tol = 100.0 * pair::RESONANCE_TOL;
     let m = match m_flag {
-        Some(m) => {
-            let want = m as f64 / (m as f64 - 1.0);
-            if m < 2 || (ratio / want - 1.0).abs() > RATIO_TOL {
-                return Err(Error::field(
-                    "--m",
-                    m,
-                    &format!(
-                        "an integer ≥ 2 with m/(m−1) within {:.0}% of the pair's period ratio {ratio:.5}",
-                        100.0 * RATIO_TOL
-                    ),
-                ));
-            }
-            m
+        Some(m) if m < 2 || pair::offset_from(ratio, m) >= pair::RESONANCE_TOL => {
+            return Err(Error::field(
+                "--m",
+                m,
+                &format!(
+                    "an integer ≥ 2 with m/(m−1) within {tol:.0}% of the pair's period ratio {ratio:.5}"
+                ),
+            ));
         }
-        None => {
-            let est = ratio / (ratio - 1.0);
-            let m = est.round().max(2.0) as u32;
-            let want = m as f64 / (m as f64 - 1.0);
-            if !(est.is_finite()) || (ratio / want - 1.0).abs() > RATIO_TOL {
-                return Err(Error::field(
-                    "planet (period ratio)",
-                    format!("{ratio:.5}"),
-                    &format!(
-                        "within {:.0}% of a first-order m:(m−1) commensurability",
-                        100.0 * RATIO_TOL
-                    ),
-                ));
-            }
-            m
+        Some(m) => m,
+        None if !roles.near_resonance => {
+            return Err(Error::field(
+                "planet (period ratio)",
+                format!("{ratio:.5}"),
+                &format!("within {tol:.0}% of a first-order m:(m−1) commensurability"),
+            ));
         }
+        None => roles.m,
     };
     let disc = Disc {
         h0: cfg.disc.aspect_ratio,
@@ -143,20 +116,12 @@ pub fn system_from_config(cfg: &Config, m_flag: Option<u32>) -> Result<(System, 
     ))
 }
 
-fn wrap_phase(p: f64) -> f64 {
-    let mut p = p.rem_euclid(2.0 * PI);
-    if p > PI {
-        p -= 2.0 * PI;
-    }
-    p
-}
-
 fn cjson(z: C64) -> Value {
     json!({"re": z.re, "im": z.im})
 }
 
 fn torque_json(z: C64) -> Value {
-    json!({"amplitude": z.abs(), "phase": wrap_phase(z.arg()), "re": z.re, "im": z.im})
+    json!({"amplitude": z.abs(), "phase": wrap_angle(z.arg()), "re": z.re, "im": z.im})
 }
 
 fn merge(map: &mut serde_json::Map<String, Value>, v: Value) {
@@ -225,7 +190,7 @@ fn theory_json(res: &Results) -> Value {
             "period_ratio": s.b.n() / s.a.n(),
             "inner_B": {"name": res.names[0], "mu": s.b.mu, "a": s.b.a, "e": s.b.e, "softening": s.b.softening},
             "outer_A": {"name": res.names[1], "mu": s.a.mu, "a": s.a.a, "e": s.a.e, "softening": s.a.softening},
-            "Q_config": wrap_phase(res.q_config),
+            "Q_config": wrap_angle(res.q_config),
             "r_inner_lindblad_A": l.r_l,
             "r_outer_lindblad_A": r_o,
             "r_corotation_A": s.r_corotation(),
@@ -304,9 +269,9 @@ fn theory_json(res: &Results) -> Value {
         &mut map,
         json!({
             "tau_0_orbits": tau0 / ORBIT,
-            "Q_0": wrap_phase(q0),
+            "Q_0": wrap_angle(q0),
             "tau_0_softened": tau0_s,
-            "Q_0_softened": wrap_phase(q0_s),
+            "Q_0_softened": wrap_angle(q0_s),
             "n_dot_over_n_coefficient": 3.0 * s.m as f64 * s.b.e / tau0,
         }),
     );
@@ -450,7 +415,7 @@ fn print_table(res: &Results, json: &Value) {
         println!(
             "  {name:<26} amp {:>11.4e}  phase {:>8.4} rad   per mass {:>11.4e}",
             z.abs(),
-            wrap_phase(z.arg()),
+            wrap_angle(z.arg()),
             z.abs() / mu_b
         )
     };
