@@ -59,7 +59,7 @@ fn main() {
         Command::Bench(a) => lindblad::run::bench::run_bench(&a),
         Command::Adapters(a) => lindblad::run::adapters::run_adapters(&a),
         Command::Interference(a) => lindblad::interference::cli::run_interference(&a),
-        Command::Scan(a) => lindblad::interference::cli::run_scan(&a),
+        Command::Scan(a) => lindblad::interference::scan::run(&a),
         Command::Theory(args) => lindblad::theory::cli::run(&args),
         Command::Export(a) => lindblad::fargo3d::cli::run_export(&a),
         Command::ImportFargo3d(a) => lindblad::fargo3d::cli::run_import(&a),

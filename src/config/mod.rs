@@ -357,6 +357,16 @@ impl Default for Output {
 }
 
 impl Config {
+    /// Sample intervals of the whole run and of one output segment (whole intervals of
+    /// `1/torque_samples_per_orbit` orbits; at least one, and a segment no longer than
+    /// the run).
+    pub fn sample_intervals(&self) -> (u64, u64) {
+        let spo = self.run.torque_samples_per_orbit as f64;
+        let total = ((self.run.orbits * spo).round() as u64).max(1);
+        let per = ((self.run.output_every * spo).round() as u64).clamp(1, total);
+        (total, per)
+    }
+
     /// Parse TOML text, then validate. `origin` names the source in messages.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Config> {
         let value: toml::Value = toml::from_str(text)

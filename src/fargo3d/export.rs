@@ -322,7 +322,7 @@ fn write_all(run: &RunFolder, dir: &Path, out: &Path) -> Result<Exported> {
     let vars = write_variables(&variables(cfg, &out_name));
     let planets_cfg = write_planets(&planet_lines(cfg)?);
     let omega_f = cfg.numerics.frame_rotation;
-    let (total, per) = crate::run::cli::plan(cfg);
+    let (total, per) = cfg.sample_intervals();
     let sep = "==============================\n";
     for (nout, t) in times.iter().enumerate() {
         let nb = run.bodies.len();

@@ -518,7 +518,7 @@ pub fn not_expressible(cfg: &Config) -> Vec<String> {
 /// The configuration in FARGO3D's parameter names, as `variables.par` holds them.
 pub fn variables(cfg: &Config, output_dir: &str) -> Vec<(&'static str, Value)> {
     let spo = cfg.run.torque_samples_per_orbit as f64;
-    let (total, per) = crate::run::cli::plan(cfg);
+    let (total, per) = cfg.sample_intervals();
     let p0 = cfg.planets.first();
     let d = &cfg.disc;
     vec![

@@ -12,10 +12,9 @@ use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::folder::{self, finished, mkdir, record_failure, Kind};
 use crate::run::outputs::perturbation_of;
 use crate::run::provenance;
-use resume::{run_checkpointed, Outcome, StopAfter};
+use resume::{progress_printer, run_checkpointed, Outcome, StopAfter};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct InterferenceArgs {
@@ -100,18 +99,6 @@ pub struct ScanArgs {
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
-}
-
-pub(crate) fn progress_printer(tag: &'static str, quiet: bool) -> impl FnMut(u64, u64) {
-    let start = Instant::now();
-    move |done, total| {
-        if !quiet {
-            eprintln!(
-                "lindblad {tag}: interval {done}/{total}  wall {:.1} s",
-                start.elapsed().as_secs_f64()
-            );
-        }
-    }
 }
 
 impl ResumeArgs {
@@ -587,8 +574,4 @@ fn interference_frames(dir: &Path, ens: &Ensemble, cfg: &Config, r: &Roles) -> R
         discs.push(disc);
     }
     side_by_side(&discs, &dir.join("overview_disc.png"))
-}
-
-pub fn run_scan(a: &ScanArgs) -> Result<()> {
-    super::scan::run(a)
 }

@@ -29,7 +29,6 @@ use crate::gpu::Gpu;
 use crate::hydro::Ensemble;
 use crate::pair::Roles;
 use crate::planets::wrap_angle;
-use crate::run::cli::plan;
 use crate::run::outputs::WindowSums;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -179,7 +178,7 @@ pub fn run_ensemble(
         .map(|m| WindowSums::new(cfg0.window_orbits(), m.orbits.len(), nr))
         .collect();
     let mut samples = Vec::new();
-    let (total, per) = plan(&cfg0);
+    let (total, per) = cfg0.sample_intervals();
     while ens.interval < total {
         let count = per.min(total - ens.interval);
         ens.advance(count, &mut |r| {

@@ -17,13 +17,25 @@ use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::hydro::Ensemble;
 use crate::run::checkpoint::{self, Clock, StateFile};
-use crate::run::cli::plan;
 use crate::run::outputs::{WindowBits, WindowSums};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
+
+/// The progress line of a long command, one per sample interval (none with `quiet`).
+pub(crate) fn progress_printer(tag: &'static str, quiet: bool) -> impl FnMut(u64, u64) {
+    let start = Instant::now();
+    move |done, total| {
+        if !quiet {
+            eprintln!(
+                "lindblad {tag}: interval {done}/{total}  wall {:.1} s",
+                start.elapsed().as_secs_f64()
+            );
+        }
+    }
+}
 
 pub const VERSION: u32 = 1;
 const STATE_JSON: &str = "ensemble.json";
@@ -285,7 +297,7 @@ pub fn run_checkpointed(
         }
     };
     let start = Instant::now();
-    let (total, per) = plan(&cfg0);
+    let (total, per) = cfg0.sample_intervals();
     let mut rec = Vec::with_capacity(8 * record_len(&ens));
     while ens.interval < total {
         let end = ((ens.interval / per + 1) * per).min(total);

@@ -15,9 +15,9 @@
 //! give the same numbers on the same adapter: the batches are fixed at prepare time
 //! (members of one ensemble share dt, so the batching is part of the result).
 
-use super::cli::{progress_printer, ScanArgs};
+use super::cli::ScanArgs;
 use super::comparison::{compare, rename_keys, Comparison};
-use super::resume::{has_checkpoint, run_checkpointed, Outcome, StopAfter};
+use super::resume::{has_checkpoint, progress_printer, run_checkpointed, Outcome, StopAfter};
 use super::*;
 use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::lock::lock_folder;

@@ -5,7 +5,7 @@ use super::folder::{self, Kind};
 use super::outputs::{self, TorqueLog, WindowSums};
 use super::provenance;
 use super::summary::{summary, Progress};
-use crate::config::{Config, ConfigArgs, ORBIT};
+use crate::config::{ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::{Gpu, GpuArgs};
 use crate::hydro::Ensemble;
@@ -42,14 +42,6 @@ pub struct RunArgs {
     /// N-th checkpoint; `--resume` continues. For tests of resuming.
     #[arg(long, value_name = "N")]
     pub stop_after_outputs: Option<u64>,
-}
-
-/// Sample intervals of the whole run and of one output segment.
-pub fn plan(cfg: &Config) -> (u64, u64) {
-    let spo = cfg.run.torque_samples_per_orbit as f64;
-    let total = ((cfg.run.orbits * spo).round() as u64).max(1);
-    let per = ((cfg.run.output_every * spo).round() as u64).clamp(1, total);
-    (total, per)
 }
 
 pub fn run_run(a: &RunArgs) -> Result<()> {
@@ -126,7 +118,7 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
     }
 
     // 3. The time loop.
-    let (total, per) = plan(&cfg);
+    let (total, per) = cfg.sample_intervals();
     let n_out = total.div_ceil(per);
     let quiet = a.quiet;
     let bar = if !quiet && std::io::stderr().is_terminal() {
