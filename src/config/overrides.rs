@@ -17,7 +17,7 @@ pub struct Shorthands {
 
 /// What a field holds, for int↔float coercion and bare-word strings.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub(super) enum Kind {
+pub enum Kind {
     Int,
     Float,
     /// `[f64; 2]`.
@@ -161,6 +161,25 @@ pub(super) fn entry_label(entry: &Value, index: usize) -> String {
     }
 }
 
+/// Split one `--set KEY=VALUE` into its trimmed key and value text; `example` is what
+/// the message offers when there is no `=`.
+pub fn split_set<'a>(kv: &'a str, example: &str) -> Result<(&'a str, &'a str)> {
+    let Some((key, text)) = kv.split_once('=') else {
+        return Err(Error::field(
+            "--set",
+            kv,
+            &format!("expected KEY=VALUE, e.g. {example}"),
+        ));
+    };
+    Ok((key.trim(), text.trim()))
+}
+
+/// The value of a `--set` for a field of this kind: a TOML value, or else a bare word
+/// as a string; numbers made the type the field wants (`coerce`).
+pub fn set_value(text: &str, kind: Kind) -> Value {
+    coerce(parse_value(text, kind), kind)
+}
+
 /// Parse the right-hand side of `--set`: a TOML value, or else a bare word as a string.
 fn parse_value(text: &str, kind: Kind) -> Value {
     let parsed = toml::from_str::<toml::Table>(&format!("v = {text}"))
@@ -243,14 +262,7 @@ fn array_entry<'a>(
 /// Apply one `--set key=value`. An empty value (`key=`) removes the key, so the
 /// field takes its default (or is unset: `--set disc.alpha= --set disc.nu=1e-5`).
 pub fn apply_override(value: &mut Value, kv: &str) -> Result<()> {
-    let Some((key, text)) = kv.split_once('=') else {
-        return Err(Error::field(
-            "--set",
-            kv,
-            "expected KEY=VALUE, e.g. planet.B.e=0.03 or grid.nr=384",
-        ));
-    };
-    let (key, text) = (key.trim(), text.trim());
+    let (key, text) = split_set(kv, "planet.B.e=0.03 or grid.nr=384")?;
     let parts: Vec<&str> = key.split('.').collect();
     if key.is_empty() || parts.iter().any(|p| p.is_empty()) {
         return Err(Error::field(
@@ -299,7 +311,7 @@ pub fn apply_override(value: &mut Value, kv: &str) -> Result<()> {
     for other in replaced_by(section, field) {
         table.remove(*other);
     }
-    table.insert(field.to_string(), coerce(parse_value(text, kind), kind));
+    table.insert(field.to_string(), set_value(text, kind));
     Ok(())
 }
 

@@ -258,7 +258,9 @@ pub fn parse_vary(spec: &str) -> Result<Axis> {
             })
             .collect()
     } else if parts.len() == 1 {
-        rest.split(',').map(params::parse_value).collect()
+        rest.split(',')
+            .map(|v| params::parse_value(&key, v.trim()))
+            .collect()
     } else {
         return Err(Error::field("--vary", spec, "KEY=FROM:TO:N or KEY=V1,V2,…"));
     };

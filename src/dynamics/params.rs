@@ -8,6 +8,7 @@
 //! time-scale off. Overrides edit the TOML tree before deserialisation, so they go
 //! through the same parsing and validation as a file.
 
+use crate::config::{self, Kind};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -517,13 +518,18 @@ impl PairConfig {
     }
 }
 
-/// Parse a `--set` value as TOML (numbers, `inf`, booleans, strings in quotes);
-/// anything else is taken as a bare string.
-pub fn parse_value(raw: &str) -> toml::Value {
-    let raw = raw.trim();
-    match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
-        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.into())),
-        Err(_) => toml::Value::String(raw.into()),
+/// The value of a `--set KEY=TEXT` (numbers, `inf`, booleans, strings in quotes, a bare
+/// word as a string), parsed as the hydro configuration's are (`config::set_value`):
+/// the keys in `INTEGER_KEYS` are integers, every other number a float.
+pub fn parse_value(key: &str, text: &str) -> toml::Value {
+    config::set_value(text, kind_of(key))
+}
+
+fn kind_of(key: &str) -> Kind {
+    if INTEGER_KEYS.contains(&key) {
+        Kind::Int
+    } else {
+        Kind::Float
     }
 }
 
@@ -555,9 +561,10 @@ pub fn set_key(tree: &mut toml::Table, key: &str, value: toml::Value) -> Result<
             }
         }
     }
-    // Integers given for float keys are fine: widen them.
+    // Integers given for float keys are fine: widen them (a `[[case]]`'s values arrive
+    // parsed).
     let value = match value {
-        toml::Value::Integer(i) if !INTEGER_KEYS.contains(&key) => toml::Value::Float(i as f64),
+        toml::Value::Integer(i) if kind_of(key) == Kind::Float => toml::Value::Float(i as f64),
         v => v,
     };
     table.insert(leaf.to_string(), value);
@@ -568,10 +575,8 @@ const INTEGER_KEYS: &[&str] = &["m", "run.samples", "run.stat_samples"];
 
 /// Parse `key=value` into (key, value).
 pub fn split_kv(kv: &str) -> Result<(String, toml::Value)> {
-    let (k, v) = kv
-        .split_once('=')
-        .ok_or_else(|| Error::field("--set", kv, "key=value"))?;
-    Ok((k.trim().to_string(), parse_value(v)))
+    let (key, text) = config::split_set(kv, "initial.e=0.05 or tau_e=500")?;
+    Ok((key.to_string(), parse_value(key, text)))
 }
 
 /// Build a model configuration from TOML text plus overrides, validated.
