@@ -1,15 +1,15 @@
-//! `lindblad run`: flags, the output folder, the time loop.
+//! `lindblad run`: its flags, the input checks, and the time loop over the run's
+//! folder (`session`).
 
 use super::checkpoint::{self, RunState};
 use super::folder::{self, Kind};
-use super::outputs::{self, TorqueLog, WindowSums};
 use super::provenance;
-use super::summary::{summary, Progress};
-use crate::config::{ConfigArgs, ORBIT};
+use super::session::Session;
+use super::summary::Progress;
+use crate::config::{Config, ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::{Gpu, GpuArgs};
 use crate::hydro::Ensemble;
-use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -45,15 +45,96 @@ pub struct RunArgs {
 }
 
 pub fn run_run(a: &RunArgs) -> Result<()> {
-    let dir = a.out.clone();
-    // 1. Input: config, folder, GPU, ensemble — nothing written yet.
-    let (cfg, resume_state) = if a.resume {
-        let cfg = folder::resume_config(&dir, Kind::Run, &a.config)?;
+    // Input first: config, folder, GPU, ensemble — nothing written yet.
+    let (cfg, resumed, gpu, mut ens) = prepare(a)?;
+    let mut run = Session::open(&a.out, &cfg, &gpu, &mut ens, resumed.as_ref())?;
+    let (total, per) = cfg.sample_intervals();
+    let n_out = total.div_ceil(per);
+    let bar = progress_bar(a.quiet, total, ens.interval);
+    let start = Instant::now();
+    let wall = |run: &Session| run.wall0 + start.elapsed().as_secs_f64();
+    let progress = |status, run: &Session, wall_seconds| Progress {
+        status,
+        error: None,
+        wall_seconds,
+        outputs: run.done,
+    };
+    let status = if ens.interval >= total {
+        "finished"
+    } else {
+        "running"
+    };
+    run.write_summary(&ens, &progress(status, &run, run.wall0))?;
+    let mut outputs_this_call = 0u64;
+    while ens.interval < total {
+        // One output segment: its sample intervals, then the output.
+        let end = ((ens.interval / per + 1) * per).min(total);
+        let result = ens.advance(end - ens.interval, &mut |r| {
+            run.record(r)?;
+            if let Some(b) = &bar {
+                b.set_position(r.index + 1);
+                b.set_message(format!("orbit {:.2}", r.t_end / ORBIT));
+            }
+            Ok(())
+        });
+        if let Err(e) = result {
+            if let Some(b) = &bar {
+                b.abandon();
+            }
+            run.write_failure(&ens, &e, wall(&run))?;
+            return Err(e);
+        }
+        let secs = wall(&run);
+        run.write_output(&ens, &cfg, secs)?;
+        outputs_this_call += 1;
+        let finished = ens.interval >= total;
+        let stop = !finished && a.stop_after_outputs == Some(outputs_this_call);
+        let status = match (finished, stop) {
+            (true, _) => "finished",
+            (_, true) => "stopped",
+            _ => "running",
+        };
+        run.write_summary(&ens, &progress(status, &run, secs))?;
+        if bar.is_none() && !a.quiet {
+            eprintln!(
+                "lindblad run: output {}/{n_out}  orbit {:.3}  steps {}  wall {secs:.1} s",
+                run.done,
+                ens.t / ORBIT,
+                ens.steps
+            );
+        }
+        if stop {
+            if !a.quiet {
+                eprintln!(
+                    "lindblad run: stopped after {outputs_this_call} outputs as asked; \
+                     continue with `lindblad run --resume --out {}`",
+                    a.out.display()
+                );
+            }
+            break;
+        }
+    }
+    if let Some(b) = &bar {
+        b.finish();
+    }
+    if ens.interval >= total && outputs_this_call == 0 && !a.quiet {
+        eprintln!("lindblad run: {} is already finished", a.out.display());
+    }
+    Ok(())
+}
+
+/// The input of a run, checked before anything is written: the configuration (from
+/// the flags, or from the folder and its checkpoint with `--resume`), the GPU and the
+/// ensemble.
+fn prepare(a: &RunArgs) -> Result<(Config, Option<RunState>, Arc<Gpu>, Ensemble)> {
+    let dir = &a.out;
+    let (cfg, resumed) = if a.resume {
+        let cfg = folder::resume_config(dir, Kind::Run, &a.config)?;
         let st = checkpoint::load(&dir.join("checkpoint"))?;
         (cfg, st)
     } else {
         let cfg = a.config.resolve_telling(a.quiet)?;
-        folder::expect_new(&dir, Kind::Run)?;
+        folder::expect_new(dir, Kind::Run)?;
         (cfg, None)
     };
     if cfg.output.frames && cfg.output.frame_size < MIN_FRAME_SIZE {
@@ -65,204 +146,24 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
     }
     let gpu = Arc::new(Gpu::new(a.gpu)?);
     if a.resume {
-        provenance::check(&dir, &gpu, a.force)?;
+        provenance::check(dir, &gpu, a.force)?;
     }
-    let mut ens = Ensemble::new(gpu.clone(), vec![cfg.clone()])?;
+    let ens = Ensemble::new(gpu.clone(), vec![cfg.clone()])?;
+    Ok((cfg, resumed, gpu, ens))
+}
 
-    // 2. The folder. A new one appears whole (a kill before it is complete leaves no
-    // folder, so the same command can be run again).
-    let snaps = dir.join("snapshots");
-    let frames = dir.join("frames");
-    let ckpt = dir.join("checkpoint");
-    if !a.resume {
-        create_dir_atomic(&dir, |d| {
-            for s in ["snapshots", "frames", "checkpoint"] {
-                std::fs::create_dir_all(d.join(s))
-                    .map_err(|e| Error::Run(format!("create {}: {e}", d.join(s).display())))?;
-            }
-            write_atomic(&d.join("config.toml"), cfg.to_toml_string().as_bytes())?;
-            provenance::write_new(d, &gpu)
-        })?;
+/// The progress bar on a terminal (none with `--quiet` or when stderr is a file).
+fn progress_bar(quiet: bool, total: u64, at: u64) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
     }
-    for d in [&dir, &snaps, &frames, &ckpt] {
-        std::fs::create_dir_all(d)
-            .map_err(|e| Error::Run(format!("create {}: {e}", d.display())))?;
-    }
-    let _lock = crate::output::lock::lock_folder(&dir)?;
-    let names = outputs::body_names(&ens);
-    let header = outputs::torques_header(&names);
-    let nr = ens.radii.nr;
-    let (mut window, mut frame_range, mut times, mut done, wall0, mut log) = match &resume_state {
-        Some(st) => {
-            checkpoint::restore(&ckpt, &mut ens, st)?;
-            (
-                WindowSums::from_bits(&st.window),
-                st.frame_range_bits.map(f64::from_bits),
-                outputs::floats(&st.snapshot_times_bits),
-                st.outputs,
-                st.wall_seconds,
-                TorqueLog::open(&dir.join("torques.csv"), &header, Some(st.torques_len))?,
-            )
-        }
-        None => (
-            WindowSums::new(cfg.window_orbits(), names.len(), nr),
-            cfg.output.frame_range,
-            Vec::new(),
-            0,
-            0.0,
-            TorqueLog::open(&dir.join("torques.csv"), &header, None)?,
-        ),
-    };
-    if a.resume {
-        provenance::record_resume(&dir, &gpu)?;
-    }
-
-    // 3. The time loop.
-    let (total, per) = cfg.sample_intervals();
-    let n_out = total.div_ceil(per);
-    let quiet = a.quiet;
-    let bar = if !quiet && std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(total);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} intervals  {msg}  [{elapsed_precise} < {eta_precise}]",
-            )
-            .expect("a valid template"),
-        );
-        b.set_position(ens.interval);
-        Some(b)
-    } else {
-        None
-    };
-    let start = Instant::now();
-    let wall = |s: &Instant| wall0 + s.elapsed().as_secs_f64();
-    let write_summary = |ens: &Ensemble, w: &WindowSums, p: &Progress| -> Result<()> {
-        write_json_atomic(&dir.join("summary.json"), &summary(ens, w, p))?;
-        outputs::write_torque_profile(&dir.join("torque_profile.csv"), ens, w)
-    };
-    write_summary(
-        &ens,
-        &window,
-        &Progress {
-            status: if ens.interval >= total {
-                "finished"
-            } else {
-                "running"
-            },
-            error: None,
-            wall_seconds: wall0,
-            outputs: done,
-        },
-    )?;
-    let mut outputs_this_call = 0u64;
-    while ens.interval < total {
-        let end = ((ens.interval / per + 1) * per).min(total);
-        let count = end - ens.interval;
-        let result = ens.advance(count, &mut |r| {
-            log.append(&outputs::torques_line(r))?;
-            window.add(r);
-            if let Some(b) = &bar {
-                b.set_position(r.index + 1);
-                b.set_message(format!("orbit {:.2}", r.t_end / ORBIT));
-            }
-            Ok(())
-        });
-        if let Err(e) = result {
-            let _ = log.flush();
-            if let Some(b) = &bar {
-                b.abandon();
-            }
-            write_summary(
-                &ens,
-                &window,
-                &Progress {
-                    status: "failed",
-                    error: Some(e.to_string()),
-                    wall_seconds: wall(&start),
-                    outputs: done,
-                },
-            )?;
-            return Err(e);
-        }
-        // Output: snapshot, frames, checkpoint, then summary and profile.
-        let index = done as usize;
-        let sigma = outputs::write_snapshot(&snaps, index, &ens, cfg.output.snapshots)?;
-        times.push(ens.t);
-        if cfg.output.snapshots {
-            outputs::write_times(&snaps, &times)?;
-        }
-        if cfg.output.frames {
-            outputs::write_frame(
-                &frames,
-                index,
-                &ens,
-                &sigma,
-                &mut frame_range,
-                cfg.output.frame_size,
-            )?;
-        }
-        done += 1;
-        outputs_this_call += 1;
-        let torques_len = log.flush()?;
-        let secs = wall(&start);
-        checkpoint::save(
-            &ckpt,
-            &ens,
-            RunState {
-                version: checkpoint::VERSION,
-                state: Default::default(),
-                t: ens.t,
-                clock: checkpoint::Clock::of(&ens),
-                window: window.to_bits(),
-                frame_range_bits: frame_range.map(f64::to_bits),
-                torques_len,
-                outputs: done,
-                snapshot_times_bits: outputs::bits(&times),
-                wall_seconds: secs,
-            },
-        )?;
-        let finished = ens.interval >= total;
-        let stop = !finished && a.stop_after_outputs == Some(outputs_this_call);
-        let status = if finished {
-            "finished"
-        } else if stop {
-            "stopped"
-        } else {
-            "running"
-        };
-        write_summary(
-            &ens,
-            &window,
-            &Progress {
-                status,
-                error: None,
-                wall_seconds: secs,
-                outputs: done,
-            },
-        )?;
-        if bar.is_none() && !quiet {
-            eprintln!(
-                "lindblad run: output {done}/{n_out}  orbit {:.3}  steps {}  wall {secs:.1} s",
-                ens.t / ORBIT,
-                ens.steps
-            );
-        }
-        if stop {
-            if !quiet {
-                eprintln!(
-                    "lindblad run: stopped after {outputs_this_call} outputs as asked; \
-                     continue with `lindblad run --resume --out {}`",
-                    dir.display()
-                );
-            }
-            break;
-        }
-    }
-    if let Some(b) = &bar {
-        b.finish();
-    }
-    if ens.interval >= total && outputs_this_call == 0 && !quiet {
-        eprintln!("lindblad run: {} is already finished", dir.display());
-    }
-    Ok(())
+    let b = ProgressBar::new(total);
+    b.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} intervals  {msg}  [{elapsed_precise} < {eta_precise}]",
+        )
+        .expect("a valid template"),
+    );
+    b.set_position(at);
+    Some(b)
 }

@@ -27,4 +27,5 @@ pub mod cli;
 pub mod folder;
 pub mod outputs;
 pub mod provenance;
+pub mod session;
 pub mod summary;
