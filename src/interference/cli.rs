@@ -117,57 +117,10 @@ impl ResumeArgs {
 
 pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
     let dir = a.out.clone();
-    a.resume.check()?;
-    if a.resume.force && !a.resume.resume {
-        return Err(Error::Input(
-            "--force only applies to --resume (continuing a run with another binary or adapter)"
-                .into(),
-        ));
-    }
-    let cfg = if a.resume.resume {
-        folder::resume_config(&dir, Kind::Interference, &a.config)?
-    } else {
-        let cfg = a.config.resolve_telling(a.quiet)?;
-        folder::expect_new(&dir, Kind::Interference)?;
-        cfg
+    let Some((cfg, r, members, gpu)) = prepare(a)? else {
+        return Ok(());
     };
-    // Both a new and a resumed run build their members from config.toml's text.
-    let cfg = Config::from_toml_str(&cfg.to_toml_string(), "config.toml")?;
-    let (r, members) = interference_members(&cfg)?;
-    let gpu = Arc::new(Gpu::new(a.gpu)?);
-    // Before the folder: an ensemble the device cannot hold writes nothing.
-    crate::hydro::limits::check_ensemble(&gpu, &members)?;
-    let names = [
-        "pair".to_string(),
-        format!("{}_alone", r.b),
-        format!("{}_alone", r.a),
-        "disc_alone".to_string(),
-    ];
-    if a.resume.resume {
-        if finished(&dir) {
-            if !a.quiet {
-                eprintln!(
-                    "lindblad interference: {} is already finished",
-                    dir.display()
-                );
-            }
-            return Ok(());
-        }
-        provenance::check(&dir, &gpu, a.resume.force)?;
-        provenance::record_resume(&dir, &gpu)?;
-    } else {
-        create_dir_atomic(&dir, |d| {
-            mkdir(&d.join("members"))?;
-            write_atomic(&d.join("config.toml"), cfg.to_toml_string().as_bytes())?;
-            for (n, c) in names.iter().zip(&members) {
-                write_atomic(
-                    &d.join("members").join(format!("{n}.toml")),
-                    c.to_toml_string().as_bytes(),
-                )?;
-            }
-            provenance::write_new(d, &gpu)
-        })?;
-    }
+    let names = member_names(&r);
     let _lock = lock_folder(&dir)?;
     let mut stop = StopAfter(a.resume.stop_after_outputs);
     let outcome = run_checkpointed(
@@ -192,15 +145,149 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
             return Ok(());
         }
     };
-    let ens = &run.ens;
-    let pname = passive_name(&r);
-    let kb = body_index(ens, PAIR, &r.b)?;
-    let ka = body_index(ens, PAIR, &r.a)?;
-    let kbs = body_index(ens, B_ALONE, &r.b)?;
-    let kas = body_index(ens, A_ALONE, &r.a)?;
-    let kp = body_index(ens, A_ALONE, &pname)?;
-    let kd = body_index(ens, DISC_ALONE, &pname)?;
+    let k = Bodies::of(&run.ens, &r)?;
     let c = compare(&run, PAIR, B_ALONE, &r)?;
+    let (summary, passive) = summary_json(&run, &cfg, &r, &c, &k, &names, &members, wall);
+    write_torques_csv(&dir.join("torques.csv"), &run, &names)?;
+    super::members::write_member_runs(&dir.join("members"), &run, &names)?;
+    let cols = profile_columns(&run, &r, &k);
+    write_profile_csv(&dir.join("torque_profile.csv"), &run.ens, &cols)?;
+    let win = cfg.window_orbits();
+    cumulative_plot(&dir.join("cumulative_torque.png"), &run.ens, &cols, &r, win)?;
+    passive_plot(
+        &dir.join("passive_torque.png"),
+        &run,
+        &r,
+        [k.b_pair, k.b_alone, k.passive, k.passive_empty],
+        win,
+    )?;
+    interference_frames(&dir.join("frames"), &run.ens, &cfg, &r)?;
+    // Last: a summary saying "finished" means every other output is complete.
+    write_json_atomic(&dir.join("summary.json"), &summary)?;
+    if !a.quiet {
+        eprintln!(
+            "lindblad interference: τ_{b}(pair) {:.4e}  τ_{b}(single) {:.4e}  τ_int {:.4e}  passive {:.4e}  ({wall:.1} s)",
+            c.torque_b_pair,
+            c.torque_b_single,
+            c.interference_b(),
+            passive,
+            b = r.b
+        );
+    }
+    Ok(())
+}
+
+/// The members' names, in member order.
+fn member_names(r: &Roles) -> [String; 4] {
+    [
+        "pair".to_string(),
+        format!("{}_alone", r.b),
+        format!("{}_alone", r.a),
+        "disc_alone".to_string(),
+    ]
+}
+
+/// What `prepare` hands the run: its configuration, the pair's roles, the four
+/// members (`member_names`) and the GPU.
+type Prepared = (Config, Roles, Vec<Config>, Arc<Gpu>);
+
+/// The input of an interference run, checked before anything is written, then the
+/// folder of a new run created whole (or a resumed one's provenance recorded): the
+/// configuration, the pair's roles, the four members and the GPU. None when a
+/// resumed run is already finished.
+fn prepare(a: &InterferenceArgs) -> Result<Option<Prepared>> {
+    let dir = &a.out;
+    a.resume.check()?;
+    if a.resume.force && !a.resume.resume {
+        return Err(Error::Input(
+            "--force only applies to --resume (continuing a run with another binary or adapter)"
+                .into(),
+        ));
+    }
+    let cfg = if a.resume.resume {
+        folder::resume_config(dir, Kind::Interference, &a.config)?
+    } else {
+        let cfg = a.config.resolve_telling(a.quiet)?;
+        folder::expect_new(dir, Kind::Interference)?;
+        cfg
+    };
+    // Both a new and a resumed run build their members from config.toml's text.
+    let cfg = Config::from_toml_str(&cfg.to_toml_string(), "config.toml")?;
+    let (r, members) = interference_members(&cfg)?;
+    let gpu = Arc::new(Gpu::new(a.gpu)?);
+    // Before the folder: an ensemble the device cannot hold writes nothing.
+    crate::hydro::limits::check_ensemble(&gpu, &members)?;
+    if a.resume.resume {
+        if finished(dir) {
+            if !a.quiet {
+                eprintln!(
+                    "lindblad interference: {} is already finished",
+                    dir.display()
+                );
+            }
+            return Ok(None);
+        }
+        provenance::check(dir, &gpu, a.resume.force)?;
+        provenance::record_resume(dir, &gpu)?;
+    } else {
+        let names = member_names(&r);
+        create_dir_atomic(dir, |d| {
+            mkdir(&d.join("members"))?;
+            write_atomic(&d.join("config.toml"), cfg.to_toml_string().as_bytes())?;
+            for (n, c) in names.iter().zip(&members) {
+                write_atomic(
+                    &d.join("members").join(format!("{n}.toml")),
+                    c.to_toml_string().as_bytes(),
+                )?;
+            }
+            provenance::write_new(d, &gpu)
+        })?;
+    }
+    Ok(Some((cfg, r, members, gpu)))
+}
+
+/// Where each body of the comparison is in its member's body list.
+struct Bodies {
+    /// B in the pair and alone, A in the pair and alone.
+    b_pair: usize,
+    a_pair: usize,
+    b_alone: usize,
+    a_alone: usize,
+    /// The passive particle on B's orbit with A alone, and in the empty disc.
+    passive: usize,
+    passive_empty: usize,
+}
+
+impl Bodies {
+    fn of(ens: &Ensemble, r: &Roles) -> Result<Bodies> {
+        let pname = passive_name(r);
+        Ok(Bodies {
+            b_pair: body_index(ens, PAIR, &r.b)?,
+            a_pair: body_index(ens, PAIR, &r.a)?,
+            b_alone: body_index(ens, B_ALONE, &r.b)?,
+            a_alone: body_index(ens, A_ALONE, &r.a)?,
+            passive: body_index(ens, A_ALONE, &pname)?,
+            passive_empty: body_index(ens, DISC_ALONE, &pname)?,
+        })
+    }
+}
+
+/// summary.json of a finished run (keys named after the planets), and the passive
+/// particle's net torque.
+#[allow(clippy::too_many_arguments)]
+fn summary_json(
+    run: &EnsembleRun,
+    cfg: &Config,
+    r: &Roles,
+    c: &Comparison,
+    k: &Bodies,
+    names: &[String; 4],
+    members: &[Config],
+    wall: f64,
+) -> (Value, f64) {
+    let ens = &run.ens;
+    let pname = passive_name(r);
+    let (kb, kbs, kas, kp, kd) = (k.b_pair, k.b_alone, k.a_alone, k.passive, k.passive_empty);
     let (tas, pas) = means(&run.windows, A_ALONE, kas);
     let (tp_raw, pp_raw) = means(&run.windows, A_ALONE, kp);
     let (tp_disc, pp_disc) = means(&run.windows, DISC_ALONE, kd);
@@ -252,7 +339,7 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         "grid": [g.nr, g.nphi],
         // Each member with the faces the spectral shift moved with its PPM fallback, also
         // as a fraction of every face of every step (as `run`'s summary.json).
-        "members": names.iter().zip(&members).enumerate().map(|(b, (n, c))| {
+        "members": names.iter().zip(members).enumerate().map(|(b, (n, c))| {
             let mut m = member_json(n, c);
             m["fallback_faces"] = json!(ens.fallback[b]);
             m["fallback_fraction"] = json!(ens.fallback_fraction(b));
@@ -264,15 +351,25 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
         "units": "torque and power per unit planet mass, by the disc on the body, code units (G = M = r0 = 1); window in orbits",
         "names": {"B": r.b, "A": r.a, "passive": pname},
     });
-    if let (Value::Object(m), Value::Object(x)) = (&mut summary, roles_json(&r)) {
+    if let (Value::Object(m), Value::Object(x)) = (&mut summary, roles_json(r)) {
         m.extend(x);
     }
     // Rename the generic keys to the planets' names (torque_B_pair → torque_<B>_pair).
-    let summary = rename_keys(summary, &r);
+    let summary = rename_keys(summary, r);
+    (summary, tp)
+}
 
-    // Tables.
-    write_torques_csv(&dir.join("torques.csv"), &run, &names)?;
-    super::members::write_member_runs(&dir.join("members"), &run, &names)?;
+/// torque_profile.csv's columns: the window's mean torque per row on B and A in the
+/// pair and alone, their differences, and the passive particle's net.
+fn profile_columns(run: &EnsembleRun, r: &Roles, k: &Bodies) -> Vec<(String, Vec<f64>)> {
+    let (kb, ka, kbs, kas, kp, kd) = (
+        k.b_pair,
+        k.a_pair,
+        k.b_alone,
+        k.a_alone,
+        k.passive,
+        k.passive_empty,
+    );
     let rows = |b: usize, k: usize| -> Vec<f64> {
         let w = &run.windows[b];
         w.rows[k]
@@ -286,7 +383,7 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
             })
             .collect()
     };
-    let cols: Vec<(String, Vec<f64>)> = {
+    {
         let bp = rows(PAIR, kb);
         let bs = rows(B_ALONE, kbs);
         let ap = rows(PAIR, ka);
@@ -304,10 +401,19 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
             (format!("{}_single", r.a), as_.clone()),
             (format!("interference_{}", r.a), diff(&ap, &as_)),
         ]
-    };
-    write_profile_csv(&dir.join("torque_profile.csv"), ens, &cols)?;
+    }
+}
 
-    // Plots.
+/// cumulative_torque.png: the cumulative torque on B and on A, pair against single,
+/// and the interference alone on its own scale.
+fn cumulative_plot(
+    path: &Path,
+    ens: &Ensemble,
+    cols: &[(String, Vec<f64>)],
+    r: &Roles,
+    win: [f64; 2],
+) -> Result<()> {
+    let g = &ens.radii;
     let radii: Vec<f64> = (0..g.nr).map(|j| g.centre(j as i64)).collect();
     let cum = |v: &[f64]| -> Vec<(f64, f64)> {
         let mut s = 0.0;
@@ -376,28 +482,7 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
             ..Default::default()
         },
     );
-    save_panels(&dir.join("cumulative_torque.png"), &plots, 1, (900, 480))?;
-    passive_plot(
-        &dir.join("passive_torque.png"),
-        &run,
-        &r,
-        [kb, kbs, kp, kd],
-        win,
-    )?;
-    interference_frames(&dir.join("frames"), ens, &cfg, &r)?;
-    // Last: a summary saying "finished" means every other output is complete.
-    write_json_atomic(&dir.join("summary.json"), &summary)?;
-    if !a.quiet {
-        eprintln!(
-            "lindblad interference: τ_{b}(pair) {:.4e}  τ_{b}(single) {:.4e}  τ_int {:.4e}  passive {:.4e}  ({wall:.1} s)",
-            c.torque_b_pair,
-            c.torque_b_single,
-            c.interference_b(),
-            tp,
-            b = r.b
-        );
-    }
-    Ok(())
+    save_panels(path, &plots, 1, (900, 480))
 }
 
 /// torques.csv: per sample interval, per member and body, the instantaneous torque
