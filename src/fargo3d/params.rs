@@ -228,73 +228,182 @@ pub fn config_from_fargo3d(
             ));
         }
     }
-    let mut real = |name: &str, default: f64| -> f64 {
-        match par.get(name) {
-            None => default,
-            Some(p) => match p.value.parse::<f64>() {
-                Ok(x) if x.is_finite() => x,
-                _ => {
-                    refused.push(format!(
-                        "{} = {} (line {}): not a number",
-                        p.name, p.value, p.line
-                    ));
-                    default
-                }
-            },
-        }
+    let n = Numbers::read(par, &mut refused);
+    let (nr, nphi) = grid_cells(&n, &mut refused);
+    let samples = samples_per_orbit(n.dt, &mut refused);
+    let ninterm = whole("Ninterm", n.ninterm, &mut refused);
+    let ntot = whole("Ntot", n.ntot, &mut refused);
+    check_planets(par, planets, planets_origin, n.smoothing, &mut refused);
+    let planets = placed_planets(planets, &n);
+    let frame_rotation = frame_rotation(par, &planets, &n, &mut refused);
+    if !refused.is_empty() {
+        return Err(Error::Input(format!(
+            "{}: {} parameter(s) lindblad does not support (nothing written):\n  {}",
+            par.origin,
+            refused.len(),
+            refused.join("\n  ")
+        )));
+    }
+    let mut cfg = Config::default();
+    cfg.grid.nr = nr;
+    cfg.grid.nphi = nphi;
+    cfg.grid.r_min = n.ymin;
+    cfg.grid.r_max = n.ymax;
+    cfg.disc = Disc {
+        aspect_ratio: n.aspect,
+        flaring_index: n.flaring,
+        sigma0: n.sigma0,
+        sigma_slope: n.slope,
+        alpha: (n.alpha > 0.0).then_some(n.alpha),
+        nu: (n.alpha <= 0.0).then_some(n.nu),
     };
-    let aspect = real("ASPECTRATIO", 0.05);
-    let sigma0 = real("SIGMA0", 1.0);
-    let slope = real("SIGMASLOPE", 0.0);
-    let flaring = real("FLARINGINDEX", 0.0);
-    let nu = real("NU", 0.0);
-    let alpha = real("ALPHA", 0.0);
-    let zone = real("DAMPINGZONE", 1.15);
-    let tau = real("TAUDAMP", 0.3);
-    let smoothing = real("THICKNESSSMOOTHING", 0.0);
-    let ecc = real("ECCENTRICITY", 0.0);
-    let semi = real("SEMIMAJORAXIS", 0.0);
-    let orbital_radius = real("ORBITALRADIUS", 0.0);
-    let planet_mass = real("PLANETMASS", 0.0);
-    let nx = real("NX", 1.0);
-    let ny = real("NY", 1.0);
-    let xmin = real("XMIN", 0.0);
-    let xmax = real("XMAX", 1.0);
-    let ymin = real("YMIN", 0.0);
-    let ymax = real("YMAX", 1.0);
-    let omega_frame = real("OMEGAFRAME", 0.0);
-    let cfl = real("CFL", 0.44);
-    let dt = real("DT", 0.314159265359);
-    let ninterm = real("NINTERM", f64::NAN);
-    let ntot = real("NTOT", f64::NAN);
-
-    if nu > 0.0 && alpha > 0.0 {
-        refused.push(format!(
-            "Nu = {nu} and Alpha = {alpha}: which one acts depends on FARGO3D's build \
-             (VISCOSITY or ALPHAVISCOSITY); give one of them"
-        ));
-    }
-    if (xmin + PI).abs() > 1e-9 || (xmax - PI).abs() > 1e-9 {
-        refused.push(format!(
-            "Xmin = {xmin}, Xmax = {xmax}: lindblad's grid is the whole disc, Xmin = −π, Xmax = π"
-        ));
-    }
-    let int = |name: &str, x: f64| -> std::result::Result<u32, String> {
-        if x.fract() == 0.0 && (1.0..4.0e9).contains(&x) {
-            Ok(x as u32)
+    cfg.damping = Damping {
+        // FARGO3D: "values smaller than one prevent damping".
+        enabled: n.zone > 1.0,
+        zone: if n.zone > 1.0 {
+            n.zone
         } else {
-            Err(format!("{name} = {x}: a whole number ≥ 1"))
+            Damping::default().zone
+        },
+        tau: n.tau,
+    };
+    cfg.numerics.cfl = n.cfl;
+    cfg.numerics.frame_rotation = frame_rotation;
+    cfg.planets = planets
+        .iter()
+        .map(|p| Planet {
+            name: p.name.clone(),
+            mass: p.mass,
+            a: Some(p.distance),
+            period_ratio: None,
+            relative_to: None,
+            e: n.ecc,
+            // FARGO3D starts every planet at apocentre on +x: ϖ = π, λ0 = 0.
+            varpi: if n.ecc != 0.0 { PI } else { 0.0 },
+            lambda0: 0.0,
+            softening: n.smoothing,
+        })
+        .collect();
+    cfg.run = Run {
+        orbits: ntot / samples,
+        output_every: ninterm / samples,
+        window: None,
+        torque_samples_per_orbit: samples as u32,
+    };
+    cfg.validate().map_err(|e| match e {
+        Error::Input(m) => Error::Input(format!("{} as a lindblad configuration: {m}", par.origin)),
+        e => e,
+    })?;
+    Ok(cfg)
+}
+
+/// The numeric parameters lindblad reads, with FARGO3D's defaults where absent; one
+/// that is not a finite number is refused and takes its default.
+struct Numbers {
+    aspect: f64,
+    sigma0: f64,
+    slope: f64,
+    flaring: f64,
+    nu: f64,
+    alpha: f64,
+    zone: f64,
+    tau: f64,
+    smoothing: f64,
+    ecc: f64,
+    semi: f64,
+    orbital_radius: f64,
+    planet_mass: f64,
+    nx: f64,
+    ny: f64,
+    xmin: f64,
+    xmax: f64,
+    ymin: f64,
+    ymax: f64,
+    omega_frame: f64,
+    cfl: f64,
+    dt: f64,
+    ninterm: f64,
+    ntot: f64,
+}
+
+impl Numbers {
+    fn read(par: &ParFile, refused: &mut Vec<String>) -> Numbers {
+        let mut real = |name: &str, default: f64| -> f64 {
+            match par.get(name) {
+                None => default,
+                Some(p) => match p.value.parse::<f64>() {
+                    Ok(x) if x.is_finite() => x,
+                    _ => {
+                        refused.push(format!(
+                            "{} = {} (line {}): not a number",
+                            p.name, p.value, p.line
+                        ));
+                        default
+                    }
+                },
+            }
+        };
+        let n = Numbers {
+            aspect: real("ASPECTRATIO", 0.05),
+            sigma0: real("SIGMA0", 1.0),
+            slope: real("SIGMASLOPE", 0.0),
+            flaring: real("FLARINGINDEX", 0.0),
+            nu: real("NU", 0.0),
+            alpha: real("ALPHA", 0.0),
+            zone: real("DAMPINGZONE", 1.15),
+            tau: real("TAUDAMP", 0.3),
+            smoothing: real("THICKNESSSMOOTHING", 0.0),
+            ecc: real("ECCENTRICITY", 0.0),
+            semi: real("SEMIMAJORAXIS", 0.0),
+            orbital_radius: real("ORBITALRADIUS", 0.0),
+            planet_mass: real("PLANETMASS", 0.0),
+            nx: real("NX", 1.0),
+            ny: real("NY", 1.0),
+            xmin: real("XMIN", 0.0),
+            xmax: real("XMAX", 1.0),
+            ymin: real("YMIN", 0.0),
+            ymax: real("YMAX", 1.0),
+            omega_frame: real("OMEGAFRAME", 0.0),
+            cfl: real("CFL", 0.44),
+            dt: real("DT", 0.314159265359),
+            ninterm: real("NINTERM", f64::NAN),
+            ntot: real("NTOT", f64::NAN),
+        };
+        let (xmin, xmax) = (n.xmin, n.xmax);
+        if n.nu > 0.0 && n.alpha > 0.0 {
+            refused.push(format!(
+                "Nu = {} and Alpha = {}: which one acts depends on FARGO3D's build \
+                 (VISCOSITY or ALPHAVISCOSITY); give one of them",
+                n.nu, n.alpha
+            ));
+        }
+        if (xmin + PI).abs() > 1e-9 || (xmax - PI).abs() > 1e-9 {
+            refused.push(format!(
+                "Xmin = {xmin}, Xmax = {xmax}: lindblad's grid is the whole disc, Xmin = −π, Xmax = π"
+            ));
+        }
+        n
+    }
+}
+
+/// (nr, nphi) from Ny and Nx.
+fn grid_cells(n: &Numbers, refused: &mut Vec<String>) -> (u32, u32) {
+    let mut int = |name: &str, x: f64| -> u32 {
+        if x.fract() == 0.0 && (1.0..4.0e9).contains(&x) {
+            x as u32
+        } else {
+            refused.push(format!("{name} = {x}: a whole number ≥ 1"));
+            1
         }
     };
-    let nphi = int("Nx", nx).unwrap_or_else(|e| {
-        refused.push(e);
-        1
-    });
-    let nr = int("Ny", ny).unwrap_or_else(|e| {
-        refused.push(e);
-        1
-    });
-    // lindblad samples the torques every DT: DT must divide an orbit.
+    let nphi = int("Nx", n.nx);
+    let nr = int("Ny", n.ny);
+    (nr, nphi)
+}
+
+/// Torque samples per orbit: lindblad samples the torques every DT, so DT must divide
+/// an orbit.
+fn samples_per_orbit(dt: f64, refused: &mut Vec<String>) -> f64 {
     let samples = (ORBIT / dt).round();
     if !(dt > 0.0 && samples >= 1.0 && ((ORBIT / dt) - samples).abs() < 1e-6 * samples) {
         refused.push(format!(
@@ -302,22 +411,32 @@ pub fn config_from_fargo3d(
              (e.g. 0.314159265359 for N = 20)"
         ));
     }
-    let samples = samples.max(1.0);
-    let mut whole = |name: &str, x: f64| -> f64 {
-        if x.is_nan() {
-            refused.push(format!(
-                "{name} absent: lindblad needs the run's length and cadence"
-            ));
-            1.0
-        } else if x.fract() != 0.0 || x < 1.0 {
-            refused.push(format!("{name} = {x}: a whole number ≥ 1"));
-            1.0
-        } else {
-            x
-        }
-    };
-    let ninterm = whole("Ninterm", ninterm);
-    let ntot = whole("Ntot", ntot);
+    samples.max(1.0)
+}
+
+/// Ninterm or Ntot, which lindblad needs to know the run's length and cadence.
+fn whole(name: &str, x: f64, refused: &mut Vec<String>) -> f64 {
+    if x.is_nan() {
+        refused.push(format!(
+            "{name} absent: lindblad needs the run's length and cadence"
+        ));
+        1.0
+    } else if x.fract() != 0.0 || x < 1.0 {
+        refused.push(format!("{name} = {x}: a whole number ≥ 1"));
+        1.0
+    } else {
+        x
+    }
+}
+
+/// What lindblad's fixed, softened orbits need of the planets.
+fn check_planets(
+    par: &ParFile,
+    planets: &[PlanetLine],
+    planets_origin: &str,
+    smoothing: f64,
+    refused: &mut Vec<String>,
+) {
     if !planets.is_empty() && smoothing <= 0.0 {
         let given = par
             .get("THICKNESSSMOOTHING")
@@ -340,34 +459,48 @@ pub fn config_from_fargo3d(
             p.name, p.accretion
         ));
     }
+}
+
+/// The planets where FARGO3D puts them (its InitPlanetarySystem): SemiMajorAxis and
+/// PlanetMass replace the first planet's values; OrbitalRadius scales every distance.
+fn placed_planets(planets: &[PlanetLine], n: &Numbers) -> Vec<PlanetLine> {
     let mut planets: Vec<PlanetLine> = planets.to_vec();
     if let Some(p0) = planets.first_mut() {
-        // As FARGO3D's InitPlanetarySystem: SemiMajorAxis and PlanetMass replace the
-        // first planet's values; OrbitalRadius scales every distance.
-        if semi > 0.0 {
-            p0.distance = semi;
+        if n.semi > 0.0 {
+            p0.distance = n.semi;
         }
-        if planet_mass > 1e-18 {
-            p0.mass = planet_mass;
+        if n.planet_mass > 1e-18 {
+            p0.mass = n.planet_mass;
         }
     }
-    if orbital_radius > 1e-30 {
+    if n.orbital_radius > 1e-30 {
         for p in &mut planets {
-            p.distance *= orbital_radius;
+            p.distance *= n.orbital_radius;
         }
     }
+    planets
+}
+
+/// The grid's rotation rate from Frame: F turns at OmegaFrame; G (and C on a circular
+/// orbit) with planet 0's guiding centre, its mean motion, constant on lindblad's fixed
+/// orbit.
+fn frame_rotation(
+    par: &ParFile,
+    planets: &[PlanetLine],
+    n: &Numbers,
+    refused: &mut Vec<String>,
+) -> f64 {
     let frame = par
         .get("FRAME")
         .map_or("fixed".to_string(), |p| p.value.clone());
-    let frame_rotation = match frame.to_ascii_lowercase().chars().next() {
-        Some('f') => omega_frame,
-        // Corotating with planet 0's guiding centre: its mean motion, constant on
-        // lindblad's fixed orbit; plain corotation is the same on a circular orbit.
+    match frame.to_ascii_lowercase().chars().next() {
+        Some('f') => n.omega_frame,
         Some('g') | Some('c') if !planets.is_empty() => {
-            if frame.to_ascii_lowercase().starts_with('c') && ecc != 0.0 {
+            if frame.to_ascii_lowercase().starts_with('c') && n.ecc != 0.0 {
                 refused.push(format!(
-                    "Frame = {frame} with Eccentricity = {ecc}: the frame would follow the planet's varying \
-                     angular speed; lindblad's grid turns at a constant rate (use Frame G or F)"
+                    "Frame = {frame} with Eccentricity = {}: the frame would follow the planet's varying \
+                     angular speed; lindblad's grid turns at a constant rate (use Frame G or F)",
+                    n.ecc
                 ));
             }
             let p = &planets[0];
@@ -377,68 +510,9 @@ pub fn config_from_fargo3d(
             refused.push(format!(
                 "Frame = {frame}: lindblad's grid turns at a constant rate: Frame F (OmegaFrame), or G/C with a planet"
             ));
-            omega_frame
+            n.omega_frame
         }
-    };
-    if !refused.is_empty() {
-        return Err(Error::Input(format!(
-            "{}: {} parameter(s) lindblad does not support (nothing written):\n  {}",
-            par.origin,
-            refused.len(),
-            refused.join("\n  ")
-        )));
     }
-    let mut cfg = Config::default();
-    cfg.grid.nr = nr;
-    cfg.grid.nphi = nphi;
-    cfg.grid.r_min = ymin;
-    cfg.grid.r_max = ymax;
-    cfg.disc = Disc {
-        aspect_ratio: aspect,
-        flaring_index: flaring,
-        sigma0,
-        sigma_slope: slope,
-        alpha: (alpha > 0.0).then_some(alpha),
-        nu: (alpha <= 0.0).then_some(nu),
-    };
-    cfg.damping = Damping {
-        // FARGO3D: "values smaller than one prevent damping".
-        enabled: zone > 1.0,
-        zone: if zone > 1.0 {
-            zone
-        } else {
-            Damping::default().zone
-        },
-        tau,
-    };
-    cfg.numerics.cfl = cfl;
-    cfg.numerics.frame_rotation = frame_rotation;
-    cfg.planets = planets
-        .iter()
-        .map(|p| Planet {
-            name: p.name.clone(),
-            mass: p.mass,
-            a: Some(p.distance),
-            period_ratio: None,
-            relative_to: None,
-            e: ecc,
-            // FARGO3D starts every planet at apocentre on +x: ϖ = π, λ0 = 0.
-            varpi: if ecc != 0.0 { PI } else { 0.0 },
-            lambda0: 0.0,
-            softening: smoothing,
-        })
-        .collect();
-    cfg.run = Run {
-        orbits: ntot / samples,
-        output_every: ninterm / samples,
-        window: None,
-        torque_samples_per_orbit: samples as u32,
-    };
-    cfg.validate().map_err(|e| match e {
-        Error::Input(m) => Error::Input(format!("{} as a lindblad configuration: {m}", par.origin)),
-        e => e,
-    })?;
-    Ok(cfg)
 }
 
 /// The planets of a configuration as a FARGO3D planet configuration (fixed orbits:
