@@ -154,7 +154,7 @@ fn torque_plane() -> u32 {
     return grid.nmem * grid.nobj * grid.nr * grid.nchunk;
 }
 
-// The weights of a row-uniform fraction c in `ppm_mean`: w = (sign(c)(1 − |c|)/2,
+// The weights of a row-uniform fraction c in `ppm_mean`: pw = (sign(c)(1 − |c|)/2,
 // |c|(1 − 2|c|/3)/2).
 fn ppm_weights(c: real) -> vec2<real> {
     let y = abs(c);
@@ -193,10 +193,10 @@ fn ppm_face$(ql: T, qr: T, dl: T, dr: T) -> T {
 
 // Mean of the limited parabola of a cell (mean q, edge values al, ar) over the
 // fraction |c| at its downstream edge (the right one for c > 0, the left one for
-// c < 0): ½(al + ar) + w.x (ar − al) + w.y a6, with the row's constants
-// w = `ppm_weights(c)` in place of a choice of edge per cell. The limiter (CW84 Eq.
+// c < 0): ½(al + ar) + pw.x (ar − al) + pw.y a6, with the row's constants
+// pw = `ppm_weights(c)` in place of a choice of edge per cell. The limiter (CW84 Eq.
 // 1.10) is symmetric in the two edges.
-fn ppm_mean$(q: T, al0: T, ar0: T, w: vec2<real>) -> T {
+fn ppm_mean$(q: T, al0: T, ar0: T, pw: vec2<real>) -> T {
     let flat = (ar0 - q) * (q - al0) <= T(0.0);
     let da0 = ar0 - al0;
     let mid = da0 * (q - real(0.5) * (al0 + ar0));
@@ -204,7 +204,7 @@ fn ppm_mean$(q: T, al0: T, ar0: T, w: vec2<real>) -> T {
     let al = select(select(al0, real(3.0) * q - real(2.0) * ar0, mid > d2), q, flat);
     let ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -d2 > mid), q, flat);
     let sum = al + ar;
-    return real(0.5) * sum + w.x * (ar - al) + w.y * (real(6.0) * q - real(3.0) * sum);
+    return real(0.5) * sum + pw.x * (ar - al) + pw.y * (real(6.0) * q - real(3.0) * sum);
 }
 
 // end generic<T>

@@ -184,7 +184,7 @@ fn shifted_store(b: u32, j: u32, i: u32, q: Q5) {
 // the fraction. The fluxes go to `spectrum` first, then the update replaces them
 // (F_N = F_0 kept aside, so exactly conservative).
 fn ppm_row(b: u32, j: u32, c: real) {
-    let w = ppm_weights(c);
+    let pw = ppm_weights(c);
     let pos = c > real(0.0);
     for (var f = 0u; f < NPHI; f++) {
         // The upwind cell u and its neighbours u − 2..u + 2.
@@ -201,9 +201,9 @@ fn ppm_row(b: u32, j: u32, c: real) {
         let dqm = ppm_slope4(q[0].mq, q[1].mq, q[2].mq);
         let dq0 = ppm_slope4(q[1].mq, q[2].mq, q[3].mq);
         let dqp = ppm_slope4(q[2].mq, q[3].mq, q[4].mq);
-        let m = ppm_mean(q[2].m, ppm_face(q[1].m, q[2].m, dm, d0), ppm_face(q[2].m, q[3].m, d0, dp), w);
+        let m = ppm_mean(q[2].m, ppm_face(q[1].m, q[2].m, dm, d0), ppm_face(q[2].m, q[3].m, d0, dp), pw);
         let mq = ppm_mean4(q[2].mq, ppm_face4(q[1].mq, q[2].mq, dqm, dq0),
-            ppm_face4(q[2].mq, q[3].mq, dq0, dqp), w);
+            ppm_face4(q[2].mq, q[3].mq, dq0, dqp), pw);
         shifted_store(b, j, f, Q5(c * m, c * mq));
     }
     let f0 = shifted_load(b, j, 0u);

@@ -36,7 +36,7 @@
 struct RCol {
     s: real,
     q: vec4<real>,
-    w: real,
+    dv: real,
     ss: real,
     qs: vec4<real>,
 }
@@ -169,9 +169,9 @@ fn radial_face(v: real, dt_dr: real, lo: Slab, hi: Slab, l0_lo: real, l0_hi: rea
 // Radial transport of cell j: what its inner face (`fin`) brings and its outer face
 // (`fout`) takes, each scaled by the face's area over the cell's; only the residual
 // δℓ is stored, so ℓ0 carried from the row below loses the jump ℓ0(r_j) − ℓ0(r_{j−1})
-// and from the row above gains the next one. The walls carry nothing. `w` is δv* on
+// and from the row above gains the next one. The walls carry nothing. `dv` is δv* on
 // the cell's left face, carried on to the azimuthal step.
-fn radial_row(k: RowProfiles, j: i32, mid: Slab, fin: RFace, fout: RFace, w: real) -> RCol {
+fn radial_row(k: RowProfiles, j: i32, mid: Slab, fin: RFace, fout: RFace, dv: real) -> RCol {
     let nr = i32(grid.nr);
     var m = mid.s;
     var mq = mid.q * mid.s;
@@ -188,7 +188,7 @@ fn radial_row(k: RowProfiles, j: i32, mid: Slab, fin: RFace, fout: RFace, w: rea
     var out: RCol;
     out.s = m;
     out.q = mq * (real(1.0) / m);
-    out.w = w;
+    out.dv = dv;
     return out;
 }
 
@@ -200,10 +200,10 @@ struct MassQ {
     mq: vec4<real>,
 }
 
-// Stage 1: the face between columns l and r, δv* on it (r.w) less the row's uniform
+// Stage 1: the face between columns l and r, δv* on it (r.dv) less the row's uniform
 // part (`vres`): van Leer's upwind value of Σ and q times the Courant number.
 fn residual_face(l: RCol, r: RCol, vres: real, dt_rdphi: real) -> MassQ {
-    let cour = (r.w + vres) * dt_rdphi;
+    let cour = (r.dv + vres) * dt_rdphi;
     let pos = cour > real(0.0);
     let frac = select(-real(0.5) * (real(1.0) + cour), real(0.5) * (real(1.0) - cour), pos);
     let sf = select(r.s + frac * r.ss, l.s + frac * l.ss, pos);
@@ -219,7 +219,7 @@ struct RowMotion {
     shift: i32,             // whole cells, brought into [0, nφ)
     vres: real,             // added to δv* on a face: its residual over the grid
     c: real,                // the fraction of a cell moved by the uniform stage, |c| ≤ 1/2
-    w: vec2<real>,          // c's weights in `ppm_mean`
+    ppm: vec2<real>,        // c's weights in `ppm_mean`
     weno: WenoRow,          // c's weights in `weno_mean`
 }
 
@@ -234,7 +234,7 @@ fn row_motion(b: u32, j: i32, k: RowProfiles) -> RowMotion {
     m.shift = select(0, i32(whole_cells(n)), moved);
     m.vres = v0 - u;
     m.c = nt - n;
-    m.w = ppm_weights(m.c);
+    m.ppm = ppm_weights(m.c);
     m.weno = weno_row(m.c);
     return m;
 }
@@ -263,16 +263,16 @@ struct WenoRow {
 
 fn weno_row(c: real) -> WenoRow {
     let y = abs(c);
-    var w: WenoRow;
-    w.g = vec3<real>((real(1.0) + y) * (real(2.0) + y) * real(0.05),
+    var wr: WenoRow;
+    wr.g = vec3<real>((real(1.0) + y) * (real(2.0) + y) * real(0.05),
         (real(3.0) - y) * (real(2.0) + y) * real(0.1),
         (real(2.0) - y) * (real(3.0) - y) * real(0.05));
-    w.p = vec2<real>(real(0.5) * (real(1.0) - y), real(1.0 / 6.0) - y * (real(0.5) - y * real(1.0 / 3.0)));
-    return w;
+    wr.p = vec2<real>(real(0.5) * (real(1.0) - y), real(1.0 / 6.0) - y * (real(0.5) - y * real(1.0 / 3.0)));
+    return wr;
 }
 
 // generic<T>
-fn weno_mean$(vm2: T, vm1: T, v0: T, v1: T, v2: T, w: WenoRow) -> T {
+fn weno_mean$(vm2: T, vm1: T, v0: T, v1: T, v2: T, wr: WenoRow) -> T {
     // Each quadratic as v₀ + b ξ + d (ξ² − 1/12) on the upwind cell.
     let b0 = real(0.5) * (vm2 - real(4.0) * vm1 + real(3.0) * v0);
     let d0 = real(0.5) * (vm2 - real(2.0) * vm1 + v0);
@@ -286,12 +286,12 @@ fn weno_mean$(vm2: T, vm1: T, v0: T, v1: T, v2: T, w: WenoRow) -> T {
     let be2 = b2 * b2 + real(13.0 / 3.0) * d2 * d2;
     let tau = abs(be0 - be2);
     let eps = T(real(WENO_EPS));
-    let a0 = w.g.x * (T(1.0) + tau / (be0 + eps));
-    let a1 = w.g.y * (T(1.0) + tau / (be1 + eps));
-    let a2 = w.g.z * (T(1.0) + tau / (be2 + eps));
+    let a0 = wr.g.x * (T(1.0) + tau / (be0 + eps));
+    let a1 = wr.g.y * (T(1.0) + tau / (be1 + eps));
+    let a2 = wr.g.z * (T(1.0) + tau / (be2 + eps));
     let bb = a0 * b0 + a1 * b1 + a2 * b2;
     let dd = a0 * d0 + a1 * d1 + a2 * d2;
-    return v0 + (bb * w.p.x + dd * w.p.y) / (a0 + a1 + a2);
+    return v0 + (bb * wr.p.x + dd * wr.p.y) / (a0 + a1 + a2);
 }
 // end generic<T>
 
@@ -299,14 +299,14 @@ fn weno_mean$(vm2: T, vm1: T, v0: T, v1: T, v2: T, w: WenoRow) -> T {
 // results of six neighbouring columns): c times the upwind mean, from e2 and its
 // neighbours for c > 0, from e3 and its neighbours, numbered the other way, for c < 0.
 fn uniform_face(e0: MassQ, e1: MassQ, e2: MassQ, e3: MassQ, e4: MassQ, e5: MassQ, c: real,
-                w: WenoRow) -> MassQ {
+                wr: WenoRow) -> MassQ {
     var f: MassQ;
     if (c > real(0.0)) {
-        f.m = weno_mean(e0.m, e1.m, e2.m, e3.m, e4.m, w);
-        f.mq = weno_mean4(e0.mq, e1.mq, e2.mq, e3.mq, e4.mq, w);
+        f.m = weno_mean(e0.m, e1.m, e2.m, e3.m, e4.m, wr);
+        f.mq = weno_mean4(e0.mq, e1.mq, e2.mq, e3.mq, e4.mq, wr);
     } else {
-        f.m = weno_mean(e5.m, e4.m, e3.m, e2.m, e1.m, w);
-        f.mq = weno_mean4(e5.mq, e4.mq, e3.mq, e2.mq, e1.mq, w);
+        f.m = weno_mean(e5.m, e4.m, e3.m, e2.m, e1.m, wr);
+        f.mq = weno_mean4(e5.mq, e4.mq, e3.mq, e2.mq, e1.mq, wr);
     }
     f.m *= c;
     f.mq *= c;
@@ -384,8 +384,8 @@ fn transport_row(st: ptr<function, RowMarch>, rk: RowProfiles, mo: RowMotion, ra
         a.m = ppm_face(e3.m, e4.m, (*st).d_prev.m, d.m);
         a.mq = ppm_face4(e3.mq, e4.mq, (*st).d_prev.mq, d.mq);
         var u: MassQ;
-        u.m = ppm_mean(e3.m, (*st).a_prev.m, a.m, mo.w);
-        u.mq = ppm_mean4(e3.mq, (*st).a_prev.mq, a.mq, mo.w);
+        u.m = ppm_mean(e3.m, (*st).a_prev.m, a.m, mo.ppm);
+        u.mq = ppm_mean4(e3.mq, (*st).a_prev.mq, a.mq, mo.ppm);
         let pos = mo.c > real(0.0);
         fu.m = mo.c * select(u.m, (*st).u_prev.m, pos);
         fu.mq = mo.c * select(u.mq, (*st).u_prev.mq, vec4<bool>(pos));

@@ -126,7 +126,7 @@ fn row_motion(m: &Mesh, sourced: &Sourced, j: i64, dt: f64) -> (i64, f64, f64) {
 /// Stage 1 of the azimuthal step on one row: the residual velocity (δv* on each face
 /// plus `vres`) with van Leer, as the radial step (`residual_face`). Returns (Σ, Σq)
 /// per cell.
-fn residual(cells: &[Cell], w: &[f64], vres: f64, dt_rdphi: f64) -> Vec<Cell> {
+fn residual(cells: &[Cell], dv: &[f64], vres: f64, dt_rdphi: f64) -> Vec<Cell> {
     let n = cells.len() as i64;
     let at = |i: i64| cells[i.rem_euclid(n) as usize];
     let slope = |i: i64| {
@@ -138,7 +138,7 @@ fn residual(cells: &[Cell], w: &[f64], vres: f64, dt_rdphi: f64) -> Vec<Cell> {
     };
     // flux through the left face of cell i
     let flux = |i: i64| -> (f64, [f64; 4]) {
-        let cour = (w[i.rem_euclid(n) as usize] + vres) * dt_rdphi;
+        let cour = (dv[i.rem_euclid(n) as usize] + vres) * dt_rdphi;
         let pos = cour > 0.0;
         let up = if pos { i - 1 } else { i };
         let frac = if pos {
@@ -264,14 +264,14 @@ pub fn transport(cfg: &Config, sourced: &Sourced, dt: f64, terms: Terms) -> Vec<
     let mut out = vec![0.0; 5 * n];
     for j in 0..nr {
         let row = &cells[j * nphi..(j + 1) * nphi];
-        let w = &sourced.dv[j * nphi..(j + 1) * nphi];
+        let dv = &sourced.dv[j * nphi..(j + 1) * nphi];
         let (shift, c, vres) = if terms.has(Terms::AZIMUTHAL) {
             row_motion(&m, sourced, j as i64, dt)
         } else {
             (0, 0.0, 0.0)
         };
         let dt_az = if terms.has(Terms::AZIMUTHAL) { dt } else { 0.0 };
-        let stage1 = residual(row, w, vres, dt_az / (m.rc(j as i64) * m.g.dphi));
+        let stage1 = residual(row, dv, vres, dt_az / (m.rc(j as i64) * m.g.dphi));
         let numerics = &m.cfg.numerics;
         let (stage2, shift) = match numerics.subcell_remap {
             SubcellRemap::Spectral if numerics.spectral_shift() => {
