@@ -3,7 +3,7 @@
 // From the transported momenta at the start of the step it forms the face
 // velocities (FARGO3D's mass-weighted mean of the two cells sharing a face,
 // Benítez-Llambay & Masset 2016 §3.4), then the new velocities from the terms, one
-// function each, named as in reference.rs and summed in one flat list in
+// function each, named as in src/hydro/reference/source.rs and summed in one flat list in
 // `source_row` (a new force is one function and one line there):
 //   pressure      −∇(c_s² Σ)/Σ                      (locally isothermal)
 //   rotation      the star's pull and curvature v̄_φ²/r on v_r

@@ -1,5 +1,6 @@
-//! The hydro engine: B members on one polar grid, advanced by two WGSL kernels per
-//! step (three with the spectral shift) on one shared clock.
+//! The hydro engine: B members on one polar grid, advanced on one shared clock by the
+//! step's WGSL kernels (`kernels::STEP_KERNELS`: `source` and `transport`, and
+//! `spectral_shift` where the numerics choose it).
 //!
 //! Design (FARGO3D-class, Benítez-Llambay & Masset 2016; docs/physics.md):
 //! - State between steps is cell-centred and conservative: Σ and four momenta
