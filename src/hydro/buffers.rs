@@ -3,7 +3,7 @@
 //! (`Buf::spec`). `Buffers` allocates them all from that table and is indexed by
 //! `Buf`; the limits check (`limits.rs`) reads the same sizes; the kernels' preludes
 //! declare them from the same names and types (`kernels::shader_source`). Adding a
-//! buffer is a variant and its arm of `spec`.
+//! buffer is its name in `buffers!` and its arm of `spec`.
 
 use super::kernels::{GridUniform, Kernel, Pipeline, StepUniform, OBJECT_REALS, STEP_STRIDE};
 use super::limits::Shape;
@@ -12,9 +12,24 @@ use super::{MAXOBJ, RING};
 use crate::config::Precision;
 use crate::gpu::Gpu;
 
-/// Every buffer of an ensemble, by name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Buf {
+/// Declares `Buf` and `Buf::ALL` (in declaration order, the order `Buffers` holds
+/// them) from one list.
+macro_rules! buffers {
+    ($($b:ident),* $(,)?) => {
+        /// Every buffer of an ensemble, by name.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Buf {
+            $($b),*
+        }
+
+        impl Buf {
+            /// Every buffer, in declaration order.
+            pub const ALL: [Buf; [$(Buf::$b),*].len()] = [$(Buf::$b),*];
+        }
+    };
+}
+
+buffers! {
     Grid,
     Profiles,
     Cons,
@@ -86,23 +101,6 @@ fn spectral_bank(s: &Shape) -> u64 {
 }
 
 impl Buf {
-    /// Every buffer, in the order `Buffers` holds them.
-    pub const ALL: [Buf; 13] = [
-        Buf::Grid,
-        Buf::Profiles,
-        Buf::Cons,
-        Buf::ConsL,
-        Buf::Sourced,
-        Buf::Objects,
-        Buf::Torque,
-        Buf::Rowsum,
-        Buf::Status,
-        Buf::Angles,
-        Buf::Spectrum,
-        Buf::SpectrumL,
-        Buf::Steps,
-    ];
-
     /// Its row of the table.
     pub fn spec(self) -> BufSpec {
         use Role::{Steps, Storage, Uniform};
@@ -412,6 +410,23 @@ mod tests {
             for other in &Buf::ALL[i + 1..] {
                 assert_ne!(b.name(), other.name());
             }
+        }
+    }
+
+    #[test]
+    fn every_group_0_buffer_is_bound_by_a_kernel() {
+        use super::super::kernels::STEP_KERNELS;
+        for b in Buf::ALL
+            .into_iter()
+            .filter(|b| b.spec().role != Role::Steps)
+        {
+            assert!(
+                STEP_KERNELS
+                    .iter()
+                    .any(|k| k.bindings.iter().any(|&(x, _)| x == b)),
+                "no kernel binds `{}`",
+                b.name()
+            );
         }
     }
 }
