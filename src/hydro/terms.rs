@@ -6,37 +6,49 @@
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Terms(pub u32);
 
-impl Terms {
+/// Declares each term's constant (bit k for the k-th), and `Terms::EACH` with its name
+/// and its constant's name in the kernels, from one list in the order of the step.
+macro_rules! terms {
+    ($($(#[doc = $doc:literal])* $konst:ident = $name:literal,)*) => {
+        #[allow(clippy::eq_op, clippy::identity_op)]
+        impl Terms {
+            terms!(@bits 0u32; $($(#[doc = $doc])* $konst,)*);
+            /// Each term with its name and its constant in the kernels, in the order of
+            /// the step.
+            pub const EACH: [(Terms, &'static str, &'static str); [$($name),*].len()] = [
+                $((Terms::$konst, $name, concat!("T_", stringify!($konst))),)*
+            ];
+        }
+    };
+    (@bits $k:expr; $(#[doc = $doc:literal])* $konst:ident, $($rest:tt)*) => {
+        $(#[doc = $doc])*
+        pub const $konst: Terms = Terms(1 << $k);
+        terms!(@bits $k + 1; $($rest)*);
+    };
+    (@bits $k:expr;) => {};
+}
+
+terms! {
     /// −∇(c_s² Σ)/Σ.
-    pub const PRESSURE: Terms = Terms(1);
+    PRESSURE = "pressure",
     /// The planets' softened potential and their indirect term.
-    pub const PLANETS: Terms = Terms(2);
+    PLANETS = "planets",
     /// The rotation balance on v_r: curvature v̄_φ²/r and the star's pull.
-    pub const ROTATION: Terms = Terms(4);
+    ROTATION = "rotation",
     /// The full viscous stress tensor.
-    pub const VISCOSITY: Terms = Terms(8);
+    VISCOSITY = "viscosity",
     /// von Neumann–Richtmyer artificial pressure on compressive zones.
-    pub const ARTIFICIAL: Terms = Terms(16);
+    ARTIFICIAL = "artificial viscosity",
     /// de Val-Borro et al. (2006) wave-killing zones.
-    pub const DAMPING: Terms = Terms(32);
+    DAMPING = "damping",
     /// Radial van Leer transport.
-    pub const RADIAL: Terms = Terms(64);
+    RADIAL = "radial transport",
     /// Azimuthal transport: residual (van Leer), uniform fraction (the spectral shift,
     /// PPM or WENO), whole cells.
-    pub const AZIMUTHAL: Terms = Terms(128);
-    /// Each term with its name and its constant in the kernels, in the order of the
-    /// step.
-    pub const EACH: [(Terms, &'static str, &'static str); 8] = [
-        (Terms::PRESSURE, "pressure", "T_PRESSURE"),
-        (Terms::PLANETS, "planets", "T_PLANETS"),
-        (Terms::ROTATION, "rotation", "T_ROTATION"),
-        (Terms::VISCOSITY, "viscosity", "T_VISCOSITY"),
-        (Terms::ARTIFICIAL, "artificial viscosity", "T_ARTIFICIAL"),
-        (Terms::DAMPING, "damping", "T_DAMPING"),
-        (Terms::RADIAL, "radial transport", "T_RADIAL"),
-        (Terms::AZIMUTHAL, "azimuthal transport", "T_AZIMUTHAL"),
-    ];
+    AZIMUTHAL = "azimuthal transport",
+}
 
+impl Terms {
     /// Every term of `EACH`.
     pub const ALL: Terms = {
         let mut bits = 0;
@@ -59,5 +71,20 @@ impl Terms {
         } else {
             0.0
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_term_has_its_own_bit_in_step_order() {
+        for (k, (t, _, konst)) in Terms::EACH.iter().enumerate() {
+            assert_eq!(t.0, 1 << k, "{konst}");
+        }
+        assert_eq!(Terms::EACH[0].2, "T_PRESSURE");
+        assert_eq!(Terms::AZIMUTHAL.0, 128);
+        assert_eq!(Terms::ALL.0, 255);
     }
 }
