@@ -1,20 +1,21 @@
 //! The studies: the torque claims on the reference file's finer grid, 384×640 for 3
-//! orbits (mean over [1, 3]), and PPM's drifting error at CFL 0.11, the planets A and
-//! B of `common::torques`. Each run is held to its record like the other tiers'.
+//! orbits (mean over [1, 3]), the WENO remap on a resolved planet at 192×320, and
+//! PPM's drifting error at CFL 0.11, for the planets A and P of `common::torques`.
+//! Each run is held to its record like the other tiers'.
 //!
 //! Not run by `cargo test`: this target has `test = false` in Cargo.toml, and runs by
 //! name, `cargo test --release --test studies -- --nocapture`. On lavapipe with two
 //! cores a 384×640 run takes 2 to 8 minutes at CFL 0.44 on a quiet machine and four
-//! times that at CFL 0.11, about an hour and a half in all, four times as long on a
-//! slow day: too long for CI's 90 minutes with the other tiers. On a GPU they take
-//! minutes. The validation tier (`tests/torque_frames.rs`) holds the same claims at
-//! 192×320.
+//! times that at CFL 0.11, about an hour in all, four times as long on a slow day: too
+//! long for CI's 90 minutes with the other tiers. On a GPU they take minutes. The
+//! validation tier (`tests/torque_frames.rs`) holds the default's claims at 192×320;
+//! the fast tier checks the WENO kernel against its reference (`tests/step_reference.rs`).
 
 mod common;
 
 use common::measured::FARGO3D;
 use common::rel;
-use common::torques::{torque, torque_with, Body, Grid, PRESET};
+use common::torques::{torque, torque_with, Body, Grid, Setup, PRESET};
 use lindblad::config::SubcellRemap;
 
 /// Drifting over the grid, PPM's sub-cell remap error accumulates with the number of
@@ -35,6 +36,44 @@ fn ppm_drifting_torque_moves_with_the_timestep() {
     );
     assert!(rel(p0.0, p0.1) < 0.08, "P drifting: {p0:?}");
     assert!(rel(a1.0, a1.1) < 0.14, "A drifting: {a1:?}");
+}
+
+/// Where the planet's potential spans a few cells, the WENO remap of the sub-cell
+/// fraction takes the timestep out of the torque on a planet drifting over the grid:
+/// A with softening 1.2 (3 cells at 192×320) at Ω_f = 1, CFL 0.44 against 0.11 within
+/// 3% (measured 1.9%; PPM on the same runs: 7.3%), and within 10% of the same planet
+/// corotating (measured 6.6% and 8.3%; PPM 9.6% and 18%). At the preset's 1.5 cells
+/// neither remap gets there (docs/validation.md): the remaining error is that of the
+/// under-resolved flow within a cell or two of the planet.
+/// Grid and length: 192×320, [3, 6], the softening doubled to resolve the planet's
+/// potential on the reference grid; the claim is about that resolution.
+#[test]
+fn weno_takes_the_timestep_out_of_a_resolved_planet() {
+    let weno = Setup {
+        remap: SubcellRemap::Weno,
+        softening: 1.2,
+        grid: Grid::Reference,
+    };
+    let fast = torque_with(Body::A, 1.0, 0.44, 0.0, weno);
+    let small = torque_with(Body::A, 1.0, 0.11, 0.0, weno);
+    let corotating = torque_with(Body::A, 0.5, 0.44, 0.0, weno);
+    println!(
+        "WENO, softening 1.2: A drifting CFL 0.44 {fast:.4e}, 0.11 {small:.4e} ({:.1}%), \
+         corotating {corotating:.4e}",
+        100.0 * rel(fast, small)
+    );
+    assert!(
+        rel(fast, small) < 0.03,
+        "CFL 0.44 {fast:.4e}, 0.11 {small:.4e}"
+    );
+    assert!(
+        rel(fast, corotating) < 0.10,
+        "drifting {fast:.4e}, corotating {corotating:.4e}"
+    );
+    assert!(
+        rel(small, corotating) < 0.10,
+        "drifting {small:.4e}, corotating {corotating:.4e}"
+    );
 }
 
 /// At 384×640 (H = 5 cells, the preset's softening 3 cells) with the WENO remap, A's

@@ -9,8 +9,8 @@
 //! 50 s (PPM and the spectral shift at CFL 0.44) to 3 minutes (CFL 0.11) on a quiet
 //! machine, and the tests share their runs. The others are the fast tier's
 //! regressions of the same claims at 96×160 for 2 orbits ([1, 2]), 1 to 20 s a run,
-//! each saying why that grid and length still prove its claim. The 384×640 runs and
-//! PPM's drifting error at CFL 0.11 are `tests/studies.rs`. `cargo test --release
+//! each saying why that grid and length still prove its claim. The 384×640 runs, the
+//! WENO remap's and PPM's drifting error at CFL 0.11 are `tests/studies.rs`. `cargo test --release
 //! --test torque_frames -- --include-ignored --nocapture` prints every torque and run
 //! time.
 
@@ -18,7 +18,7 @@ mod common;
 
 use common::measured::FARGO3D;
 use common::rel;
-use common::torques::{torque, torque_at, torque_with, Body, Grid, Setup, PRESET};
+use common::torques::{torque, torque_at, torque_with, Body, Grid, PRESET};
 use lindblad::config::SubcellRemap;
 
 /// FARGO3D at CFL 0.44 with the planet corotating with its grid (`measured::FARGO3D`).
@@ -119,45 +119,6 @@ fn drifting_planet_sees_the_mean_over_placements() {
     assert!(
         rel(drifting, mean) < 0.05,
         "drifting {drifting:.4e} vs mean {mean:.4e}"
-    );
-}
-
-/// Where the planet's potential spans a few cells, the WENO remap of the sub-cell
-/// fraction takes the timestep out of the torque on a planet drifting over the grid:
-/// A with softening 1.2 (3 cells at 192×320) at Ω_f = 1, CFL 0.44 against 0.11 within
-/// 3% (measured 1.9%; PPM on the same runs: 7.3%), and within 10% of the same planet
-/// corotating (measured 6.6% and 8.3%; PPM 9.6% and 18%). At the preset's 1.5 cells
-/// neither remap gets there (docs/validation.md): the remaining error is that of the
-/// under-resolved flow within a cell or two of the planet.
-/// Grid and length: 192×320, [3, 6], the softening doubled to resolve the planet's
-/// potential on the reference grid; the claim is about that resolution.
-#[test]
-#[ignore = "validation tier: cargo test --release -- --ignored"]
-fn weno_takes_the_timestep_out_of_a_resolved_planet() {
-    let weno = Setup {
-        remap: SubcellRemap::Weno,
-        softening: 1.2,
-        grid: Grid::Reference,
-    };
-    let fast = torque_with(Body::A, 1.0, 0.44, 0.0, weno);
-    let small = torque_with(Body::A, 1.0, 0.11, 0.0, weno);
-    let corotating = torque_with(Body::A, 0.5, 0.44, 0.0, weno);
-    println!(
-        "WENO, softening 1.2: A drifting CFL 0.44 {fast:.4e}, 0.11 {small:.4e} ({:.1}%), \
-         corotating {corotating:.4e}",
-        100.0 * rel(fast, small)
-    );
-    assert!(
-        rel(fast, small) < 0.03,
-        "CFL 0.44 {fast:.4e}, 0.11 {small:.4e}"
-    );
-    assert!(
-        rel(fast, corotating) < 0.10,
-        "drifting {fast:.4e}, corotating {corotating:.4e}"
-    );
-    assert!(
-        rel(small, corotating) < 0.10,
-        "drifting {small:.4e}, corotating {corotating:.4e}"
     );
 }
 
