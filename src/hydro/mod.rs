@@ -181,34 +181,42 @@ pub struct Ensemble {
     next_ring: usize,
 }
 
+/// The configuration every member of an ensemble shares (the first; the others must
+/// have its grid and numerics), checked against the adapter's precision.
+fn shared_setup(gpu: &Gpu, configs: &[Config]) -> Result<Config> {
+    let first = configs
+        .first()
+        .ok_or_else(|| Error::Input("an ensemble needs at least one member".into()))?
+        .clone();
+    for (k, c) in configs.iter().enumerate() {
+        if c.grid != first.grid {
+            return Err(Error::Input(format!(
+                "ensemble member {k}: grid differs from member 0 (members share one grid)"
+            )));
+        }
+        if c.numerics != first.numerics {
+            return Err(Error::Input(format!(
+                "ensemble member {k}: numerics differ from member 0 (members share one scheme)"
+            )));
+        }
+    }
+    let precision = first.numerics.precision;
+    if precision == Precision::F64 && !gpu.has_f64() {
+        return Err(Error::field(
+            "numerics.precision",
+            "\"f64\"",
+            &format!("adapter `{}` has no SHADER_F64; use \"f32\"", gpu.info.name),
+        ));
+    }
+    Ok(first)
+}
+
 impl Ensemble {
     /// Build an ensemble; every member must share the grid and numerics.
     pub fn new(gpu: Arc<Gpu>, configs: Vec<Config>) -> Result<Ensemble> {
         let scope = limits::open(&gpu, &configs)?;
-        let first = configs
-            .first()
-            .ok_or_else(|| Error::Input("an ensemble needs at least one member".into()))?
-            .clone();
-        for (k, c) in configs.iter().enumerate() {
-            if c.grid != first.grid {
-                return Err(Error::Input(format!(
-                    "ensemble member {k}: grid differs from member 0 (members share one grid)"
-                )));
-            }
-            if c.numerics != first.numerics {
-                return Err(Error::Input(format!(
-                    "ensemble member {k}: numerics differ from member 0 (members share one scheme)"
-                )));
-            }
-        }
+        let first = shared_setup(&gpu, &configs)?;
         let precision = first.numerics.precision;
-        if precision == Precision::F64 && !gpu.has_f64() {
-            return Err(Error::field(
-                "numerics.precision",
-                "\"f64\"",
-                &format!("adapter `{}` has no SHADER_F64; use \"f32\"", gpu.info.name),
-            ));
-        }
         let (members, nobj) = members_of(&configs)?;
         if nobj > MAXOBJ {
             return Err(Error::Input(format!(
