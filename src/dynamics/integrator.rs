@@ -110,7 +110,8 @@ fn comb<const N: usize>(y: &[f64; N], h: f64, ks: &[(&[f64; N], f64)]) -> [f64; 
 /// Integrate y' = f(t, y) from t0 to t_end, calling `on_step` with the dense
 /// interpolant of every accepted step; `on_step` returning false stops early.
 /// Errors: a non-finite state or a step size that underflows (stiffness or a
-/// singular right-hand side), or more than `max_steps` steps.
+/// singular right-hand side), or more than `max_steps` steps. One Dormand–Prince step
+/// with its error control and dense output is one algorithm, kept in one piece.
 pub fn integrate<const N: usize, F, C>(
     mut f: F,
     t0: f64,

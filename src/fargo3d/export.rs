@@ -258,6 +258,9 @@ pub fn export(run: &RunFolder, out: &Path) -> Result<Exported> {
     }
 }
 
+/// Every file of FARGO3D's output folder, in FARGO3D's order: the parameter file,
+/// the planet files, the domain files and the fields of each snapshot; a list of
+/// writes, as long as the list.
 fn write_all(run: &RunFolder, dir: &Path, out: &Path) -> Result<Exported> {
     let cfg = &run.cfg;
     let io = |p: &Path, e: std::io::Error| Error::Run(format!("write {}: {e}", p.display()));

@@ -101,7 +101,8 @@ fn spectral_bank(s: &Shape) -> u64 {
 }
 
 impl Buf {
-    /// Its row of the table.
+    /// Its row of the table: one arm per buffer, so the function is as long as the
+    /// table.
     pub fn spec(self) -> BufSpec {
         use Role::{Steps, Storage, Uniform};
         let b = |name, wgsl, role, bytes, holds| BufSpec {

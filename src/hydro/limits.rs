@@ -118,7 +118,8 @@ fn storage_per_kernel() -> u32 {
 /// The kernels index cells and array elements with 32-bit integers.
 const U32_INDEX: &str = "32-bit kernel index";
 
-/// The first limit `shape` exceeds, if any.
+/// The first limit `shape` exceeds, if any: one check per limit, in the order they
+/// are reported, so the function is the list.
 pub fn excess(shape: &Shape, limits: &wgpu::Limits) -> Option<Excess> {
     let device = |limit, allowed: u32, asked: u32, what: &str| {
         (asked > allowed).then(|| Excess {

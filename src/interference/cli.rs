@@ -273,7 +273,7 @@ impl Bodies {
 }
 
 /// summary.json of a finished run (keys named after the planets), and the passive
-/// particle's net torque.
+/// particle's net torque: one document, every field of it in one place.
 #[allow(clippy::too_many_arguments)]
 fn summary_json(
     run: &EnsembleRun,

@@ -167,6 +167,7 @@ fn compute(args: &TheoryArgs) -> Result<Results> {
     })
 }
 
+/// theory.json: one document, every field of it in one place.
 fn theory_json(res: &Results) -> Value {
     let s = &res.sys;
     let va = &res.va;
