@@ -1,6 +1,7 @@
-//! The studies: the torque claims on the reference file's finer grid, 384×640 for 3
-//! orbits (mean over [1, 3]), the WENO remap on a resolved planet at 192×320, and
-//! PPM's drifting error at CFL 0.11, for the planets A and P of `common::torques`.
+//! The studies: the torque claims at CFL 0.11 on the reference file's grid, 192×320
+//! (the spectral shift's freedom from the timestep, PPM's corotating and drifting
+//! torques), the same claims on its finer grid, 384×640 for 3 orbits (mean over
+//! [1, 3]), and the WENO remap, for the planets A and P of `common::torques`.
 //! Each run is held to its record like the other tiers'.
 //!
 //! Not run by `cargo test`: this target has `test = false` in Cargo.toml, and runs by
@@ -17,6 +18,53 @@ use common::measured::FARGO3D;
 use common::rel;
 use common::torques::{torque, torque_with, Body, Grid, Setup, PRESET};
 use lindblad::config::SubcellRemap;
+
+/// The spectral shift at 192×320 and CFL 0.44 against 0.11: A drifting at Ω_f = 1
+/// moves by 0.02% (PPM 11%, FARGO3D 13%), and stays 0.02% from A corotating at CFL
+/// 0.11 too. What is left is the rest of the step, whose corotating torque moves by
+/// 0.05% with the CFL number. Tolerance 1%, as between frames
+/// (`tests/torque_frames.rs`).
+/// Grid and length: the FARGO3D runs' (192×320, [3, 6]); the fast tier holds the claim
+/// at 96×160.
+#[test]
+fn spectral_shift_takes_out_the_timestep() {
+    let spectral = PRESET.with(SubcellRemap::Spectral);
+    let a1 = torque_with(Body::A, 1.0, 0.44, 0.0, spectral);
+    let a1_small = torque_with(Body::A, 1.0, 0.11, 0.0, spectral);
+    let a05 = torque_with(Body::A, 0.5, 0.44, 0.0, spectral);
+    println!(
+        "spectral: A drifting CFL 0.44 {a1:.4e}, 0.11 {a1_small:.4e} ({:.2}%); corotating \
+         {a05:.4e} ({:.2}%)",
+        100.0 * rel(a1, a1_small),
+        100.0 * rel(a1_small, a05)
+    );
+    assert!(
+        rel(a1, a1_small) < 0.01,
+        "A CFL: {a1:.4e} vs {a1_small:.4e}"
+    );
+    assert!(
+        rel(a1_small, a05) < 0.01,
+        "A frames at CFL 0.11: {a1_small:.4e} vs {a05:.4e}"
+    );
+}
+
+/// CFL 0.44 against 0.11 with the planet corotating: nothing in the step depends on
+/// the frame there, and the torque on A moves by 0.05% (tolerance 3%). Drifting, PPM's
+/// error grows with the number of steps (`tests/studies.rs`).
+/// Grid and length: those of the CFL 0.44 run it compares with, which FARGO3D's set
+/// (192×320, [3, 6]).
+#[test]
+fn corotating_torque_is_free_of_the_timestep() {
+    let (fast, small) = (torque(Body::A, 0.5, 0.44), torque(Body::A, 0.5, 0.11));
+    println!(
+        "PPM, A corotating: CFL 0.44 {fast:.4e}, 0.11 {small:.4e} ({:.2}%)",
+        100.0 * rel(fast, small)
+    );
+    assert!(
+        rel(fast, small) < 0.03,
+        "A corotating: {fast:.4e} vs {small:.4e}"
+    );
+}
 
 /// Drifting over the grid, PPM's sub-cell remap error accumulates with the number of
 /// steps: CFL 0.44 against 0.11 at 192×320, P drifting forwards (Ω_f = 0) within 8%

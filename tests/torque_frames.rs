@@ -5,12 +5,13 @@
 //!
 //! Two tiers. The tests marked `#[ignore]` are the validation tier (`cargo test
 //! --release -- --ignored`): the reference file's configurations at 192×320 for 6
-//! orbits (mean over orbits [3, 6]); on lavapipe with two cores a run takes 12 to
-//! 50 s (PPM and the spectral shift at CFL 0.44) to 3 minutes (CFL 0.11) on a quiet
-//! machine, and the tests share their runs. The others are the fast tier's
+//! orbits (mean over orbits [3, 6]), all at CFL 0.44; on lavapipe with two cores a
+//! run takes 12 to 50 s (PPM, the spectral shift) on a quiet machine, four times that
+//! on a slow day, and the tests share their runs. The others are the fast tier's
 //! regressions of the same claims at 96×160 for 2 orbits ([1, 2]), 1 to 20 s a run,
-//! each saying why that grid and length still prove its claim. The 384×640 runs, the
-//! WENO remap's and PPM's drifting error at CFL 0.11 are `tests/studies.rs`. `cargo test --release
+//! each saying why that grid and length still prove its claim. The runs at CFL 0.11
+//! (a quarter of an hour each at 192×320 on a slow day), the 384×640 runs and the WENO
+//! remap are `tests/studies.rs`. `cargo test --release
 //! --test torque_frames -- --include-ignored --nocapture` prints every torque and run
 //! time.
 
@@ -69,25 +70,6 @@ fn torque_is_the_same_in_two_frames() {
     assert!(rel(p0, FARGO3D.p_drifting) < 0.10, "P drifting: {p0:.4e}");
 }
 
-/// CFL 0.44 against 0.11 with the planet corotating: nothing in the step depends on
-/// the frame there, and the torque on A moves by 0.05% (tolerance 3%). Drifting, PPM's
-/// error grows with the number of steps (`tests/studies.rs`).
-/// Grid and length: those of the CFL 0.44 run it compares with, which FARGO3D's set
-/// (192×320, [3, 6]).
-#[test]
-#[ignore = "validation tier: cargo test --release -- --ignored"]
-fn corotating_torque_is_free_of_the_timestep() {
-    let (fast, small) = (torque(Body::A, 0.5, 0.44), torque(Body::A, 0.5, 0.11));
-    println!(
-        "PPM, A corotating: CFL 0.44 {fast:.4e}, 0.11 {small:.4e} ({:.2}%)",
-        100.0 * rel(fast, small)
-    );
-    assert!(
-        rel(fast, small) < 0.03,
-        "A corotating: {fast:.4e} vs {small:.4e}"
-    );
-}
-
 /// A corotating planet sits at one place within its cell for the whole run, and at
 /// H = 2.5 cells (softening 1.5 cells) where it sits moves its torque: A's, started
 /// at 0, ¼, ½ and ¾ of a cell from a face, spread ±5% about their mean (the recorded
@@ -123,43 +105,33 @@ fn drifting_planet_sees_the_mean_over_placements() {
 }
 
 /// The spectral shift (`subcell_remap = "spectral"`) at the preset's 192×320 and
-/// softening (1.5 cells): A's torque is the same in both frames and at both CFL
-/// numbers, and P's in both frames. Measured: A drifting at Ω_f = 1, CFL 0.44 against
-/// 0.11, 0.02% apart (PPM 11%, FARGO3D 13%), against corotating 0.02% (PPM 2.9%); P
-/// drifting at Ω_f = 0 against corotating 0.50% (PPM 12.6%, FARGO3D 15%). Shifts of a
-/// trigonometric interpolant compose exactly, so the steps a planet takes over the grid
-/// leave no trace; what is left is the rest of the step, whose
-/// corotating torque moves by 0.05% with the CFL number. Tolerances: 1% between CFL
-/// numbers and between frames (twenty times what is measured, a tenth of PPM's), and
-/// 5% from FARGO3D's corotating torques (A measured 0.2%, P 3.0%), as
-/// `corotating_torques_match_fargo3d`.
+/// softening (1.5 cells): A's torque is the same in both frames, and P's. Measured: A
+/// drifting at Ω_f = 1 against corotating 0.02% (PPM 2.9%); P drifting at Ω_f = 0
+/// against corotating 0.50% (PPM 12.6%, FARGO3D 15%). Shifts of a trigonometric
+/// interpolant compose exactly, so the steps a planet takes over the grid leave no
+/// trace. Tolerances: 1% between frames (twenty times what is measured, a tenth of
+/// PPM's), and 5% from FARGO3D's corotating torques (A measured 0.2%, P 3.0%), as
+/// `corotating_torques_match_fargo3d`. The same claim for the timestep (CFL 0.44
+/// against 0.11) is the fast tier's at 96×160 and a study at 192×320 and 384×640
+/// (`tests/studies.rs`): a CFL-0.11 run at this grid takes a quarter of an hour on a
+/// slow day.
 /// Grid and length: the FARGO3D runs' (192×320, [3, 6]); the fast tier holds the same
 /// claims at 96×160 (`spectral_shift_is_free_of_frame_and_timestep_on_a_small_grid`).
 #[test]
 #[ignore = "validation tier: cargo test --release -- --ignored"]
-fn spectral_shift_takes_out_frame_and_timestep() {
+fn spectral_shift_takes_out_the_frame() {
     let spectral = PRESET.with(SubcellRemap::Spectral);
     let a1 = torque_with(Body::A, 1.0, 0.44, 0.0, spectral);
-    let a1_small = torque_with(Body::A, 1.0, 0.11, 0.0, spectral);
     let a05 = torque_with(Body::A, 0.5, 0.44, 0.0, spectral);
     let p0 = torque_with(Body::P, 0.0, 0.44, 0.0, spectral);
     let p1 = torque_with(Body::P, 1.0, 0.44, 0.0, spectral);
     println!(
-        "spectral: A drifting {a1:.4e} (CFL 0.11 {a1_small:.4e}, {:.2}%), corotating {a05:.4e} \
-         ({:.2}%); P drifting {p0:.4e}, corotating {p1:.4e} ({:.2}%)",
-        100.0 * rel(a1, a1_small),
+        "spectral: A drifting {a1:.4e}, corotating {a05:.4e} ({:.2}%); P drifting {p0:.4e}, \
+         corotating {p1:.4e} ({:.2}%)",
         100.0 * rel(a1, a05),
         100.0 * rel(p0, p1)
     );
-    assert!(
-        rel(a1, a1_small) < 0.01,
-        "A CFL: {a1:.4e} vs {a1_small:.4e}"
-    );
     assert!(rel(a1, a05) < 0.01, "A frames: {a1:.4e} vs {a05:.4e}");
-    assert!(
-        rel(a1_small, a05) < 0.01,
-        "A frames at CFL 0.11: {a1_small:.4e} vs {a05:.4e}"
-    );
     assert!(rel(p0, p1) < 0.01, "P frames: {p0:.4e} vs {p1:.4e}");
     assert!(
         rel(a05, FARGO3D.a_corotating) < 0.05,
