@@ -20,6 +20,7 @@
 pub mod cli;
 pub mod comparison;
 pub mod members;
+mod outputs;
 pub mod resume;
 pub mod scan;
 
