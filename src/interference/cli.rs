@@ -206,13 +206,7 @@ fn prepare(a: &InterferenceArgs) -> Result<Option<Prepared>> {
                 .into(),
         ));
     }
-    let cfg = if a.resume.resume {
-        folder::resume_config(dir, Kind::Interference, &a.config)?
-    } else {
-        let cfg = a.config.resolve_telling(a.quiet)?;
-        folder::expect_new(dir, Kind::Interference)?;
-        cfg
-    };
+    let cfg = folder::input_config(dir, Kind::Interference, &a.config, a.resume.resume, a.quiet)?;
     // Both a new and a resumed run build their members from config.toml's text.
     let cfg = Config::from_toml_str(&cfg.to_toml_string(), "config.toml")?;
     let (r, members) = interference_members(&cfg)?;

@@ -128,14 +128,10 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
 /// ensemble.
 fn prepare(a: &RunArgs) -> Result<(Config, Option<RunState>, Arc<Gpu>, Ensemble)> {
     let dir = &a.out;
-    let (cfg, resumed) = if a.resume {
-        let cfg = folder::resume_config(dir, Kind::Run, &a.config)?;
-        let st = checkpoint::load(&dir.join("checkpoint"))?;
-        (cfg, st)
-    } else {
-        let cfg = a.config.resolve_telling(a.quiet)?;
-        folder::expect_new(dir, Kind::Run)?;
-        (cfg, None)
+    let cfg = folder::input_config(dir, Kind::Run, &a.config, a.resume, a.quiet)?;
+    let resumed = match a.resume {
+        true => checkpoint::load(&dir.join("checkpoint"))?,
+        false => None,
     };
     if cfg.output.frames && cfg.output.frame_size < MIN_FRAME_SIZE {
         return Err(Error::field(

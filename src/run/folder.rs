@@ -111,6 +111,25 @@ pub fn resume_config(dir: &Path, kind: Kind, c: &ConfigArgs) -> Result<Config> {
     Config::from_file(&dir.join("config.toml"))
 }
 
+/// The configuration of a command's folder `dir`: from its config.toml when `resume`
+/// (`resume_config`), else from the flags, once `dir` may take a new `kind` output
+/// (`expect_new`). Every command that writes a folder starts here.
+pub fn input_config(
+    dir: &Path,
+    kind: Kind,
+    c: &ConfigArgs,
+    resume: bool,
+    quiet: bool,
+) -> Result<Config> {
+    if resume {
+        resume_config(dir, kind, c)
+    } else {
+        let cfg = c.resolve_telling(quiet)?;
+        expect_new(dir, kind)?;
+        Ok(cfg)
+    }
+}
+
 /// A new `want` output may go to `dir` only where nothing is, or into an empty folder:
 /// otherwise an input error that names what is there (with `--resume` where it is a
 /// folder of `want`'s own kind).
