@@ -295,6 +295,36 @@ struct MapRow {
     summary: serde_json::Value,
 }
 
+/// The configuration of each of the `total` points of the map over `axes` (the first
+/// axis varying fastest), with its axis values; every one validated.
+fn map_points(
+    cfg: &ModelConfig,
+    axes: &[Axis],
+    total: usize,
+) -> Result<Vec<(Vec<toml::Value>, ModelConfig)>> {
+    let mut base = to_tree(cfg);
+    base.remove("case");
+    base.remove("map");
+    let mut points = Vec::with_capacity(total);
+    for idx in 0..total {
+        let mut rem = idx;
+        let mut tree = base.clone();
+        let mut values = Vec::new();
+        for ax in axes {
+            let v = ax.values[rem % ax.values.len()].clone();
+            rem /= ax.values.len();
+            params::set_key(&mut tree, &ax.key, v.clone())?;
+            values.push(v);
+        }
+        let c = from_tree(tree).map_err(|e| match e {
+            Error::Input(m) => Error::Input(format!("map point {idx}: {m}")),
+            e => e,
+        })?;
+        points.push((values, c));
+    }
+    Ok(points)
+}
+
 pub fn run_evolve_map(a: &EvolveMapArgs) -> Result<()> {
     let (cfg, name) = load(&a.model, &a.preset, &a.config, &a.set)?;
     let specs: Vec<String> = if a.vary.is_empty() {
@@ -322,26 +352,7 @@ pub fn run_evolve_map(a: &EvolveMapArgs) -> Result<()> {
         }
     }
     // Every point is built and validated before anything runs or is written.
-    let mut base = to_tree(&cfg);
-    base.remove("case");
-    base.remove("map");
-    let mut points = Vec::with_capacity(total);
-    for idx in 0..total {
-        let mut rem = idx;
-        let mut tree = base.clone();
-        let mut values = Vec::new();
-        for ax in &axes {
-            let v = ax.values[rem % ax.values.len()].clone();
-            rem /= ax.values.len();
-            params::set_key(&mut tree, &ax.key, v.clone())?;
-            values.push(v);
-        }
-        let c = from_tree(tree).map_err(|e| match e {
-            Error::Input(m) => Error::Input(format!("map point {idx}: {m}")),
-            e => e,
-        })?;
-        points.push((values, c));
-    }
+    let points = map_points(&cfg, &axes, total)?;
     let threads = a
         .threads
         .unwrap_or_else(|| {
@@ -415,6 +426,7 @@ const MAP_COLUMNS: &[&str] = &[
     "q_wraps",
 ];
 
+/// map.csv, map.json and map.png of an evolve-map run.
 fn write_map(
     out: &Path,
     axes: &[Axis],
@@ -424,6 +436,20 @@ fn write_map(
     threads: usize,
 ) -> Result<()> {
     std::fs::create_dir_all(out)?;
+    std::fs::write(out.join("map.csv"), map_csv(axes, rows))?;
+    let meta = map_json(axes, rows, preset, wall, threads);
+    std::fs::write(
+        out.join("map.json"),
+        serde_json::to_string_pretty(&meta).expect("json"),
+    )?;
+    let panels = map_panels(axes, rows);
+    let cols = if panels.len() > 1 { 2 } else { 1 };
+    save_panels(&out.join("map.png"), &panels, cols, (800, 520))?;
+    Ok(())
+}
+
+/// map.csv: the varied keys, then `MAP_COLUMNS`, a line per point.
+fn map_csv(axes: &[Axis], rows: &[MapRow]) -> String {
     let mut csv = String::new();
     let keys: Vec<&str> = axes.iter().map(|a| a.key.as_str()).collect();
     csv += &keys.join(",");
@@ -441,7 +467,18 @@ fn write_map(
         csv += &f.join(",");
         csv += "\n";
     }
-    std::fs::write(out.join("map.csv"), csv)?;
+    csv
+}
+
+/// map.json: the run's description and the table of every point.
+fn map_json(
+    axes: &[Axis],
+    rows: &[MapRow],
+    preset: Option<&str>,
+    wall: f64,
+    threads: usize,
+) -> serde_json::Value {
+    let keys: Vec<&str> = axes.iter().map(|a| a.key.as_str()).collect();
     let table: Vec<_> = rows
         .iter()
         .map(|r| {
@@ -466,7 +503,7 @@ fn write_map(
             serde_json::Value::Object(o)
         })
         .collect();
-    let meta = json!({
+    json!({
         "preset": preset,
         "vary": keys,
         "points": rows.len(),
@@ -475,12 +512,11 @@ fn write_map(
         "time_unit": rows.first().map(|r| r.summary["time_unit"].clone()),
         "t_end": rows.first().map(|r| r.summary["t_end"].clone()),
         "table": table,
-    });
-    std::fs::write(
-        out.join("map.json"),
-        serde_json::to_string_pretty(&meta).expect("json"),
-    )?;
-    // One panel per combination of the other axes; x = the first axis.
+    })
+}
+
+/// One panel per combination of the other axes; x = the first axis.
+fn map_panels(axes: &[Axis], rows: &[MapRow]) -> Vec<Panel> {
     let n0 = axes[0].values.len();
     let groups = rows.len() / n0;
     let mut panels = Vec::new();
@@ -515,9 +551,7 @@ fn write_map(
             ..Default::default()
         });
     }
-    let cols = if panels.len() > 1 { 2 } else { 1 };
-    save_panels(&out.join("map.png"), &panels, cols, (800, 520))?;
-    Ok(())
+    panels
 }
 
 pub fn run_figures(a: &FiguresArgs) -> Result<()> {

@@ -69,6 +69,9 @@ pub struct BufSpec {
     /// the buffers grow (`Ensemble::ensure_capacity`); the others are rewritten every
     /// interval.
     pub keeps: bool,
+    /// The host reads it back every interval, through the readback ring, and clears it
+    /// for the next (`Ensemble::submit_interval`, `complete_oldest`).
+    pub read_back: bool,
     /// Bytes before rounding up (`Sizes::of`): of `shape` marched in `nchunk` runs per
     /// row.
     pub bytes: fn(&Shape, u64) -> u64,
@@ -114,6 +117,7 @@ impl Buf {
                 self,
                 Buf::Grid | Buf::Profiles | Buf::Cons | Buf::ConsL | Buf::Angles
             ),
+            read_back: matches!(self, Buf::Torque | Buf::Status),
             bytes,
         };
         match self {
@@ -245,6 +249,11 @@ impl Buf {
         self.spec().name
     }
 
+    /// The buffers the host reads back every interval, in the ring's order.
+    pub fn read_back() -> impl Iterator<Item = Buf> {
+        Buf::ALL.into_iter().filter(|b| b.spec().read_back)
+    }
+
     fn usage(self) -> wgpu::BufferUsages {
         use wgpu::BufferUsages as U;
         match self.spec().role {
@@ -280,9 +289,12 @@ impl Sizes {
         self.bytes[b as usize]
     }
 
-    /// Each of the `RING` readback buffers: the torques, then the status words.
+    /// Each of the `RING` readback buffers: every buffer read back, in `Buf::ALL`'s
+    /// order (the torques, then the status words).
     pub fn readback(&self) -> u64 {
-        self.get(Buf::Torque).saturating_add(self.get(Buf::Status))
+        Buf::read_back()
+            .map(|b| self.get(b))
+            .fold(0u64, |a, n| a.saturating_add(n))
     }
 
     /// The buffers the kernels bind whole as storage.
@@ -343,6 +355,19 @@ impl Buffers {
                 })
                 .collect(),
         }
+    }
+
+    /// Where buffer `b` lies in a readback ring buffer (`Buf::read_back`'s order).
+    pub(super) fn read_back_range(&self, b: Buf) -> std::ops::Range<usize> {
+        let mut start = 0;
+        for r in Buf::read_back() {
+            let n = self[r].size() as usize;
+            if r == b {
+                return start..start + n;
+            }
+            start += n;
+        }
+        panic!("`{}` is not read back (Buf::spec)", b.name())
     }
 
     /// Group 0 of kernel `k`: its declared buffers, in its order.

@@ -86,12 +86,12 @@ impl Ensemble {
         // Everything the host needs from this interval, into the next ring buffer.
         let slot = self.next_ring;
         self.next_ring = (self.next_ring + 1) % RING;
-        let tb = self.bufs[Buf::Torque].size();
-        let sb = self.bufs[Buf::Status].size();
-        enc.copy_buffer_to_buffer(&self.bufs[Buf::Torque], 0, &self.bufs.ring[slot], 0, tb);
-        enc.copy_buffer_to_buffer(&self.bufs[Buf::Status], 0, &self.bufs.ring[slot], tb, sb);
-        enc.clear_buffer(&self.bufs[Buf::Torque], 0, None);
-        enc.clear_buffer(&self.bufs[Buf::Status], 0, Some(sb));
+        for b in Buf::read_back() {
+            let at = self.bufs.read_back_range(b);
+            let (buf, ring) = (&self.bufs[b], &self.bufs.ring[slot]);
+            enc.copy_buffer_to_buffer(buf, 0, ring, at.start as u64, at.len() as u64);
+            enc.clear_buffer(buf, 0, None);
+        }
         let submission = self.gpu.queue.submit([enc.finish()]);
         let t_end = (k + 1) as f64 * self.interval_len;
         self.t = t_end;
@@ -167,9 +167,12 @@ impl Ensemble {
         ring.unmap();
         let nm = self.members.len();
         let g = &self.radii;
-        let tb = self.bufs[Buf::Torque].size() as usize;
-        let torque = real_values(&bytes[..tb], self.precision);
-        let status: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes[tb..]);
+        let torque = real_values(
+            &bytes[self.bufs.read_back_range(Buf::Torque)],
+            self.precision,
+        );
+        let status: Vec<u32> =
+            bytemuck::pod_collect_to_vec(&bytes[self.bufs.read_back_range(Buf::Status)]);
         if status[0] != 0 {
             let s = u32::MAX - status[0];
             let c = u32::MAX - status[1 + 2 * nm + s as usize];

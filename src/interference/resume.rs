@@ -259,43 +259,10 @@ pub fn run_checkpointed(
 ) -> Result<Outcome> {
     let cfg0 = super::shared_clock(&configs)?;
     let mut ens = Ensemble::new(gpu, configs)?;
-    let nr = ens.radii.nr;
     std::fs::create_dir_all(ckpt)
         .map_err(|e| Error::Run(format!("create {}: {e}", ckpt.display())))?;
-    let log_path = ckpt.join(SAMPLES);
-    let (mut windows, mut samples, mut log, mut outputs, wall0) = match load(ckpt)? {
-        Some(st) => {
-            if st.members != ens.members.len() || st.windows.len() != st.members {
-                return Err(Error::Input(format!(
-                    "{}: a checkpoint of {} members, but the configuration has {}",
-                    ckpt.join(STATE_JSON).display(),
-                    st.members,
-                    ens.members.len()
-                )));
-            }
-            checkpoint::restore_state(ckpt, &st.state, &st.clock, &mut ens)?;
-            let (log, bytes) = Log::reopen(&log_path, &st.samples)?;
-            let samples = decode(&ens, &bytes);
-            if samples.len() as u64 != ens.interval {
-                return Err(Error::Input(format!(
-                    "{}: {} samples, but the checkpoint is at interval {}",
-                    log_path.display(),
-                    samples.len(),
-                    ens.interval
-                )));
-            }
-            let windows: Vec<WindowSums> = st.windows.iter().map(WindowSums::from_bits).collect();
-            (windows, samples, log, st.outputs, st.wall_seconds)
-        }
-        None => {
-            let windows = ens
-                .members
-                .iter()
-                .map(|m| WindowSums::new(cfg0.window_orbits(), m.orbits.len(), nr))
-                .collect();
-            (windows, Vec::new(), Log::create(&log_path)?, 0, 0.0)
-        }
-    };
+    let (mut windows, mut samples, mut log, mut outputs, wall0) =
+        open_or_start(ckpt, &mut ens, &cfg0)?;
     let start = Instant::now();
     let (total, per) = cfg0.sample_intervals();
     let mut rec = Vec::with_capacity(8 * record_len(&ens));
@@ -341,4 +308,48 @@ pub fn run_checkpointed(
         }),
         wall,
     ))
+}
+
+/// What a checkpointed run has done so far: its window sums, samples, sample log,
+/// outputs and wall seconds.
+type Done = (Vec<WindowSums>, Vec<Sample>, Log, u64, f64);
+
+/// Resume from the checkpoint in `ckpt` (restoring `ens` and reopening the sample log
+/// at its mark), or start one there.
+fn open_or_start(ckpt: &Path, ens: &mut Ensemble, cfg0: &Config) -> Result<Done> {
+    let log_path = ckpt.join(SAMPLES);
+    let nr = ens.radii.nr;
+    Ok(match load(ckpt)? {
+        Some(st) => {
+            if st.members != ens.members.len() || st.windows.len() != st.members {
+                return Err(Error::Input(format!(
+                    "{}: a checkpoint of {} members, but the configuration has {}",
+                    ckpt.join(STATE_JSON).display(),
+                    st.members,
+                    ens.members.len()
+                )));
+            }
+            checkpoint::restore_state(ckpt, &st.state, &st.clock, ens)?;
+            let (log, bytes) = Log::reopen(&log_path, &st.samples)?;
+            let samples = decode(ens, &bytes);
+            if samples.len() as u64 != ens.interval {
+                return Err(Error::Input(format!(
+                    "{}: {} samples, but the checkpoint is at interval {}",
+                    log_path.display(),
+                    samples.len(),
+                    ens.interval
+                )));
+            }
+            let windows: Vec<WindowSums> = st.windows.iter().map(WindowSums::from_bits).collect();
+            (windows, samples, log, st.outputs, st.wall_seconds)
+        }
+        None => {
+            let windows = ens
+                .members
+                .iter()
+                .map(|m| WindowSums::new(cfg0.window_orbits(), m.orbits.len(), nr))
+                .collect();
+            (windows, Vec::new(), Log::create(&log_path)?, 0, 0.0)
+        }
+    })
 }

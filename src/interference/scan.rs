@@ -414,7 +414,9 @@ fn run_batch(
     Ok(TaskOutcome::Done)
 }
 
-/// `lindblad scan`: new, resumed, one task, Slurm, or collect.
+/// `lindblad scan`: new, resumed, one task, Slurm, or collect. One branch per mode,
+/// each checking its flags and calling its function, so the function is the list of
+/// modes.
 pub fn run(a: &ScanArgs) -> Result<()> {
     if let Some(d) = &a.collect {
         if a.config.any_given() || a.resume.resume {
