@@ -4,7 +4,7 @@
 //! commensurability, the resonant angle Q (docs/physics.md) and A's inner Lindblad
 //! resonance.
 
-use crate::config::Config;
+use crate::config::{Config, Planet};
 use crate::error::{Error, Result};
 use crate::planets::{mean_motion, wrap_angle};
 
@@ -42,6 +42,13 @@ pub fn offset_from(ratio: f64, m: u32) -> f64 {
     (ratio / (mf / (mf - 1.0)) - 1.0).abs()
 }
 
+/// The resonant angle Q = m λ_A − (m−1) λ_B − ϖ_B at t = 0 (docs/physics.md) of
+/// inner planet B and outer planet A, not wrapped.
+pub fn resonant_angle(b: &Planet, a: &Planet, m: u32) -> f64 {
+    let mf = m as f64;
+    mf * a.lambda0 - (mf - 1.0) * b.lambda0 - b.varpi
+}
+
 /// The roles of a configuration with exactly two planets.
 pub fn roles(cfg: &Config) -> Result<Roles> {
     if cfg.planets.len() != 2 {
@@ -66,7 +73,7 @@ pub fn roles(cfg: &Config) -> Result<Roles> {
     let m = (ratio / (ratio - 1.0)).round().max(2.0) as u32;
     let mf = m as f64;
     let near = offset_from(ratio, m) < RESONANCE_TOL;
-    let q = wrap_angle(mf * pa.lambda0 - (mf - 1.0) * pb.lambda0 - pb.varpi);
+    let q = wrap_angle(resonant_angle(pb, pa, m));
     let ilr = a_a * ((mf - 1.0) / mf).powf(2.0 / 3.0);
     let h = cfg.disc.aspect_ratio * ilr.powf(cfg.disc.flaring_index);
     let width = (h * h / (3.0 * (mf - 1.0))).cbrt() * ilr;

@@ -70,7 +70,8 @@ pub struct BufSpec {
     /// interval.
     pub keeps: bool,
     /// The host reads it back every interval, through the readback ring, and clears it
-    /// for the next (`Ensemble::submit_interval`, `complete_oldest`).
+    /// for the next (`Ensemble::submit_interval`, `complete_oldest`, at
+    /// `Sizes::read_back_range`).
     pub read_back: bool,
     /// Bytes before rounding up (`Sizes::of`): of `shape` marched in `nchunk` runs per
     /// row.
@@ -297,6 +298,18 @@ impl Sizes {
             .fold(0u64, |a, n| a.saturating_add(n))
     }
 
+    /// Where buffer `b` lies in a readback ring buffer (`Buf::read_back`'s order).
+    pub(super) fn read_back_range(&self, b: Buf) -> std::ops::Range<u64> {
+        let mut start = 0;
+        for r in Buf::read_back() {
+            if r == b {
+                return start..start + self.get(r);
+            }
+            start += self.get(r);
+        }
+        panic!("`{}` is not read back (Buf::spec)", b.name())
+    }
+
     /// The buffers the kernels bind whole as storage.
     pub fn storage(&self) -> impl Iterator<Item = (&'static str, u64)> + '_ {
         Buf::ALL
@@ -318,6 +331,8 @@ impl Sizes {
 pub(super) struct Buffers {
     bufs: Vec<wgpu::Buffer>,
     pub(super) ring: Vec<wgpu::Buffer>,
+    /// Their sizes, from which the ring's layout is read.
+    pub(super) sizes: Sizes,
 }
 
 impl std::ops::Index<Buf> for Buffers {
@@ -354,20 +369,8 @@ impl Buffers {
                     )
                 })
                 .collect(),
+            sizes,
         }
-    }
-
-    /// Where buffer `b` lies in a readback ring buffer (`Buf::read_back`'s order).
-    pub(super) fn read_back_range(&self, b: Buf) -> std::ops::Range<usize> {
-        let mut start = 0;
-        for r in Buf::read_back() {
-            let n = self[r].size() as usize;
-            if r == b {
-                return start..start + n;
-            }
-            start += n;
-        }
-        panic!("`{}` is not read back (Buf::spec)", b.name())
     }
 
     /// Group 0 of kernel `k`: its declared buffers, in its order.

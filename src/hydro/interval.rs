@@ -87,9 +87,9 @@ impl Ensemble {
         let slot = self.next_ring;
         self.next_ring = (self.next_ring + 1) % RING;
         for b in Buf::read_back() {
-            let at = self.bufs.read_back_range(b);
+            let at = self.bufs.sizes.read_back_range(b);
             let (buf, ring) = (&self.bufs[b], &self.bufs.ring[slot]);
-            enc.copy_buffer_to_buffer(buf, 0, ring, at.start as u64, at.len() as u64);
+            enc.copy_buffer_to_buffer(buf, 0, ring, at.start, at.end - at.start);
             enc.clear_buffer(buf, 0, None);
         }
         let submission = self.gpu.queue.submit([enc.finish()]);
@@ -167,12 +167,12 @@ impl Ensemble {
         ring.unmap();
         let nm = self.members.len();
         let g = &self.radii;
-        let torque = real_values(
-            &bytes[self.bufs.read_back_range(Buf::Torque)],
-            self.precision,
-        );
-        let status: Vec<u32> =
-            bytemuck::pod_collect_to_vec(&bytes[self.bufs.read_back_range(Buf::Status)]);
+        let part = |b: Buf| {
+            let at = self.bufs.sizes.read_back_range(b);
+            &bytes[at.start as usize..at.end as usize]
+        };
+        let torque = real_values(part(Buf::Torque), self.precision);
+        let status: Vec<u32> = bytemuck::pod_collect_to_vec(part(Buf::Status));
         if status[0] != 0 {
             let s = u32::MAX - status[0];
             let c = u32::MAX - status[1 + 2 * nm + s as usize];

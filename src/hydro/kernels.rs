@@ -4,7 +4,7 @@
 //! every constant the kernels share with the host. The WGSL prelude of each kernel is
 //! emitted from these declarations (`shader_source`), so neither side holds a copy.
 
-pub use super::buffers::Buf;
+use super::buffers::Buf;
 use super::profiles::{MISC, NPROF, PLANES};
 use super::terms::Terms;
 use super::torque::TORQUE_PLANES;

@@ -1,7 +1,8 @@
 //! Host side of `shaders/source.wgsl`: forces, viscosity, artificial viscosity,
 //! damping, and the disc's force on every body (summed along each thread's run).
 
-use super::kernels::{always, Access::*, Buf, Groups, Kernel};
+use super::buffers::Buf;
+use super::kernels::{always, Access::*, Groups, Kernel};
 
 /// Forces, viscosity, damping, the disc's pull on the bodies, the CFL measure and
 /// the row sums of δv*.

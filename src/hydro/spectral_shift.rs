@@ -3,7 +3,8 @@
 //! with PPM where that shift would ring), then its whole cells; one invocation per
 //! row.
 
-use super::kernels::{Access::*, Buf, Groups, Kernel, Variant};
+use super::buffers::Buf;
+use super::kernels::{Access::*, Groups, Kernel, Variant};
 use crate::config::Numerics;
 use std::fmt::Write;
 

@@ -2,7 +2,8 @@
 //! transport with FARGO orbital advection (residual with van Leer, row-uniform
 //! fraction with PPM or a semi-Lagrangian WENO remap, whole-cell shift).
 
-use super::kernels::{always, Access::*, Buf, Groups, Kernel};
+use super::buffers::Buf;
+use super::kernels::{always, Access::*, Groups, Kernel};
 
 /// Radial then azimuthal transport with orbital advection.
 pub const TRANSPORT: Kernel = Kernel {

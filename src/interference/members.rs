@@ -7,7 +7,7 @@
 
 use super::EnsembleRun;
 use crate::config::ORBIT;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::output::atomic::write_atomic;
 use crate::output::npy::write_npy_f32;
 use crate::run::outputs::{torques_header, write_times};
@@ -24,8 +24,7 @@ pub fn write_member_runs(dir: &Path, run: &EnsembleRun, names: &[String]) -> Res
     for (b, name) in names.iter().enumerate() {
         let d = dir.join(name);
         let snaps = d.join("snapshots");
-        std::fs::create_dir_all(&snaps)
-            .map_err(|e| Error::Run(format!("create {}: {e}", snaps.display())))?;
+        crate::run::folder::mkdir(&snaps)?;
         let bodies: Vec<String> = ens.members[b]
             .orbits
             .iter()

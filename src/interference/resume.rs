@@ -259,8 +259,7 @@ pub fn run_checkpointed(
 ) -> Result<Outcome> {
     let cfg0 = super::shared_clock(&configs)?;
     let mut ens = Ensemble::new(gpu, configs)?;
-    std::fs::create_dir_all(ckpt)
-        .map_err(|e| Error::Run(format!("create {}: {e}", ckpt.display())))?;
+    crate::run::folder::mkdir(ckpt)?;
     let (mut windows, mut samples, mut log, mut outputs, wall0) =
         open_or_start(ckpt, &mut ens, &cfg0)?;
     let start = Instant::now();

@@ -4,6 +4,7 @@
 //! (snapshot, frames, checkpoint) and the summary.
 
 use super::checkpoint::{self, RunState};
+use super::folder::mkdir;
 use super::outputs::{self, TorqueLog, WindowSums};
 use super::provenance;
 use super::summary::{summary, Progress};
@@ -161,8 +162,4 @@ impl Session {
             },
         )
     }
-}
-
-fn mkdir(d: &Path) -> Result<()> {
-    std::fs::create_dir_all(d).map_err(|e| Error::Run(format!("create {}: {e}", d.display())))
 }

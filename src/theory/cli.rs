@@ -106,9 +106,7 @@ pub fn system_from_config(cfg: &Config, m_flag: Option<u32>) -> Result<(System, 
     if !(disc.h0 > 0.0 && disc.sigma0 > 0.0) {
         return Err(Error::field("disc", "aspect_ratio/sigma0", "both > 0"));
     }
-    let mf = m as f64;
-    // Q = m λ_A − (m−1) λ_B − ϖ_B at t = 0 (docs/physics.md).
-    let q = mf * pa.lambda0 - (mf - 1.0) * pb.lambda0 - pb.varpi;
+    let q = pair::resonant_angle(pb, pa, m);
     Ok((
         System { disc, b, a, m },
         [pb.name.clone(), pa.name.clone()],
