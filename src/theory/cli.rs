@@ -10,11 +10,10 @@ use super::torques::{
 };
 use super::w_integral::{w_limit_no_self_gravity_first_order, w_limit_self_gravity_with_saddle};
 use super::ward::{f0_small_xi, f2_small_xi};
-use super::{Body, Disc, System};
-use crate::config::{Config, ConfigArgs, ORBIT};
+use super::{system_from_config, System};
+use crate::config::{ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
 use crate::output::plot::{save_panels, Panel, Series};
-use crate::pair;
 use crate::planets::wrap_angle;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
@@ -30,88 +29,6 @@ pub struct TheoryArgs {
     /// Output directory (theory.json, torque_density.csv, PNG plots).
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// The pair of a configuration (`pair::roles`: exactly two massive planets, inner = B,
-/// outer = A by semi-major axis, not by name), and m from the period ratio or `--m`.
-pub fn system_from_config(cfg: &Config, m_flag: Option<u32>) -> Result<(System, [String; 2], f64)> {
-    let roles = pair::roles(cfg)?;
-    let (pb, pa) = (&cfg.planets[roles.inner], &cfg.planets[roles.outer]);
-    let body = |p: &crate::config::Planet, a: f64| Body {
-        mu: p.mass,
-        a,
-        e: p.e,
-        softening: p.softening,
-    };
-    let b = body(pb, roles.a_b);
-    let a = body(pa, roles.a_a);
-    for (p, bd) in [(pb, &b), (pa, &a)] {
-        if bd.mu.is_nan() || bd.mu <= 0.0 {
-            return Err(Error::field(
-                &format!("planet.{}.mass", p.name),
-                bd.mu,
-                "> 0 for the theory",
-            ));
-        }
-        if bd.softening.is_nan() || bd.softening <= 0.0 {
-            return Err(Error::field(
-                &format!("planet.{}.softening", p.name),
-                bd.softening,
-                "> 0 (the softened scheme needs a Plummer length)",
-            ));
-        }
-        if !(0.0..1.0).contains(&bd.e) {
-            return Err(Error::field(
-                &format!("planet.{}.e", p.name),
-                bd.e,
-                "0 ≤ e < 1",
-            ));
-        }
-    }
-    if b.e.is_nan() || b.e <= 0.0 {
-        return Err(Error::field(
-            &format!("planet.{}.e", pb.name),
-            b.e,
-            "> 0: the interference torque is first order in the inner planet's eccentricity",
-        ));
-    }
-    let ratio = roles.period_ratio;
-    let tol = 100.0 * pair::RESONANCE_TOL;
-    let m = match m_flag {
-        Some(m) if m < 2 || pair::offset_from(ratio, m) >= pair::RESONANCE_TOL => {
-            return Err(Error::field(
-                "--m",
-                m,
-                &format!(
-                    "an integer ≥ 2 with m/(m−1) within {tol:.0}% of the pair's period ratio {ratio:.5}"
-                ),
-            ));
-        }
-        Some(m) => m,
-        None if !roles.near_resonance => {
-            return Err(Error::field(
-                "planet (period ratio)",
-                format!("{ratio:.5}"),
-                &format!("within {tol:.0}% of a first-order m:(m−1) commensurability"),
-            ));
-        }
-        None => roles.m,
-    };
-    let disc = Disc {
-        h0: cfg.disc.aspect_ratio,
-        flaring: cfg.disc.flaring_index,
-        sigma0: cfg.disc.sigma0,
-        sigma_slope: cfg.disc.sigma_slope,
-    };
-    if !(disc.h0 > 0.0 && disc.sigma0 > 0.0) {
-        return Err(Error::field("disc", "aspect_ratio/sigma0", "both > 0"));
-    }
-    let q = pair::resonant_angle(pb, pa, m);
-    Ok((
-        System { disc, b, a, m },
-        [pb.name.clone(), pa.name.clone()],
-        q,
-    ))
 }
 
 fn cjson(z: C64) -> Value {

@@ -1,6 +1,6 @@
 //! Linear theory of the interference torque (paper Sec. 2).
 //!
-//! Design brief. The paper's analytic predictions, computable for any pair the
+//! The paper's analytic predictions, computable for any pair the
 //! simulator runs, so that each measured torque has its prediction beside it.
 //! Pure Rust on the CPU, no GPU and no external numerics crate: the special
 //! functions (Laplace coefficients, K_ν) and the quadratures are written here and
@@ -15,6 +15,8 @@
 //! - `torques`: resonance locations, 𝒟, α, β; T_B,in (Eqs. bin, bin2, bin3), T_B,out,
 //!   T_B,co; τ_0 and Q_0 (Eq. dtau0).
 //! - `softened`: the Plummer-softened scheme of Sec. 2.1.3 (Eqs. potential, psislm, ua, tb2).
+//! - this file: the disc, the bodies and the pair's `System`, from a configuration
+//!   (`system_from_config`).
 //! - `cli`: `lindblad theory`.
 //!
 //! Conventions (one throughout): every torque is T(Q) = Re[Z e^{−iQ}] with Z complex,
@@ -31,6 +33,10 @@ pub mod source_terms;
 pub mod torques;
 pub mod w_integral;
 pub mod ward;
+
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::pair;
 
 /// The disc of the paper's Sec. 3 (and of the config): Σ = Σ0 r^{-s}, h = h0 r^f.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -106,4 +112,86 @@ impl System {
     pub fn r_corotation(&self) -> f64 {
         Self::radius_of_omega(self.a.n())
     }
+}
+
+/// The pair of a configuration (`pair::roles`: exactly two massive planets, inner = B,
+/// outer = A by semi-major axis, not by name), and m from the period ratio or `--m`.
+pub fn system_from_config(cfg: &Config, m_flag: Option<u32>) -> Result<(System, [String; 2], f64)> {
+    let roles = pair::roles(cfg)?;
+    let (pb, pa) = (&cfg.planets[roles.inner], &cfg.planets[roles.outer]);
+    let body = |p: &crate::config::Planet, a: f64| Body {
+        mu: p.mass,
+        a,
+        e: p.e,
+        softening: p.softening,
+    };
+    let b = body(pb, roles.a_b);
+    let a = body(pa, roles.a_a);
+    for (p, bd) in [(pb, &b), (pa, &a)] {
+        if bd.mu.is_nan() || bd.mu <= 0.0 {
+            return Err(Error::field(
+                &format!("planet.{}.mass", p.name),
+                bd.mu,
+                "> 0 for the theory",
+            ));
+        }
+        if bd.softening.is_nan() || bd.softening <= 0.0 {
+            return Err(Error::field(
+                &format!("planet.{}.softening", p.name),
+                bd.softening,
+                "> 0 (the softened scheme needs a Plummer length)",
+            ));
+        }
+        if !(0.0..1.0).contains(&bd.e) {
+            return Err(Error::field(
+                &format!("planet.{}.e", p.name),
+                bd.e,
+                "0 ≤ e < 1",
+            ));
+        }
+    }
+    if b.e.is_nan() || b.e <= 0.0 {
+        return Err(Error::field(
+            &format!("planet.{}.e", pb.name),
+            b.e,
+            "> 0: the interference torque is first order in the inner planet's eccentricity",
+        ));
+    }
+    let ratio = roles.period_ratio;
+    let tol = 100.0 * pair::RESONANCE_TOL;
+    let m = match m_flag {
+        Some(m) if m < 2 || pair::offset_from(ratio, m) >= pair::RESONANCE_TOL => {
+            return Err(Error::field(
+                "--m",
+                m,
+                &format!(
+                    "an integer ≥ 2 with m/(m−1) within {tol:.0}% of the pair's period ratio {ratio:.5}"
+                ),
+            ));
+        }
+        Some(m) => m,
+        None if !roles.near_resonance => {
+            return Err(Error::field(
+                "planet (period ratio)",
+                format!("{ratio:.5}"),
+                &format!("within {tol:.0}% of a first-order m:(m−1) commensurability"),
+            ));
+        }
+        None => roles.m,
+    };
+    let disc = Disc {
+        h0: cfg.disc.aspect_ratio,
+        flaring: cfg.disc.flaring_index,
+        sigma0: cfg.disc.sigma0,
+        sigma_slope: cfg.disc.sigma_slope,
+    };
+    if !(disc.h0 > 0.0 && disc.sigma0 > 0.0) {
+        return Err(Error::field("disc", "aspect_ratio/sigma0", "both > 0"));
+    }
+    let q = pair::resonant_angle(pb, pa, m);
+    Ok((
+        System { disc, b, a, m },
+        [pb.name.clone(), pa.name.clone()],
+        q,
+    ))
 }
