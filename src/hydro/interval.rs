@@ -15,7 +15,7 @@ impl Ensemble {
         if steps <= self.capacity {
             return Ok(());
         }
-        self.drain().ok();
+        self.drain()?;
         let cap = steps.next_power_of_two();
         let scope = limits::open_capacity(self, cap)?;
         let bufs = Buffers::new(&self.gpu, &self.shape(cap), self.placement.nchunk);
@@ -41,23 +41,35 @@ impl Ensemble {
     ) -> Result<()> {
         for _ in 0..count {
             self.submit_interval()?;
-            while self.pending.len() > 1 {
-                let r = self.complete_oldest()?;
-                on_report(&r)?;
-            }
+            self.hand_over(1, on_report)?;
         }
-        while !self.pending.is_empty() {
+        self.hand_over(0, on_report)
+    }
+
+    /// Give `on_report` every report read back (`drained`) and then every pending one
+    /// but the last `keep`, oldest first.
+    fn hand_over(
+        &mut self,
+        keep: usize,
+        on_report: &mut dyn FnMut(&IntervalReport) -> Result<()>,
+    ) -> Result<()> {
+        while let Some(r) = self.drained.pop_front() {
+            on_report(&r)?;
+        }
+        while self.pending.len() > keep {
             let r = self.complete_oldest()?;
             on_report(&r)?;
         }
         Ok(())
     }
 
-    /// Wait for everything submitted; discard nothing (reports are lost only if
-    /// the caller drains without a callback, which `advance` never does).
+    /// Wait for everything submitted, before the buffers are replaced (a readback
+    /// ring slot is one of them); the reports wait in `drained` for `advance` to hand
+    /// them over in order.
     pub(super) fn drain(&mut self) -> Result<()> {
         while !self.pending.is_empty() {
-            self.complete_oldest()?;
+            let r = self.complete_oldest()?;
+            self.drained.push_back(r);
         }
         Ok(())
     }
@@ -225,5 +237,40 @@ impl Ensemble {
         // Steps of the intervals still pending after p, plus p's own.
         let later: u64 = self.pending.iter().map(|q| q.steps as u64).sum();
         self.steps - later - p.steps as u64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::gpu::Gpu;
+
+    /// Buffers that grow while intervals are in flight (a later interval needs more
+    /// steps than any before) read those intervals back first: `advance` must still
+    /// hand every report over, in order, none twice.
+    #[test]
+    fn growing_the_buffers_loses_no_report() {
+        let gpu = Gpu::shared().unwrap_or_else(|e| panic!("{e}"));
+        let mut c = Config::default();
+        c.grid.nr = 16;
+        c.grid.nphi = 32;
+        c.run.torque_samples_per_orbit = 100;
+        c.numerics.fixed_dt = Some(ORBIT / 200.0);
+        let mut e = Ensemble::new(gpu, vec![c]).unwrap_or_else(|e| panic!("{e}"));
+        e.submit_interval().unwrap();
+        e.submit_interval().unwrap();
+        assert_eq!(e.pending.len(), 2);
+        let cap = e.capacity;
+        e.ensure_capacity(4 * cap).unwrap();
+        assert!(e.capacity > cap && e.pending.is_empty());
+        let mut seen = Vec::new();
+        e.advance(2, &mut |r| {
+            seen.push((r.index, r.steps));
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(seen, [(0, 2), (1, 2), (2, 2), (3, 2)]);
+        assert_eq!((e.interval, e.steps), (4, 8));
     }
 }

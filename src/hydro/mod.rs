@@ -178,6 +178,8 @@ pub struct Ensemble {
     bind_step: wgpu::BindGroup,
     capacity: usize,
     pending: std::collections::VecDeque<Pending>,
+    /// Reports read back early (`drain`), not yet handed to `advance`'s caller.
+    drained: std::collections::VecDeque<IntervalReport>,
     next_ring: usize,
 }
 
@@ -284,6 +286,7 @@ impl Ensemble {
             step_layout,
             bind_step,
             capacity: 1,
+            drained: Default::default(),
             pending: Default::default(),
             next_ring: 0,
         };
