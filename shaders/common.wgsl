@@ -104,7 +104,7 @@ fn wrap(i: i32) -> u32 {
 // threads touch neighbouring addresses at each step of their march.
 fn cell(b: u32, j: u32, i: u32) -> u32 {
     let mixed = (i & (grid.seg_len - 1u)) * grid.nchunk + (i >> grid.seg_shift);
-    let slot = select(i, mixed, (grid.flags & 2u) != 0u);
+    let slot = select(i, mixed, (grid.flags & GRID_INTERLEAVED) != 0u);
     return (b * grid.nr + j) * grid.nphi + slot;
 }
 
@@ -118,7 +118,7 @@ fn row_speed(b: u32, j: u32) -> real {
         sum += rowsum[base + r];
     }
     let v0 = prof(b, P_VROW0, j);
-    let oa = (grid.flags & 1u) != 0u;
+    let oa = (grid.flags & GRID_ORBITAL_ADVECTION) != 0u;
     return select(real(0.0), v0 + sum * (real(1.0) / real(f32(grid.nphi))), oa);
 }
 
@@ -139,8 +139,8 @@ fn whole_cells(n: real) -> u32 {
 fn check_cell(s: real, b: u32, j: u32, i: u32) {
     let bits = bitcast<u32>(f32(s));
     if (!(s > real(0.0)) || (bits & 0x7f800000u) == 0x7f800000u) {
-        atomicMax(&status[0], 0xffffffffu - step.slot);
-        atomicMax(&status[1u + 2u * grid.nmem + step.slot],
+        atomicMax(&status[status_bad_step(0u)], 0xffffffffu - step.slot);
+        atomicMax(&status[status_bad_cell(step.slot)],
             0xffffffffu - ((b * grid.nr + j) * grid.nphi + i));
     }
 }

@@ -390,7 +390,7 @@ fn planets(st: ptr<function, RowState>, rs: RowS, phim: array<real, NOBJ>, objs:
 // Wave-killing zones: q relaxes towards q0 (Σ0, 0, 0) at the rate 1/τ, implicitly
 // (de Val-Borro et al. 2006).
 fn damping(rs: RowS, q: real, q0: real) -> real {
-    return q + (q0 - q) * rs.damp * term(T_DAMPING);
+    return q + (q0 - q) * rs.damp;
 }
 
 // CFL inverse time squared of the cell: FARGO3D's cfl.c terms combined in quadrature
@@ -458,7 +458,7 @@ fn flush_torques(st: RowState, b: u32, j: u32, run: u32) {
         let t = torque_index(b, k, j, run);
         let vt = st.acc_t[k];
         let vp = st.acc_p[k];
-        if ((step.flags & 1u) != 0u) {
+        if ((step.flags & STEP_FIRST) != 0u) {
             torque[t + TQ_TORQUE * tp] = vt;
             torque[t + TQ_POWER * tp] = vp;
         }
@@ -533,5 +533,5 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
         inv = max(inv, sqrt(r1.cfl_static + st1.inv_max));
     }
     // Positive floats order like their bits: atomicMax gives the exact maximum.
-    atomicMax(&status[1u + b], bitcast<u32>(inv / grid.cfl));
+    atomicMax(&status[status_cfl(b)], bitcast<u32>(inv / grid.cfl));
 }

@@ -219,9 +219,9 @@ fn ppm_row(b: u32, j: u32, c: real) {
 
 // Whether the row needs the fallback: the exact shift takes some cell below
 // SHIFT_FLOOR of its donor-cell value m_i = Σ_i − L_{i+1} + L_i (L_f = c Σ_upwind of
-// face f); or, where Σ changes by more than a factor 2 within the cell and its two
+// face f); or, where Σ changes by more than a factor STEEP_RATIO within the cell and its two
 // neighbours (a gap edge or a spike, not a resolved wave), puts a specific momentum
-// outside their range by more than that range (plus 1e-3 of its size: round-off).
+// outside their range by more than that range (plus RING_ROOM of its size: round-off).
 // There the shift's ringing in Σq over a nearly empty cell is a velocity without
 // bound, and next to a planet of μ = 1e-2 it stops the run within an orbit. A
 // planet's wake at 2.5 cells per H rings too, harmlessly (Σ varies by per cents from
@@ -251,7 +251,7 @@ fn floor_or_steep(b: u32, j: u32, c: real) -> vec2<bool> {
         }
         let low_right = c * select(next, here, pos);
         below = below || spectrum_l[slot(b, j, i)].x < real(SHIFT_FLOOR) * (here - low_right + low_left);
-        steep = steep || max(max(prev, here), next) > real(2.0) * min(min(prev, here), next);
+        steep = steep || max(max(prev, here), next) > real(STEEP_RATIO) * min(min(prev, here), next);
         low_left = low_right;
         prev = here;
         here = next;
@@ -284,9 +284,9 @@ fn velocity_rings(b: u32, j: u32, c: real, len: u32) -> bool {
         let vn = next.mq / next.m;
         let lo = min(min(vp, vh), vn);
         let hi = max(max(vp, vh), vn);
-        let room = (hi - lo) + real(1e-3) * max(abs(lo), abs(hi));
+        let room = (hi - lo) + real(RING_ROOM) * max(abs(lo), abs(hi));
         let v = q.mq / max(q.m, real(SHIFT_FLOOR) * m_low);
-        let steep = max(max(prev.m, here.m), next.m) > real(2.0) * min(min(prev.m, here.m), next.m);
+        let steep = max(max(prev.m, here.m), next.m) > real(STEEP_RATIO) * min(min(prev.m, here.m), next.m);
         bad = bad || (steep && (any(v < lo - room) || any(v > hi + room)));
         low_left = low_right;
         prev = here;
@@ -312,7 +312,7 @@ fn spectral_shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     fft_shift(b, j, c);
     if (needs_fallback(b, j, c)) {
         ppm_row(b, j, c);
-        atomicAdd(&status[1u + grid.nmem + b], NPHI);
+        atomicAdd(&status[status_fallback(b)], NPHI);
     }
     // Stage 3: the whole cells, a re-indexing on write.
     for (var i = 0u; i < NPHI; i++) {

@@ -3,7 +3,8 @@
 //! (`Buf::spec`). `Buffers` allocates them all from that table and is indexed by
 //! `Buf`; the limits check (`limits.rs`) reads the same sizes; the kernels' preludes
 //! declare them from the same names and types (`kernels::shader_source`). Adding a
-//! buffer is its name in `buffers!` and its arm of `spec`.
+//! buffer is its name in `buffers!` and its arm of `spec` (name, type, role and life,
+//! size, what it holds).
 
 use super::kernels::{GridUniform, Kernel, Pipeline, StepUniform, OBJECT_REALS, STEP_STRIDE};
 use super::limits::Shape;
@@ -56,6 +57,20 @@ pub enum Role {
     Steps,
 }
 
+/// How long a buffer's bytes live.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Life {
+    /// The run's state or its constants: carried over when the buffers grow
+    /// (`Ensemble::ensure_capacity`).
+    Kept,
+    /// Rewritten every interval or every step.
+    Interval,
+    /// An output of the interval: read back through the readback ring and cleared for
+    /// the next (`Ensemble::submit_interval`, `complete_oldest`, at
+    /// `Sizes::read_back_range`).
+    ReadBack,
+}
+
 /// One row of the table.
 pub struct BufSpec {
     /// Its name in the kernels and its label.
@@ -65,14 +80,7 @@ pub struct BufSpec {
     /// What it holds, as the prelude's comment says.
     pub holds: &'static str,
     pub role: Role,
-    /// It holds the run's state or its constants, so its bytes are carried over when
-    /// the buffers grow (`Ensemble::ensure_capacity`); the others are rewritten every
-    /// interval.
-    pub keeps: bool,
-    /// The host reads it back every interval, through the readback ring, and clears it
-    /// for the next (`Ensemble::submit_interval`, `complete_oldest`, at
-    /// `Sizes::read_back_range`).
-    pub read_back: bool,
+    pub life: Life,
     /// Bytes before rounding up (`Sizes::of`): of `shape` marched in `nchunk` runs per
     /// row.
     pub bytes: fn(&Shape, u64) -> u64,
@@ -104,63 +112,107 @@ fn spectral_bank(s: &Shape) -> u64 {
     }
 }
 
+/// The words of `status`, in order: what the kernels report that the host decodes
+/// (`complete_oldest`). Word i of each is `index(nmem, i)` on the host and
+/// `status_<name>(i)` in the kernels, both from `first`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StatusWord {
+    /// One word: the first step of the interval with a bad cell (Σ ≤ 0 or NaN), as
+    /// its complement (atomicMax keeps the first).
+    BadStep,
+    /// Per member: the CFL inverse time, as f32 bits (positive floats order as u32).
+    Cfl,
+    /// Per member: the faces the spectral shift moved with its PPM fallback.
+    Fallback,
+    /// Per step: its first bad cell, as the complement of its index.
+    BadCell,
+}
+
+impl StatusWord {
+    pub const ALL: [StatusWord; 4] = [
+        StatusWord::BadStep,
+        StatusWord::Cfl,
+        StatusWord::Fallback,
+        StatusWord::BadCell,
+    ];
+
+    /// Its name in the kernels and its first word, as a + k·nmem.
+    fn first(self) -> (&'static str, u64, u64) {
+        match self {
+            StatusWord::BadStep => ("bad_step", 0, 0),
+            StatusWord::Cfl => ("cfl", 1, 0),
+            StatusWord::Fallback => ("fallback", 1, 1),
+            StatusWord::BadCell => ("bad_cell", 1, 2),
+        }
+    }
+
+    /// Word i of it, with `nmem` members.
+    pub fn index(self, nmem: u64, i: u64) -> u64 {
+        let (_, a, k) = self.first();
+        a.saturating_add(k.saturating_mul(nmem)).saturating_add(i)
+    }
+
+    /// The kernels' `status_<name>(i)`, emitted in the prelude.
+    pub fn wgsl(self) -> String {
+        let (name, a, k) = self.first();
+        format!("fn status_{name}(i: u32) -> u32 {{\n    return {a}u + {k}u * grid.nmem + i;\n}}\n")
+    }
+}
+
 impl Buf {
     /// Its row of the table: one arm per buffer, so the function is as long as the
     /// table.
     pub fn spec(self) -> BufSpec {
+        use Life::{Interval, Kept, ReadBack};
         use Role::{Steps, Storage, Uniform};
-        let b = |name, wgsl, role, bytes, holds| BufSpec {
+        let b = |name, wgsl, (role, life), bytes, holds| BufSpec {
             name,
             wgsl,
             holds,
             role,
-            keeps: matches!(
-                self,
-                Buf::Grid | Buf::Profiles | Buf::Cons | Buf::ConsL | Buf::Angles
-            ),
-            read_back: matches!(self, Buf::Torque | Buf::Status),
+            life,
             bytes,
         };
         match self {
             Buf::Grid => b(
                 "grid",
                 "Grid",
-                Uniform,
+                (Uniform, Kept),
                 |_, _| size_of::<GridUniform>() as u64,
                 "the ensemble's constants",
             ),
             Buf::Profiles => b(
                 "profiles",
                 "array<real>",
-                Storage,
+                (Storage, Kept),
                 |s, _| mul(&[s.members, super::profiles::NPROF as u64, s.nr, real(s)]),
                 "radial profiles: NPROF planes of nr values per member (profiles.rs)",
             ),
             Buf::Cons => b(
                 "cons",
                 "array<vec4<real>>",
-                Storage,
+                (Storage, Kept),
                 |s, _| mul(&[4, plane(s), real(s)]),
                 "the conservative state between steps: (Σ, Σ v_r⁻, Σ v_r⁺, Σ δℓ⁻) per cell",
             ),
             Buf::ConsL => b(
                 "cons_l",
                 "array<real>",
-                Storage,
+                (Storage, Kept),
                 |s, _| mul(&[plane(s), real(s)]),
                 "Σ δℓ⁺ per cell",
             ),
             Buf::Sourced => b(
                 "sourced",
                 "array<vec4<real>>",
-                Storage,
+                (Storage, Interval),
                 |s, _| mul(&[4, plane(s), real(s)]),
                 "after the source step: (Σ*, v_r* on the inner face, δv* on the left face, 0)",
             ),
             Buf::Objects => b(
                 "objects",
                 "array<Object>",
-                Storage,
+                (Storage, Interval),
                 |s, _| {
                     mul(&[
                         s.capacity,
@@ -175,7 +227,7 @@ impl Buf {
             Buf::Torque => b(
                 "torque",
                 "array<real>",
-                Storage,
+                (Storage, ReadBack),
                 |s, nchunk| {
                     mul(&[
                         TORQUE_PLANES.len() as u64,
@@ -191,39 +243,28 @@ impl Buf {
             Buf::Rowsum => b(
                 "rowsum",
                 "array<real>",
-                Storage,
+                (Storage, Interval),
                 |s, nchunk| mul(&[s.members, s.nr, nchunk, real(s)]),
                 "Σ of δv* over each run of each row [member][row][run], for the row means",
             ),
             Buf::Status => b(
                 "status",
                 "array<atomic<u32>>",
-                Storage,
-                |s, _| {
-                    mul(&[
-                        s.members
-                            .saturating_mul(2)
-                            .saturating_add(s.capacity)
-                            .saturating_add(1),
-                        4,
-                    ])
-                },
-                "[0] first bad step (complement), [1 + b] CFL inverse time of member b (bits), \
-                 [1 + nmem + b] faces of member b the spectral shift moved with its PPM \
-                 fallback, [1 + 2 nmem + s] first bad cell of step s (complement); cleared \
-                 every interval",
+                (Storage, ReadBack),
+                |s, _| mul(&[StatusWord::BadCell.index(s.members, s.capacity), 4]),
+                "the status words (`StatusWord`); cleared every interval",
             ),
             Buf::Angles => b(
                 "angles",
                 "array<vec4<real>>",
-                Storage,
+                (Storage, Kept),
                 |s, _| mul(&[4, s.nphi, real(s)]),
                 "per column: (cos φ, sin φ) at the cell centre and at the left face φ_i = iΔφ",
             ),
             Buf::Spectrum => b(
                 "spectrum",
                 "array<vec4<real>>",
-                Storage,
+                (Storage, Interval),
                 |s, _| spectral_bank(s),
                 "the spectral shift's row in transform, one plane: (Σv_r⁻ + iΣv_r⁺, \
                  Σδℓ⁻ + iΣδℓ⁺) per cell, then the momenta of the shifted row",
@@ -231,7 +272,7 @@ impl Buf {
             Buf::SpectrumL => b(
                 "spectrum_l",
                 "array<vec4<real>>",
-                Storage,
+                (Storage, Interval),
                 |s, _| spectral_bank(s),
                 "the spectral shift's row in transform, one plane: Σ (complex) per cell, \
                  then the shifted row's Σ",
@@ -239,7 +280,7 @@ impl Buf {
             Buf::Steps => b(
                 "step",
                 "Step",
-                Steps,
+                (Steps, Interval),
                 |s, _| mul(&[s.capacity, STEP_STRIDE]),
                 "one step of the interval, at a dynamic offset",
             ),
@@ -252,7 +293,9 @@ impl Buf {
 
     /// The buffers the host reads back every interval, in the ring's order.
     pub fn read_back() -> impl Iterator<Item = Buf> {
-        Buf::ALL.into_iter().filter(|b| b.spec().read_back)
+        Buf::ALL
+            .into_iter()
+            .filter(|b| b.spec().life == Life::ReadBack)
     }
 
     fn usage(self) -> wgpu::BufferUsages {

@@ -3,8 +3,8 @@
 //! one interval late, and the decoding of the status words into errors.
 
 use super::bodies::body_at;
-use super::buffers::{real_bytes, real_values, Buf, Buffers};
-use super::kernels::{StepUniform, OBJECT_REALS, STEP_STRIDE};
+use super::buffers::{real_bytes, real_values, Buf, Buffers, Life, StatusWord};
+use super::kernels::{StepUniform, OBJECT_REALS, STEP_FIRST, STEP_STRIDE};
 use super::{limits, torque, Ensemble, IntervalReport, Pending, MAXOBJ, RING};
 use crate::config::ORBIT;
 use crate::error::{Error, Result};
@@ -22,7 +22,7 @@ impl Ensemble {
         let old = std::mem::replace(&mut self.bufs, bufs);
         // Carry the state and the static data over.
         let mut enc = self.gpu.device.create_command_encoder(&Default::default());
-        for b in Buf::ALL.into_iter().filter(|b| b.spec().keeps) {
+        for b in Buf::ALL.into_iter().filter(|b| b.spec().life == Life::Kept) {
             enc.copy_buffer_to_buffer(&old[b], 0, &self.bufs[b], 0, old[b].size());
         }
         self.gpu.queue.submit([enc.finish()]);
@@ -40,7 +40,12 @@ impl Ensemble {
         on_report: &mut dyn FnMut(&IntervalReport) -> Result<()>,
     ) -> Result<()> {
         for _ in 0..count {
-            self.submit_interval()?;
+            let submitted = self.submit_interval();
+            // What a drain read back before it failed still reaches the caller.
+            while let Some(r) = self.drained.pop_front() {
+                on_report(&r)?;
+            }
+            submitted?;
             self.hand_over(1, on_report)?;
         }
         self.hand_over(0, on_report)
@@ -141,7 +146,7 @@ impl Ensemble {
                 dt_hi: dt32,
                 dt_lo: (dt - dt32 as f64) as f32,
                 slot: s as u32,
-                flags: (s == 0) as u32,
+                flags: if s == 0 { STEP_FIRST } else { 0 },
             };
             let off = s * STEP_STRIDE as usize;
             uniforms[off..off + std::mem::size_of::<StepUniform>()]
@@ -185,9 +190,11 @@ impl Ensemble {
         };
         let torque = real_values(part(Buf::Torque), self.precision);
         let status: Vec<u32> = bytemuck::pod_collect_to_vec(part(Buf::Status));
-        if status[0] != 0 {
-            let s = u32::MAX - status[0];
-            let c = u32::MAX - status[1 + 2 * nm + s as usize];
+        let word = |w: StatusWord, i: usize| w.index(nm as u64, i as u64) as usize;
+        let words = |w: StatusWord| word(w, 0)..word(w, nm);
+        if status[word(StatusWord::BadStep, 0)] != 0 {
+            let s = u32::MAX - status[word(StatusWord::BadStep, 0)];
+            let c = u32::MAX - status[word(StatusWord::BadCell, s as usize)];
             let cells = g.nr * g.nphi;
             let (b, rest) = (c as usize / cells, c as usize % cells);
             let (j, i) = (rest / g.nphi, rest % g.nphi);
@@ -204,12 +211,12 @@ impl Ensemble {
                 g.phi(i),
             )));
         }
-        let cflv: Vec<f32> = status[1..1 + nm]
+        let cflv: Vec<f32> = status[words(StatusWord::Cfl)]
             .iter()
             .map(|&b| f32::from_bits(b))
             .collect();
         self.cfl.record(p.index, &cflv, 1);
-        let fallback = status[1 + nm..1 + 2 * nm].to_vec();
+        let fallback = status[words(StatusWord::Fallback)].to_vec();
         for (total, &n) in self.fallback.iter_mut().zip(&fallback) {
             *total += n as u64;
         }

@@ -4,7 +4,7 @@
 //! every constant the kernels share with the host. The WGSL prelude of each kernel is
 //! emitted from these declarations (`shader_source`), so neither side holds a copy.
 
-use super::buffers::Buf;
+use super::buffers::{Buf, StatusWord};
 use super::profiles::{MISC, NPROF, PLANES};
 use super::terms::Terms;
 use super::torque::TORQUE_PLANES;
@@ -195,6 +195,22 @@ pub const SPECTRAL_WG: u32 = 8;
 /// zero.
 pub const SHIFT_FLOOR: f64 = 0.5;
 
+/// Where the fallback looks at velocities (`velocity_rings`): a cell whose Σ and its
+/// neighbours' differ by more than this factor (a gap edge or a spike, not a resolved
+/// wave, which varies by per cents from cell to cell).
+pub const STEEP_RATIO: f64 = 2.0;
+
+/// How far past the range of its cell's and neighbours' specific momenta the shifted
+/// one may go, as a fraction of its size (round-off), beyond the range itself.
+pub const RING_ROOM: f64 = 1e-3;
+
+/// `Grid.flags`: orbital advection on.
+pub const GRID_ORBITAL_ADVECTION: u32 = 1;
+/// `Grid.flags`: rows run-interleaved (layout.rs).
+pub const GRID_INTERLEAVED: u32 = 2;
+/// `Step.flags`: the first step of a sample interval (the instantaneous torques).
+pub const STEP_FIRST: u32 = 1;
+
 /// WENO-Z's ε (Borges et al. 2008; `transport`'s WENO remap and its reference): below
 /// any squared difference of a field that matters, above f32's underflow.
 pub const WENO_EPS: f32 = 1e-30;
@@ -216,6 +232,12 @@ fn shared_constants(v: Variant) -> Vec<(String, usize)> {
     c.push(("SUBCELL_REMAP".into(), v.remap as usize));
     c.push(("SPECTRAL_WG".into(), SPECTRAL_WG as usize));
     c.push(("NPHI".into(), v.nphi as usize));
+    c.push((
+        "GRID_ORBITAL_ADVECTION".into(),
+        GRID_ORBITAL_ADVECTION as usize,
+    ));
+    c.push(("GRID_INTERLEAVED".into(), GRID_INTERLEAVED as usize));
+    c.push(("STEP_FIRST".into(), STEP_FIRST as usize));
     for list in [PLANES, MISC, TORQUE_PLANES] {
         c.extend(list.iter().map(|&(n, v)| (n.to_string(), v)));
     }
@@ -256,11 +278,17 @@ pub fn shader_source(k: &Kernel, v: Variant) -> String {
     }
     let _ = writeln!(s, "const SHIFT_FLOOR: f32 = {SHIFT_FLOOR:?};");
     let _ = writeln!(s, "const WENO_EPS: f32 = {WENO_EPS:?};");
+    // Abstract floats: `real(…)` of them is the nearest real, as of a literal.
+    let _ = writeln!(s, "const STEEP_RATIO = {STEEP_RATIO:?};");
+    let _ = writeln!(s, "const RING_ROOM = {RING_ROOM:?};");
     if let Some(generate) = k.generated {
         s.push_str(&generate(v));
     }
     s.push_str(GridUniform::WGSL);
     s.push_str(StepUniform::WGSL);
+    for w in StatusWord::ALL {
+        s.push_str(&w.wgsl());
+    }
     s.push_str("struct Object {\n");
     for f in OBJECT_FIELDS {
         let _ = writeln!(s, "    {f}: real,");

@@ -308,8 +308,15 @@ impl Ensemble {
             seg_len: self.placement.seg_len as u32,
             seg_shift: self.placement.seg_shift(),
             terms: self.terms.0,
-            flags: self.members[0].cfg.numerics.orbital_advection as u32
-                | ((self.placement.layout == layout::Layout::Interleaved) as u32) << 1,
+            flags: if self.members[0].cfg.numerics.orbital_advection {
+                kernels::GRID_ORBITAL_ADVECTION
+            } else {
+                0
+            } | if self.placement.layout == layout::Layout::Interleaved {
+                kernels::GRID_INTERLEAVED
+            } else {
+                0
+            },
             cfl: self.members[0].cfg.numerics.cfl as f32,
             cvnr: self.members[0].cfg.numerics.artificial_viscosity as f32,
         };

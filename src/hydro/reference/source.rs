@@ -211,6 +211,12 @@ fn artificial(p: &Prim, j: i64, i: i64) -> (f64, f64) {
     (ar, ap)
 }
 
+/// Wave-killing zones: q relaxes towards q0 at the rate 1/τ, implicitly, with
+/// `damp` = k/(1 + k), k = Δt/τ (de Val-Borro et al. 2006).
+fn damping(q: f64, q0: f64, damp: f64) -> f64 {
+    q + (q0 - q) * damp
+}
+
 /// The source step: every force on the velocities from the state at the start of the
 /// step (unsplit), then the wave-killing zones' relaxation of Σ, v_r, δv toward
 /// Σ0, 0, 0 with q ← q + (q0 − q) k/(1 + k), k = Δt/τ (de Val-Borro et al. 2006).
@@ -241,16 +247,16 @@ pub fn source(cfg: &Config, cons: &[f64], bodies: &[BodyStep], dt: f64, terms: T
                     + t(Terms::ARTIFICIAL) * qr
                     + t(Terms::PLANETS) * gr;
                 let v = p.vr(j, i) + dt * a;
-                out.vr[c] = v - v * damp;
+                out.vr[c] = damping(v, 0.0, damp);
             }
             let a = t(Terms::PRESSURE) * pp
                 + t(Terms::VISCOSITY) * vp_
                 + t(Terms::ARTIFICIAL) * qp
                 + t(Terms::PLANETS) * gp;
             let v = p.dv(j, i) + dt * a;
-            out.dv[c] = v - v * damp;
+            out.dv[c] = damping(v, 0.0, damp);
             let s = p.s(j, i);
-            out.sigma[c] = s + (m.disc.sigma(r) - s) * damp;
+            out.sigma[c] = damping(s, m.disc.sigma(r), damp);
         }
     }
     out

@@ -3,7 +3,7 @@
 
 use super::transport::{uniform, Cell};
 use crate::config::SubcellRemap;
-use crate::hydro::kernels::SHIFT_FLOOR;
+use crate::hydro::kernels::{RING_ROOM, SHIFT_FLOOR, STEEP_RATIO};
 
 /// Stage 2 with `subcell_remap = "spectral"` on one row: the exact shift by the
 /// fraction c (`spectral_shift`), unless that takes a cell below `SHIFT_FLOOR` of its
@@ -22,13 +22,13 @@ pub(super) fn shift_or_fallback(cons: &[Cell], c: f64) -> (Vec<Cell>, usize) {
         let q = &shifted[i as usize];
         let nb = [at(i - 1), at(i), at(i + 1)];
         let steep = nb.iter().map(|e| e.s).fold(0.0, f64::max)
-            > 2.0 * nb.iter().map(|e| e.s).fold(f64::MAX, f64::min);
+            > STEEP_RATIO * nb.iter().map(|e| e.s).fold(f64::MAX, f64::min);
         let v = q.q.map(|x| x / q.s.max(SHIFT_FLOOR * m_low(i)));
         let out = (0..4).any(|k| {
             let vs = nb.map(|e| spec(e)[k]);
             let lo = vs.iter().cloned().fold(f64::MAX, f64::min);
             let hi = vs.iter().cloned().fold(f64::MIN, f64::max);
-            let room = (hi - lo) + 1e-3 * lo.abs().max(hi.abs());
+            let room = (hi - lo) + RING_ROOM * lo.abs().max(hi.abs());
             v[k] < lo - room || v[k] > hi + room
         });
         q.s < SHIFT_FLOOR * m_low(i) || steep && out
