@@ -1,10 +1,12 @@
 // common.wgsl — functions every hydro kernel shares. The host prepends the prelude
-// emitted by src/hydro/kernels.rs: `real`, the constants (WG, MAXOBJ, NOBJ, ROWS, SHIFT_FLOOR, WENO_EPS, the
-// profile planes P_*, their scalar slots M_*, the terms T_*, the torque planes TQ_*),
-// the structs Grid, Step, Object and each kernel's bindings by name.
+// emitted by src/hydro/kernels.rs: `real`, every constant of `shared_constants` (WG,
+// MAXOBJ, NOBJ, ROWS, NPROF, NPHI, the remaps REMAP_* and SUBCELL_REMAP, the flag
+// bits, the profile planes P_*, their scalar slots M_*, the terms T_*, the torque
+// planes TQ_*) and the float constants, the structs Grid, Step, Object, the status
+// words' `status_<name>(i)` and each kernel's bindings by name.
 //
-// Layout: every field is a plane of B members × nr rows × nphi columns, cell
-// `(b*nr + j)*nphi + i` (docs/physics.md); the fields a kernel reads together are packed
+// Layout: every field is a plane of B members × nr rows × nphi columns, cell (b, j, i)
+// at `cell(b, j, i)` (φ order, or run-interleaved: src/hydro/layout.rs); the fields a kernel reads together are packed
 // into one vec4 per cell, because a software adapter pays per load instruction
 // (lavapipe walks the lanes one by one for every non-uniform load, whatever its
 // width: a vec4 costs under twice a scalar). A thread owns a run of `seg_len` cells of

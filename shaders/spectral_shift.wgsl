@@ -12,7 +12,8 @@
 // step's own discretisation. The piecewise remaps (PPM, WENO) lose a little of a
 // feature each time, by an amount that depends on the fraction, hence on dt and on the
 // frame; a local stencil of any practical width loses the grid-scale part of a
-// planet's wake (a 12-cell Lagrange shift moved A's drifting torque by 9% at 192×320).
+// planet's wake (a 12-cell Lagrange shift in place of this one moves A's drifting
+// torque by 9% at 192×320).
 // - The Nyquist mode k = N/2 cannot be shifted by a fraction and stay real: it is
 //   removed in every row every step (the operator stays a group: T(a)P·T(b)P =
 //   T(a + b)P). It is the grid-scale zig-zag along φ, which no scheme resolves.
@@ -23,8 +24,8 @@
 //   moved with PPM instead this step: monotone, conservative, FARGO3D's own. Every
 //   other row (on the paper's planets, every row) keeps the exact shift, bit for bit.
 //   Not flux correction against the donor-cell flux (Zalesak 1979): that keeps Σ
-//   positive but lets a nearly empty cell lose half its mass every step, and a brown
-//   dwarf's run failed at orbit 6 with it.
+//   positive but lets a nearly empty cell lose half its mass every step: a brown
+//   dwarf's run (μ = 1e-2, 192×320) with it stops at orbit 6.
 //
 // One invocation per row; a workgroup of rows runs as one SIMD group of a software
 // adapter, every lane at the same index. The FFT is a four-step transform (Bailey
@@ -225,7 +226,7 @@ fn ppm_row(b: u32, j: u32, c: real) {
 // There the shift's ringing in Σq over a nearly empty cell is a velocity without
 // bound, and next to a planet of μ = 1e-2 it stops the run within an orbit. A
 // planet's wake at 2.5 cells per H rings too, harmlessly (Σ varies by per cents from
-// cell to cell): limiting it there moved A's torque by 17% at 192×320, so it is not.
+// cell to cell): limiting it there would move A's torque by 17% at 192×320.
 // Two sweeps: `floor_or_steep` reads Σ alone; `velocity_rings` reads the momenta and
 // runs only for a row with a steep cell (a loop of no trips costs a software adapter
 // nothing, a masked branch its every load).

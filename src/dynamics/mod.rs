@@ -1,6 +1,6 @@
 //! Resonant dynamics with the interference torque (paper Secs. 4–5).
 //!
-//! Design brief. Pure Rust on the CPU, independent of the hydro engine.
+//! Design: pure Rust on the CPU, independent of the hydro engine.
 //! - `integrator`: our own Dormand–Prince 5(4) with dense output, const-generic
 //!   state (no allocation in the loop).
 //! - `single` (Eq. dne + ϖ̇_B + Q̇, any m) and `pair` (Eqs. both + theta): right-hand

@@ -103,8 +103,9 @@ fn plane(s: &Shape) -> u64 {
     mul(&[s.members, s.nr, s.nphi])
 }
 
-/// The spectral shift's banks exist only where it runs.
-fn spectral_bank(s: &Shape) -> u64 {
+/// The spectral shift's rows in transform (`spectrum`, `spectrum_l`) exist only where
+/// it runs.
+fn spectral_rows(s: &Shape) -> u64 {
     if s.spectral {
         mul(&[4, plane(s), real(s)])
     } else {
@@ -265,7 +266,7 @@ impl Buf {
                 "spectrum",
                 "array<vec4<real>>",
                 (Storage, Interval),
-                |s, _| spectral_bank(s),
+                |s, _| spectral_rows(s),
                 "the spectral shift's row in transform, one plane: (Σv_r⁻ + iΣv_r⁺, \
                  Σδℓ⁻ + iΣδℓ⁺) per cell, then the momenta of the shifted row",
             ),
@@ -273,7 +274,7 @@ impl Buf {
                 "spectrum_l",
                 "array<vec4<real>>",
                 (Storage, Interval),
-                |s, _| spectral_bank(s),
+                |s, _| spectral_rows(s),
                 "the spectral shift's row in transform, one plane: Σ (complex) per cell, \
                  then the shifted row's Σ",
             ),

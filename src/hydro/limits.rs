@@ -36,7 +36,7 @@ pub struct Shape {
     pub software: bool,
     /// Steps per sample interval the per-step buffers hold.
     pub capacity: u64,
-    /// The spectral shift's banks are allocated (`subcell_remap = "spectral"`).
+    /// The spectral shift's `spectrum` and `spectrum_l` are allocated (`subcell_remap = "spectral"`).
     pub spectral: bool,
 }
 

@@ -14,8 +14,9 @@
 //!   with `subcell_remap = "spectral"`, `transport` stops after the residual and
 //!   `spectral_shift` moves each row's fraction exactly in Fourier space (PPM for a
 //!   row that shift would ring), then its whole cells.
-//!   One host function per kernel, same name, in the module of the same name; `reference` is the same step as plain per-cell loops, the kernels'
-//!   specification. A kernel thread marches along φ over a run of cells of two rows,
+//!   Each kernel is a `kernels::Kernel` of its name in the host file of its name
+//!   (`source.rs`, …), listed once in `STEP_KERNELS`; `reference/` is the same step
+//!   as plain per-cell loops, one file per shader, the kernels' specification. A kernel thread marches along φ over a run of cells of two rows,
 //!   loading each column once for both (a software adapter pays per load).
 //! - The host owns time (f64) and the planets: it writes the planets' positions for
 //!   every step of a sample interval in one upload, records the interval's steps
@@ -68,7 +69,8 @@ use timestep::CflHistory;
 
 /// Objects (planets + passive particles) per member the kernels hold.
 pub const MAXOBJ: usize = 16;
-/// Readback buffers in flight.
+/// Readback buffers in the ring: one being filled, one read back, one spare (`advance`
+/// keeps at most one interval pending while it submits the next).
 const RING: usize = 3;
 /// The most threads per workgroup the kernels use (`layout::Placement::wg`).
 const WORKGROUP_SIZE: u32 = 64;

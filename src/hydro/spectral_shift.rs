@@ -43,10 +43,11 @@ pub fn four_step(n: u32) -> (u32, u32) {
 /// fraction c as a four-step transform (`four_step`), whose column transforms are
 /// written out here, every index a constant, so that a software adapter keeps their
 /// values in registers (an indexed private array costs it a load per lane). Step 1:
-/// for each n2, the DFT over n1 of the cells n2 + n2_len·n1, twiddled by ω^{n2 k1}
-/// (ω = e^{−2πi/N}); step 2: for each k1, the DFT over n2 (modes k1 + n1_len·k2),
-/// the modes' factors, the inverse; step 3: step 1's adjoint. Each step runs in place
-/// in bank 0. It writes WGSL: the three steps' text, in the order it is emitted.
+/// for each n2 < len2, the DFT over n1 of the cells n2 + len2·n1, twiddled by
+/// ω^{n2 k1} (ω = e^{−2πi/N}); step 2: for each k1 < len1, the DFT over n2 (modes
+/// k1 + len1·k2), the modes' factors, the inverse; step 3: step 1's adjoint. Each step
+/// runs in place in `spectrum` and `spectrum_l`. It writes WGSL: the three steps' text,
+/// in the order it is emitted.
 fn fft_schedule(v: Variant) -> String {
     let n = v.nphi.max(1);
     let (n1, n2) = four_step(n);

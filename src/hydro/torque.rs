@@ -1,7 +1,7 @@
 //! The disc's torque and power on every body: the host's half of the reduction.
 //!
 //! The `source` kernel sums each thread's run of cells in index order and writes
-//! one partial per (member, body, row, chunk); here the chunks of a row and then the
+//! one partial per (member, body, row, run); here the runs of a row and then the
 //! rows are added in f64, in index order, so the result has the same bits for the
 //! same input. `cpu_reference` is the same sum straight from the definition
 //! (docs/physics.md: τ = x_p F_y − y_p F_x, F the softened pull of every cell, per unit

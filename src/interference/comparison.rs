@@ -83,7 +83,8 @@ pub(crate) fn roles_json(r: &Roles) -> Value {
     })
 }
 
-/// The three members of `lindblad interference` for a pair configuration.
+/// The four members of `lindblad interference` for a pair configuration: the pair, B
+/// alone, A alone and the empty disc (the passive particles' reference).
 pub fn interference_members(cfg: &Config) -> Result<(Roles, Vec<Config>)> {
     let r = roles(cfg)?;
     let members = vec![

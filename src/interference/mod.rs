@@ -221,8 +221,9 @@ pub struct WindowStats {
     pub intervals: usize,
 }
 
-/// Window statistics of (member, body)'s torque (`series` picks one
-/// (member, body) value out of each sample: e.g. pair minus single).
+/// Window statistics of one torque: `value` picks it out of each sample as
+/// (instantaneous, interval mean), e.g. pair minus single; the samples whose midpoint
+/// lies in `window` (orbits) count.
 pub fn window_stats(
     samples: &[Sample],
     window: [f64; 2],

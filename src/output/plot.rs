@@ -1,7 +1,7 @@
 //! Line plots as PNG, shared by every command that draws a figure.
 //!
-//! One small description (`Figure` of `Panel`s of `Series`) drawn by plotters on a
-//! bitmap with the font shipped in `assets/fonts/` (no system fonts needed, so
+//! One small description (`Panel`s of `Series`), drawn by `save_panels` with plotters
+//! on a bitmap with the font shipped in `assets/fonts/` (no system fonts needed, so
 //! plots look the same on CI and on a laptop).
 
 use crate::error::{Error, Result};

@@ -1,7 +1,7 @@
 //! `lindblad run`, `lindblad bench` and `lindblad adapters`: the hydro engine as a
 //! command.
 //!
-//! Design brief:
+//! Design:
 //! - Input first: the configuration is resolved and validated, the output folder
 //!   checked, the GPU and the ensemble built, all before anything is written, so
 //!   every input error exits 2 with no folder created.

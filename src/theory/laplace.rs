@@ -122,7 +122,7 @@ mod tests {
     #[test]
     fn matches_the_hypergeometric_series_to_1e12() {
         // Two independent evaluations of Eq. 6.67/6.68 (M&D) must agree to the
-        // accuracy the brief asks for.
+        // 1e-12 relative.
         for &s in &[0.5, 1.5, 2.5] {
             for m in 0..6 {
                 for &g in &[0.01, 0.2, 0.5, 0.63, 0.8, 0.9] {

@@ -94,13 +94,6 @@ fn spectral_shift(cons: &[Cell], s: f64) -> Vec<Cell> {
 mod tests {
     use super::*;
 
-    /// The spectral shift is a group: a row moved by a, then by b, is the row moved by
-    /// a + b (to 1e-12: each O(N²) transform rounds), whatever the fractions, so the
-    /// steps a planet takes over the grid leave no trace. It conserves each row's
-    /// mass, keeps a uniform q uniform, moves a whole cell exactly, and carries the
-    /// 10-cell wave of `weno_remap_keeps_a_wave_whatever_the_fraction` 20 cells in
-    /// fractions of 0.167 or 0.042 to where it should be, to 1e-10 (PPM and WENO lose
-    /// part of it on the way).
     /// The fallback leaves a resolved row to the exact shift, bit for bit, and keeps a
     /// gap edge positive: a row with a step of 10⁴ between two plateaus (a deep gap's
     /// edge, 1 cell wide) shifted by 0.37 of a cell 50 times. The exact shift rings
@@ -173,6 +166,13 @@ mod tests {
         }
     }
 
+    /// The spectral shift is a group: a row moved by a, then by b, is the row moved by
+    /// a + b (to 1e-12: each O(N²) transform rounds), whatever the fractions, so the
+    /// steps a planet takes over the grid leave no trace. It conserves each row's
+    /// mass, keeps a uniform q uniform, moves a whole cell exactly, and carries the
+    /// 10-cell wave of `weno_remap_keeps_a_wave_whatever_the_fraction` 20 cells in
+    /// fractions of 0.167 or 0.042 to where it should be, to 1e-10 (PPM and WENO lose
+    /// part of it on the way).
     #[test]
     fn spectral_shifts_compose_conserve_and_keep_a_wave() {
         let n = 64;
