@@ -449,11 +449,16 @@ impl Config {
 
     fn validate_output(&self) -> Result<()> {
         let o = &self.output;
+        let sizes = crate::output::frames::FRAME_SIZES;
         check(
-            (64..=4096).contains(&o.frame_size),
+            sizes.contains(&o.frame_size),
             "output.frame_size",
             o.frame_size,
-            "an integer in [64, 4096] (pixels)",
+            &format!(
+                "an integer in [{}, {}] (pixels of the face-on frame)",
+                sizes.start(),
+                sizes.end()
+            ),
         )?;
         if let Some(x) = o.frame_range {
             positive("output.frame_range", x)?;

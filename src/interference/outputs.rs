@@ -387,7 +387,7 @@ pub(super) fn interference_frames(
     let range_of = |f: &[f32]| frame_range(f, g.nr, g.nphi, g.r_min, g.r_max, zones);
     let range = cfg.output.frame_range.unwrap_or_else(|| range_of(&pair));
     let diff_range = range_of(&diff);
-    let size = cfg.output.frame_size.max(200);
+    let size = cfg.output.frame_size;
     let markers = |b: usize| -> Vec<Marker> {
         ens.body_positions(b)
             .into_iter()

@@ -41,7 +41,9 @@ pub struct Frame<'a> {
 
 const BG: [u8; 3] = [255, 255, 255];
 const EDGE: RGBColor = RGBColor(170, 170, 170);
-const MIN_DISC_SIZE: u32 = 200;
+/// The face-on frame's sizes `write_frames` draws (`output.frame_size`): below 200
+/// pixels the title, colour bar and marker names do not fit.
+pub const FRAME_SIZES: std::ops::RangeInclusive<u32> = 200..=4096;
 
 /// The grid cell `(j, i)` (radial, azimuthal) containing the point `(x, y)`, or
 /// `None` outside `[r_min, r_max]`. φ = atan2(y, x) taken in [0, 2π); the outer edge
@@ -513,11 +515,11 @@ pub fn side_by_side(images: &[PathBuf], out: &Path) -> Result<()> {
 /// written atomically. Returns `[polar, disc]`.
 pub fn write_frames(dir: &Path, stem: &str, frame: &Frame, size: u32) -> Result<[PathBuf; 2]> {
     let range = check(frame)?;
-    if size < MIN_DISC_SIZE {
+    if !FRAME_SIZES.contains(&size) {
         return Err(Error::field(
-            "size",
+            "output.frame_size",
             size,
-            &format!("at least {MIN_DISC_SIZE} pixels"),
+            &format!("{} to {} pixels", FRAME_SIZES.start(), FRAME_SIZES.end()),
         ));
     }
     let polar = dir.join(format!("{stem}_polar.png"));

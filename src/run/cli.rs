@@ -7,7 +7,7 @@ use super::provenance;
 use super::session::Session;
 use super::summary::Progress;
 use crate::config::{Config, ConfigArgs, ORBIT};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::gpu::{Gpu, GpuArgs};
 use crate::hydro::Ensemble;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -15,9 +15,6 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
-
-/// Smallest face-on frame `write_frames` draws.
-const MIN_FRAME_SIZE: u32 = 200;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
@@ -133,13 +130,6 @@ fn prepare(a: &RunArgs) -> Result<(Config, Option<RunState>, Arc<Gpu>, Ensemble)
         true => checkpoint::load(&dir.join("checkpoint"))?,
         false => None,
     };
-    if cfg.output.frames && cfg.output.frame_size < MIN_FRAME_SIZE {
-        return Err(Error::field(
-            "output.frame_size",
-            cfg.output.frame_size,
-            &format!("at least {MIN_FRAME_SIZE} pixels when output.frames = true"),
-        ));
-    }
     let gpu = Arc::new(Gpu::new(a.gpu)?);
     if a.resume {
         provenance::check(dir, &gpu, a.force)?;

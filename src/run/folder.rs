@@ -56,17 +56,25 @@ impl fmt::Display for Kind {
     }
 }
 
+/// What marks a lindblad folder: its configuration, and a scan's plan, an
+/// interference's member folders, or a run's torques or checkpoint (`kind`).
+pub const CONFIG: &str = "config.toml";
+pub const SCAN_PLAN: &str = "scan.json";
+pub const MEMBERS: &str = "members";
+pub const TORQUES: &str = "torques.csv";
+pub const CHECKPOINT: &str = "checkpoint";
+
 /// The kind of lindblad folder `dir` is, or `None` when it is none (absent, empty,
 /// or someone else's files).
 pub fn kind(dir: &Path) -> Option<Kind> {
-    if !dir.join("config.toml").is_file() {
+    if !dir.join(CONFIG).is_file() {
         return None;
     }
-    if dir.join(crate::interference::scan::PLAN).is_file() {
+    if dir.join(SCAN_PLAN).is_file() {
         Some(Kind::Scan)
-    } else if dir.join("members").is_dir() {
+    } else if dir.join(MEMBERS).is_dir() {
         Some(Kind::Interference)
-    } else if dir.join("torques.csv").is_file() || dir.join("checkpoint").is_dir() {
+    } else if dir.join(TORQUES).is_file() || dir.join(CHECKPOINT).is_dir() {
         Some(Kind::Run)
     } else {
         None
@@ -92,7 +100,7 @@ pub fn expect(dir: &Path, want: Kind, flag: &str) -> Result<()> {
             match want {
                 Kind::Run => "torques.csv or checkpoint/",
                 Kind::Interference => "members/",
-                Kind::Scan => crate::interference::scan::PLAN,
+                Kind::Scan => SCAN_PLAN,
             }
         ))),
     }
@@ -108,7 +116,7 @@ pub fn resume_config(dir: &Path, kind: Kind, c: &ConfigArgs) -> Result<Config> {
         )));
     }
     expect(dir, kind, "--resume")?;
-    Config::from_file(&dir.join("config.toml"))
+    Config::from_file(&dir.join(CONFIG))
 }
 
 /// The configuration of a command's folder `dir`: from its config.toml when `resume`

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-pub const PLAN: &str = "scan.json";
+pub const PLAN: &str = crate::run::folder::SCAN_PLAN;
 pub const PLAN_VERSION: u32 = 1;
 
 /// One scan point: its label, the varied value (or Q), and the pair configuration.
