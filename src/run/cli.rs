@@ -4,8 +4,7 @@
 use super::checkpoint::{self, RunState};
 use super::folder::{self, Kind};
 use super::provenance;
-use super::session::Session;
-use super::summary::Progress;
+use super::session::{RunEnd, Session};
 use crate::config::{Config, ConfigArgs, ORBIT};
 use crate::error::Result;
 use crate::gpu::{Gpu, GpuArgs};
@@ -14,7 +13,6 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::Instant;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
@@ -41,6 +39,8 @@ pub struct RunArgs {
     pub stop_after_outputs: Option<u64>,
 }
 
+/// `lindblad run`: the input checked, the folder opened, then the session's time loop
+/// with a progress bar or a line per output.
 pub fn run_run(a: &RunArgs) -> Result<()> {
     // Input first: config, folder, GPU, ensemble — nothing written yet.
     let (cfg, resumed, gpu, mut ens) = prepare(a)?;
@@ -48,74 +48,46 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
     let (total, per) = cfg.sample_intervals();
     let n_out = total.div_ceil(per);
     let bar = progress_bar(a.quiet, total, ens.interval);
-    let start = Instant::now();
-    let wall = |run: &Session| run.wall0 + start.elapsed().as_secs_f64();
-    let progress = |status, run: &Session, wall_seconds| Progress {
-        status,
-        error: None,
-        wall_seconds,
-        outputs: run.done,
-    };
-    let status = if ens.interval >= total {
-        "finished"
-    } else {
-        "running"
-    };
-    run.write_summary(&ens, &progress(status, &run, run.wall0))?;
-    let mut outputs_this_call = 0u64;
-    while ens.interval < total {
-        // One output segment: its sample intervals, then the output.
-        let end = ((ens.interval / per + 1) * per).min(total);
-        let result = ens.advance(end - ens.interval, &mut |r| {
-            run.record(r)?;
+    let ended = run.run(
+        &mut ens,
+        &cfg,
+        a.stop_after_outputs,
+        &mut |r| {
             if let Some(b) = &bar {
                 b.set_position(r.index + 1);
                 b.set_message(format!("orbit {:.2}", r.t_end / ORBIT));
             }
-            Ok(())
-        });
-        if let Err(e) = result {
-            if let Some(b) = &bar {
-                b.abandon();
-            }
-            run.write_failure(&ens, &e, wall(&run))?;
-            return Err(e);
-        }
-        let secs = wall(&run);
-        run.write_output(&ens, &cfg, secs)?;
-        outputs_this_call += 1;
-        let finished = ens.interval >= total;
-        let stop = !finished && a.stop_after_outputs == Some(outputs_this_call);
-        let status = match (finished, stop) {
-            (true, _) => "finished",
-            (_, true) => "stopped",
-            _ => "running",
-        };
-        run.write_summary(&ens, &progress(status, &run, secs))?;
-        if bar.is_none() && !a.quiet {
-            eprintln!(
-                "lindblad run: output {}/{n_out}  orbit {:.3}  steps {}  wall {secs:.1} s",
-                run.done,
-                ens.t / ORBIT,
-                ens.steps
-            );
-        }
-        if stop {
-            if !a.quiet {
+        },
+        &mut |run, ens, secs| {
+            if bar.is_none() && !a.quiet {
                 eprintln!(
-                    "lindblad run: stopped after {outputs_this_call} outputs as asked; \
-                     continue with `lindblad run --resume --out {}`",
-                    a.out.display()
+                    "lindblad run: output {}/{n_out}  orbit {:.3}  steps {}  wall {secs:.1} s",
+                    run.done,
+                    ens.t / ORBIT,
+                    ens.steps
                 );
             }
-            break;
+        },
+    );
+    match (&bar, &ended) {
+        (Some(b), Err(_)) => b.abandon(),
+        (Some(b), Ok(_)) => b.finish(),
+        (None, _) => {}
+    }
+    if a.quiet {
+        return ended.map(|_| ());
+    }
+    match ended? {
+        RunEnd::Stopped => eprintln!(
+            "lindblad run: stopped after {} outputs as asked; continue with `lindblad run \
+             --resume --out {}`",
+            a.stop_after_outputs.unwrap_or(0),
+            a.out.display()
+        ),
+        RunEnd::AlreadyFinished => {
+            eprintln!("lindblad run: {} is already finished", a.out.display())
         }
-    }
-    if let Some(b) = &bar {
-        b.finish();
-    }
-    if ens.interval >= total && outputs_this_call == 0 && !a.quiet {
-        eprintln!("lindblad run: {} is already finished", a.out.display());
+        RunEnd::Finished => {}
     }
     Ok(())
 }

@@ -11,9 +11,10 @@ use super::summary::{summary, Progress};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
-use crate::hydro::Ensemble;
+use crate::hydro::{Ensemble, IntervalReport};
 use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// The folder of a run and what the run has written to it.
 pub struct Session {
@@ -88,7 +89,7 @@ impl Session {
     }
 
     /// One sample interval's line of torques.csv and its share of the window sums.
-    pub fn record(&mut self, r: &crate::hydro::IntervalReport) -> Result<()> {
+    pub fn record(&mut self, r: &IntervalReport) -> Result<()> {
         self.log.append(&outputs::torques_line(r))?;
         self.window.add(r);
         Ok(())
@@ -161,5 +162,79 @@ impl Session {
                 wall_seconds,
             },
         )
+    }
+}
+
+/// How a call of `Session::run` ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunEnd {
+    /// The run reached its last interval in this call.
+    Finished,
+    /// It was finished before this call: nothing was run.
+    AlreadyFinished,
+    /// It stopped after the outputs asked for; `--resume` continues it.
+    Stopped,
+}
+
+impl Session {
+    /// The run's time loop from where `ens` stands: each output segment's sample
+    /// intervals, recorded as they come back, then the segment's output and the
+    /// summary, until the run is finished or this call has written `stop_after`
+    /// outputs. `on_interval` sees each interval's report, `on_output` the session
+    /// after each output with the wall seconds so far. A failure is written to the
+    /// summary, with where and when, and returned; what was written stays.
+    pub fn run(
+        &mut self,
+        ens: &mut Ensemble,
+        cfg: &Config,
+        stop_after: Option<u64>,
+        on_interval: &mut dyn FnMut(&IntervalReport),
+        on_output: &mut dyn FnMut(&Session, &Ensemble, f64),
+    ) -> Result<RunEnd> {
+        let (total, per) = cfg.sample_intervals();
+        let start = Instant::now();
+        let wall0 = self.wall0;
+        let wall = move || wall0 + start.elapsed().as_secs_f64();
+        let progress = |status, done, wall_seconds| Progress {
+            status,
+            error: None,
+            wall_seconds,
+            outputs: done,
+        };
+        if ens.interval >= total {
+            self.write_summary(ens, &progress("finished", self.done, wall0))?;
+            return Ok(RunEnd::AlreadyFinished);
+        }
+        self.write_summary(ens, &progress("running", self.done, wall0))?;
+        let mut outputs = 0u64;
+        while ens.interval < total {
+            // One output segment: its sample intervals, then the output.
+            let end = ((ens.interval / per + 1) * per).min(total);
+            let result = ens.advance(end - ens.interval, &mut |r| {
+                self.record(r)?;
+                on_interval(r);
+                Ok(())
+            });
+            if let Err(e) = result {
+                self.write_failure(ens, &e, wall())?;
+                return Err(e);
+            }
+            let secs = wall();
+            self.write_output(ens, cfg, secs)?;
+            outputs += 1;
+            let finished = ens.interval >= total;
+            let stop = !finished && stop_after == Some(outputs);
+            let status = match (finished, stop) {
+                (true, _) => "finished",
+                (_, true) => "stopped",
+                _ => "running",
+            };
+            self.write_summary(ens, &progress(status, self.done, secs))?;
+            on_output(self, ens, secs);
+            if stop {
+                return Ok(RunEnd::Stopped);
+            }
+        }
+        Ok(RunEnd::Finished)
     }
 }
