@@ -306,8 +306,9 @@ pub fn run_sweep(
     Ok(cases)
 }
 
-/// The table's columns: (title, width); the last, `note`, is left-aligned and free.
-const COLUMNS: [(&str, usize); 12] = [
+/// The table's leading columns: (title, width). A column per step kernel follows
+/// (`columns`), then `note`, left-aligned and free.
+const LEAD: [(&str, usize); 8] = [
     ("grid", 10),
     ("members", 7),
     ("steps", 6),
@@ -316,20 +317,27 @@ const COLUMNS: [(&str, usize); 12] = [
     ("s/step", 9),
     ("cell upd/s", 10),
     ("efficiency", 10),
-    ("source", 6),
-    ("transport", 9),
-    ("spectral_shift", 14),
-    ("note", 0),
 ];
+
+/// Every column: `LEAD`, each step kernel's share of the GPU time (as wide as its
+/// name), `note`.
+fn columns() -> Vec<(&'static str, usize)> {
+    let kernels = STEP_KERNEL_NAMES.map(|k| (k, k.chars().count()));
+    LEAD.into_iter()
+        .chain(kernels)
+        .chain([("note", 0)])
+        .collect()
+}
 
 fn row(cells: &[String]) -> String {
     let mut s = String::new();
-    for (i, (c, (_, w))) in cells.iter().zip(COLUMNS.iter()).enumerate() {
+    let columns = columns();
+    for (i, (c, (_, w))) in cells.iter().zip(columns.iter()).enumerate() {
         if i > 0 {
             s.push_str("  ");
         }
         let pad = w.saturating_sub(c.chars().count());
-        if i == 0 || i == COLUMNS.len() - 1 {
+        if i == 0 || i == columns.len() - 1 {
             s.push_str(c);
             if i == 0 {
                 s.push_str(&" ".repeat(pad));
@@ -344,7 +352,7 @@ fn row(cells: &[String]) -> String {
 
 /// The header line and the column titles.
 pub fn table_head(h: &Header, plan: &SweepPlan) -> String {
-    let titles: Vec<String> = COLUMNS.iter().map(|(t, _)| t.to_string()).collect();
+    let titles: Vec<String> = columns().iter().map(|(t, _)| t.to_string()).collect();
     format!(
         "adapter: {}  backend: {}  precision: {}  preset: {}  budget: {} s per case{}\n{}",
         h.adapter,
@@ -388,7 +396,8 @@ pub fn table_row(c: &Case) -> String {
             cells.push(format!("{} steps/interval", c.steps_per_interval));
         }
         Err(reason) => {
-            cells.extend(std::iter::repeat_n(NONE.to_string(), 9));
+            // Every column but the grid, the members and the note.
+            cells.extend(std::iter::repeat_n(NONE.to_string(), columns().len() - 3));
             cells.push(reason.clone());
         }
     }
@@ -492,13 +501,28 @@ pub fn run(gpu_args: crate::gpu::GpuArgs, plan: &SweepPlan, as_json: bool) -> Re
 mod tests {
     use super::*;
 
+    /// A skipped case's line fills every column, one per step kernel included, so its
+    /// note sits under the head's `note`.
     #[test]
-    fn the_table_has_a_column_for_every_step_kernel() {
+    fn a_skipped_case_fills_every_column_of_the_head() {
+        let c = Case {
+            grid: (96, 160),
+            members: 2,
+            samples_per_orbit: 20,
+            steps_per_interval: 0,
+            outcome: Err("skipped: why".into()),
+            efficiency: None,
+        };
+        let line = table_row(&c);
+        let head = row(&columns()
+            .iter()
+            .map(|(t, _)| t.to_string())
+            .collect::<Vec<_>>());
+        // Columns count characters ("–" is three bytes).
+        let at = |s: &str, w: &str| s.find(w).map(|b| s[..b].chars().count());
+        assert_eq!(at(&line, "skipped"), at(&head, "note"), "\n{head}\n{line}");
         for name in STEP_KERNEL_NAMES {
-            assert!(
-                COLUMNS.iter().any(|(t, _)| *t == name),
-                "no column for kernel {name}"
-            );
+            assert!(head.contains(name), "no column for kernel {name}");
         }
     }
 
