@@ -246,6 +246,21 @@ pub fn angle_tables(g: &Radii) -> Vec<f64> {
 mod tests {
     use super::*;
 
+    /// The scalars share one plane of nr values: every grid the configuration accepts
+    /// (nr ≥ MIN_NR) holds them all. A new scalar past MIN_NR − 1 needs a plane of its
+    /// own.
+    #[test]
+    fn the_scalars_fit_the_smallest_grid() {
+        let fits = MISC.len() <= crate::config::MIN_NR as usize;
+        assert!(
+            fits,
+            "{} scalars in MISC, nr may be {}",
+            MISC.len(),
+            crate::config::MIN_NR
+        );
+        assert!(MISC.iter().all(|&(_, slot)| slot < MISC.len()));
+    }
+
     #[test]
     fn rotation_balances_pressure_and_gravity() {
         // v_φ²/r = GM/r² + (1/Σ) dP/dr for the analytic initial state.

@@ -78,13 +78,17 @@ impl Terms {
 mod tests {
     use super::*;
 
+    /// Bits by position in the list (a new term adds a line, nothing else), `ALL` their
+    /// union, constants named `T_` + the name as the kernels spell it.
     #[test]
     fn each_term_has_its_own_bit_in_step_order() {
+        let mut union = 0;
         for (k, (t, _, konst)) in Terms::EACH.iter().enumerate() {
             assert_eq!(t.0, 1 << k, "{konst}");
+            assert!(konst.starts_with("T_"), "{konst}");
+            union |= t.0;
         }
+        assert_eq!(Terms::ALL.0, union);
         assert_eq!(Terms::EACH[0].2, "T_PRESSURE");
-        assert_eq!(Terms::AZIMUTHAL.0, 128);
-        assert_eq!(Terms::ALL.0, 255);
     }
 }
