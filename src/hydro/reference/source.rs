@@ -55,7 +55,8 @@ impl Prim<'_, '_> {
 }
 
 /// Face velocities from the momenta: the mass-weighted mean of the two cells that
-/// share a face (Benítez-Llambay & Masset 2016 §3.4).
+/// share a face (Benítez-Llambay & Masset 2016 §3.4); for the whole grid at once,
+/// where source.wgsl's `col_pair` does it per column of a thread's two rows.
 fn face_velocities<'m, 'a>(m: &'m Mesh<'a>, cons: &[f64]) -> Prim<'m, 'a> {
     let n = m.g.nr * m.g.nphi;
     let (s, vrm, vrp, lm, lp) = (

@@ -6,19 +6,29 @@ use crate::config::SubcellRemap;
 use crate::hydro::kernels::{RING_ROOM, SHIFT_FLOOR, STEEP_RATIO};
 
 /// Stage 2 with `subcell_remap = "spectral"` on one row: the exact shift by the
-/// fraction c (`spectral_shift`), unless that takes a cell below `SHIFT_FLOOR` of its
-/// donor-cell value or, next to a jump in Σ, a velocity out of its neighbours' range;
-/// then PPM (`uniform`) for this row (`needs_fallback` in spectral_shift.wgsl, where
-/// the reasons are). Input and output are (Σ, Σq) per cell; also returns the faces
-/// moved by the fallback (the row's, or none).
-pub(super) fn shift_or_fallback(cons: &[Cell], c: f64) -> (Vec<Cell>, usize) {
+/// fraction c (`fft_shift`), unless the row `needs_fallback`; then PPM (`ppm_row`).
+/// Input and output are (Σ, Σq) per cell; also returns the faces moved by the
+/// fallback (the row's, or none).
+pub(super) fn spectral_shift(cons: &[Cell], c: f64) -> (Vec<Cell>, usize) {
+    let shifted = fft_shift(cons, c);
+    if needs_fallback(cons, &shifted, c) {
+        (ppm_row(cons, c), cons.len())
+    } else {
+        (shifted, 0)
+    }
+}
+
+/// Whether the exact shift `shifted` of the row `cons` by c takes a cell below
+/// `SHIFT_FLOOR` of its donor-cell value or, next to a jump in Σ (`STEEP_RATIO`), a
+/// velocity out of its neighbours' range by more than that range (`RING_ROOM`):
+/// spectral_shift.wgsl's `needs_fallback`, where the reasons are.
+fn needs_fallback(cons: &[Cell], shifted: &[Cell], c: f64) -> bool {
     let n = cons.len();
-    let shifted = spectral_shift(cons, c);
     let at = |i: i64| &cons[i.rem_euclid(n as i64) as usize];
     let spec = |e: &Cell| e.q.map(|x| x / e.s);
     let low = |f: i64| c * at(if c > 0.0 { f - 1 } else { f }).s;
     let m_low = |i: i64| at(i).s - low(i + 1) + low(i);
-    let needs = (0..n as i64).any(|i| {
+    (0..n as i64).any(|i| {
         let q = &shifted[i as usize];
         let nb = [at(i - 1), at(i), at(i + 1)];
         let steep = nb.iter().map(|e| e.s).fold(0.0, f64::max)
@@ -32,19 +42,20 @@ pub(super) fn shift_or_fallback(cons: &[Cell], c: f64) -> (Vec<Cell>, usize) {
             v[k] < lo - room || v[k] > hi + room
         });
         q.s < SHIFT_FLOOR * m_low(i) || steep && out
-    });
-    if needs {
-        (uniform(cons, c, SubcellRemap::Ppm), n)
-    } else {
-        (shifted, 0)
-    }
+    })
+}
+
+/// The row moved by the fraction c with PPM, where the exact shift is not to be
+/// trusted: the remap `transport` uses with `subcell_remap = "ppm"`.
+fn ppm_row(cons: &[Cell], c: f64) -> Vec<Cell> {
+    uniform(cons, c, SubcellRemap::Ppm)
 }
 
 /// The row-uniform motion of one row by s cells with `subcell_remap = "spectral"`:
 /// each Fourier mode k of the row's cells (|k| < N/2) times e^{−2πi k s/N}, the
 /// Nyquist mode k = N/2 removed; Σ and each momentum Σq alike. The textbook discrete
 /// Fourier transform, O(N²).
-fn spectral_shift(cons: &[Cell], s: f64) -> Vec<Cell> {
+fn fft_shift(cons: &[Cell], s: f64) -> Vec<Cell> {
     use std::f64::consts::TAU;
     let n = cons.len();
     let val = |i: usize, k: usize| if k == 0 { cons[i].s } else { cons[i].q[k - 1] };
@@ -111,9 +122,9 @@ mod tests {
                 }
             })
             .collect();
-        let (kept, faces) = shift_or_fallback(&smooth, 0.37);
+        let (kept, faces) = spectral_shift(&smooth, 0.37);
         assert_eq!(faces, 0);
-        let exact = spectral_shift(&smooth, 0.37);
+        let exact = fft_shift(&smooth, 0.37);
         for (a, b) in kept.iter().zip(&exact) {
             assert_eq!(
                 (a.s, a.q),
@@ -133,10 +144,10 @@ mod tests {
         let (mut row, mut raw) = (gap.clone(), gap.clone());
         let mut acted = 0;
         for _ in 0..50 {
-            let (r, f) = shift_or_fallback(&row, 0.37);
+            let (r, f) = spectral_shift(&row, 0.37);
             row = r;
             acted += f;
-            raw = spectral_shift(&raw, 0.37);
+            raw = fft_shift(&raw, 0.37);
         }
         let raw_min = raw.iter().map(|e| e.s).fold(f64::MAX, f64::min);
         let min = row.iter().map(|e| e.s).fold(f64::MAX, f64::min);
@@ -191,8 +202,8 @@ mod tests {
                 .map(|(a, b)| (a.s - b.s).abs().max((a.q[3] - b.q[3]).abs()))
                 .fold(0.0, f64::max)
         };
-        let once = spectral_shift(&row, 0.7 + 0.45);
-        let twice = spectral_shift(&spectral_shift(&row, 0.7), 0.45);
+        let once = fft_shift(&row, 0.7 + 0.45);
+        let twice = fft_shift(&fft_shift(&row, 0.7), 0.45);
         assert!(
             max_diff(&once, &twice) < 1e-12,
             "{}",
@@ -207,7 +218,7 @@ mod tests {
             assert!((e.q[0] - 0.25 * e.s).abs() < 1e-12, "q not uniform");
         }
         // a whole cell: the row re-indexed, less its Nyquist mode a (−1)^i
-        let one = spectral_shift(&row, 1.0);
+        let one = fft_shift(&row, 1.0);
         let alt = |i: usize| if i.is_multiple_of(2) { 1.0 } else { -1.0 };
         let a = |k: usize| {
             (0..n)
@@ -240,7 +251,7 @@ mod tests {
                 .collect();
             let steps = (dist / c).round() as usize;
             for _ in 0..steps {
-                r = spectral_shift(&r, c);
+                r = fft_shift(&r, c);
             }
             let moved = steps as f64 * c;
             (0..m)

@@ -4,7 +4,7 @@
 
 use super::common::{ppm_mean, ppm_slope, van_leer, Mesh};
 use super::source::Sourced;
-use super::spectral_shift::shift_or_fallback;
+use super::spectral_shift::spectral_shift;
 use crate::config::{Config, SubcellRemap};
 use crate::hydro::kernels::WENO_EPS;
 use crate::hydro::profiles::ell0_slope;
@@ -275,7 +275,7 @@ pub fn transport(cfg: &Config, sourced: &Sourced, dt: f64, terms: Terms) -> Vec<
         let numerics = &m.cfg.numerics;
         let (stage2, shift) = match numerics.subcell_remap {
             SubcellRemap::Spectral if numerics.spectral_shift() => {
-                (shift_or_fallback(&stage1, c).0, shift)
+                (spectral_shift(&stage1, c).0, shift)
             }
             SubcellRemap::Spectral => (stage1, 0),
             remap => (uniform(&stage1, c, remap), shift),
