@@ -234,28 +234,12 @@ pub struct Exported {
 /// so a failure leaves no half-written export.
 pub fn export(run: &RunFolder, out: &Path) -> Result<Exported> {
     crate::run::folder::expect_empty(out)?;
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "export".into());
-    let tmp = out.with_file_name(format!(".{name}.partial-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
-    let result = write_all(run, &tmp, out);
-    match result {
-        Ok(done) => {
-            if out.exists() {
-                std::fs::remove_dir(out)?;
-            }
-            std::fs::rename(&tmp, out).map_err(|e| {
-                Error::Run(format!("move {} to {}: {e}", tmp.display(), out.display()))
-            })?;
-            Ok(done)
-        }
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&tmp);
-            Err(e)
-        }
-    }
+    let mut done = None;
+    crate::output::atomic::create_dir_atomic(out, |d| {
+        done = Some(write_all(run, d, out)?);
+        Ok(())
+    })?;
+    Ok(done.expect("create_dir_atomic ran write_all"))
 }
 
 /// Every file of FARGO3D's output folder, in FARGO3D's order: the parameter file,

@@ -97,8 +97,7 @@ fn cfl_history(c: &[(u64, Vec<u64>)]) -> CflHistory {
 /// Write the GPU state as `state_<interval>.npy` in `dir` (atomically) and return
 /// its identity, the CRC-32 taken from the bytes as they lie on disk.
 pub fn write_state(dir: &Path, ens: &Ensemble) -> Result<StateFile> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| Error::Run(format!("create {}: {e}", dir.display())))?;
+    super::folder::mkdir(dir)?;
     let g = &ens.radii;
     let name = format!("state_{:010}.npy", ens.interval);
     let path = dir.join(&name);
