@@ -17,7 +17,9 @@
 //! - `softened`: the Plummer-softened scheme of Sec. 2.1.3 (Eqs. potential, psislm, ua, tb2).
 //! - this file: the disc, the bodies and the pair's `System`, from a configuration
 //!   (`system_from_config`).
-//! - `cli`: `lindblad theory`.
+//! - `report`: the command's results (`compute`) and its files: theory.json,
+//!   torque_density.csv, the PNG plots.
+//! - `cli`: `lindblad theory`: its flags, the driver and the terminal table.
 //!
 //! Conventions (one throughout): every torque is T(Q) = Re[Z e^{−iQ}] with Z complex,
 //! reported as amplitude |Z| ≥ 0 and phase arg Z ∈ (−π, π], so T = |Z| cos(Q − arg Z).
@@ -28,6 +30,7 @@
 pub mod cli;
 pub mod laplace;
 pub mod quad;
+pub mod report;
 pub mod softened;
 pub mod source_terms;
 pub mod torques;
