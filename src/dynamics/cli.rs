@@ -1,16 +1,15 @@
-//! `lindblad evolve`, `lindblad evolve-map`, `lindblad figures`.
+//! `lindblad evolve`, `lindblad evolve-map`, `lindblad figures`: their flags, the
+//! progress shown on the terminal and the drivers; the library they call is in
+//! `report` (one evolution) and `map` (evolve-map).
 
-use super::params::{self, from_tree, split_kv, to_tree, ModelConfig};
+use super::map::{self, parse_vary};
+use super::params::{self, split_kv, ModelConfig};
 use super::presets;
-use super::report::{self, run_one, sanitize, write_all};
+use super::report::{self, sanitize, write_all};
 use crate::error::{Error, Result};
-use crate::output::plot::{save_panels, Panel, Series};
 use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::json;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 /// Integrate one model (and the preset's extra cases) and write CSV, summary.json, plots.
 #[derive(clap::Args, Debug, Clone)]
@@ -66,6 +65,8 @@ pub struct FiguresArgs {
     pub only: Vec<String>,
 }
 
+/// The preset that `--model single|pair` stands for (when neither --preset nor --config
+/// is given); an error for any other model.
 fn default_preset(model: &str) -> Result<&'static str> {
     match model {
         "single" => Ok("fig-array2-100"),
@@ -121,6 +122,8 @@ fn source(
     Ok((text.to_string(), Some(name)))
 }
 
+/// The configuration (with the `--set` overrides) and its preset name; an error if
+/// `--model` names another model than the configuration's.
 fn load(
     model: &Option<String>,
     preset: &Option<String>,
@@ -145,6 +148,7 @@ fn load(
     Ok((cfg, name))
 }
 
+/// A progress bar of `len` steps labelled `what` on a terminal, else a hidden one.
 fn bar(len: u64, what: &str) -> ProgressBar {
     if std::io::stderr().is_terminal() {
         let b = ProgressBar::new(len);
@@ -170,6 +174,7 @@ struct Progress {
 }
 
 impl Progress {
+    /// A reporter over [0, `total`], labelled `what`.
     fn new(total: f64, what: &str) -> Self {
         let bar = bar(1000, what);
         let log = bar.is_hidden();
@@ -181,6 +186,8 @@ impl Progress {
             log,
         }
     }
+    /// Shows `done` out of the total: moves the bar, or logs a line on passing the next
+    /// quarter.
     fn set(&mut self, done: f64) {
         let f = (done / self.total).clamp(0.0, 1.0);
         self.bar.set_position((f * 1000.0) as u64);
@@ -189,11 +196,14 @@ impl Progress {
             self.next_log += 0.25;
         }
     }
+    /// Clears the bar.
     fn finish(&self) {
         self.bar.finish_and_clear();
     }
 }
 
+/// Runs `cfg` and its cases with progress, writes their files into `out` and prints
+/// the base run's end state.
 fn evolve_into(cfg: &ModelConfig, preset: Option<&str>, out: &Path, plots: bool) -> Result<()> {
     let ncases = 1 + cfg.cases().len();
     let t_end = cfg.run().t_end;
@@ -214,117 +224,15 @@ fn evolve_into(cfg: &ModelConfig, preset: Option<&str>, out: &Path, plots: bool)
     Ok(())
 }
 
+/// `lindblad evolve`.
 pub fn run_evolve(a: &EvolveArgs) -> Result<()> {
     let (cfg, name) = load(&a.model, &a.preset, &a.config, &a.set)?;
     evolve_into(&cfg, name.as_deref(), &a.out, !a.no_plots)
 }
 
-/// One axis of a map: key and values.
-#[derive(Debug, Clone)]
-pub struct Axis {
-    pub key: String,
-    pub values: Vec<toml::Value>,
-}
-
-pub fn parse_vary(spec: &str) -> Result<Axis> {
-    let (key, rest) = spec
-        .split_once('=')
-        .ok_or_else(|| Error::field("--vary", spec, "KEY=FROM:TO:N or KEY=V1,V2,…"))?;
-    let key = key.trim().to_string();
-    let parts: Vec<&str> = rest.split(':').collect();
-    let values = if parts.len() == 3 {
-        let num = |s: &str| -> Result<f64> {
-            s.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| Error::field("--vary", spec, "FROM and TO finite numbers"))
-        };
-        let (a, b) = (num(parts[0])?, num(parts[1])?);
-        let n: usize = parts[2]
-            .trim()
-            .parse()
-            .ok()
-            .filter(|n| (1..=100_000).contains(n))
-            .ok_or_else(|| Error::field("--vary", spec, "N an integer 1 … 100000"))?;
-        (0..n)
-            .map(|k| {
-                let v = if n == 1 {
-                    a
-                } else {
-                    a + (b - a) * k as f64 / (n - 1) as f64
-                };
-                toml::Value::Float(v)
-            })
-            .collect()
-    } else if parts.len() == 1 {
-        rest.split(',')
-            .map(|v| params::parse_value(&key, v.trim()))
-            .collect()
-    } else {
-        return Err(Error::field("--vary", spec, "KEY=FROM:TO:N or KEY=V1,V2,…"));
-    };
-    Ok(Axis { key, values })
-}
-
-fn value_f64(v: &toml::Value) -> Option<f64> {
-    match v {
-        toml::Value::Float(f) => Some(*f),
-        toml::Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    }
-}
-
-fn value_str(v: &toml::Value) -> String {
-    match v {
-        toml::Value::String(s) => s.clone(),
-        toml::Value::Float(f) if f.is_infinite() => {
-            if *f > 0.0 {
-                "inf".into()
-            } else {
-                "-inf".into()
-            }
-        }
-        other => other.to_string(),
-    }
-}
-
-/// The end state of one map point.
-struct MapRow {
-    values: Vec<toml::Value>,
-    summary: serde_json::Value,
-}
-
-/// The configuration of each of the `total` points of the map over `axes` (the first
-/// axis varying fastest), with its axis values; every one validated.
-fn map_points(
-    cfg: &ModelConfig,
-    axes: &[Axis],
-    total: usize,
-) -> Result<Vec<(Vec<toml::Value>, ModelConfig)>> {
-    let mut base = to_tree(cfg);
-    base.remove("case");
-    base.remove("map");
-    let mut points = Vec::with_capacity(total);
-    for idx in 0..total {
-        let mut rem = idx;
-        let mut tree = base.clone();
-        let mut values = Vec::new();
-        for ax in axes {
-            let v = ax.values[rem % ax.values.len()].clone();
-            rem /= ax.values.len();
-            params::set_key(&mut tree, &ax.key, v.clone())?;
-            values.push(v);
-        }
-        let c = from_tree(tree).map_err(|e| match e {
-            Error::Input(m) => Error::Input(format!("map point {idx}: {m}")),
-            e => e,
-        })?;
-        points.push((values, c));
-    }
-    Ok(points)
-}
-
+/// `lindblad evolve-map`: checks the flags and builds every point before anything
+/// runs or is written, runs the points (`map::run_map_points`) with a progress bar
+/// on a terminal, else a log line per quarter, then writes the map (`map::write_map`).
 pub fn run_evolve_map(a: &EvolveMapArgs) -> Result<()> {
     let (cfg, name) = load(&a.model, &a.preset, &a.config, &a.set)?;
     let specs: Vec<String> = if a.vary.is_empty() {
@@ -352,7 +260,7 @@ pub fn run_evolve_map(a: &EvolveMapArgs) -> Result<()> {
         }
     }
     // Every point is built and validated before anything runs or is written.
-    let points = map_points(&cfg, &axes, total)?;
+    let points = map::map_points(&cfg, &axes, total)?;
     let threads = a
         .threads
         .unwrap_or_else(|| {
@@ -362,198 +270,28 @@ pub fn run_evolve_map(a: &EvolveMapArgs) -> Result<()> {
         })
         .min(total);
     let started = std::time::Instant::now();
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<MapRow>>>> =
-        Mutex::new((0..total).map(|_| None).collect());
     let what = format!(
         "evolve-map {} ({total} runs, {threads} threads)",
         name.as_deref().unwrap_or(cfg.name())
     );
     let pb = bar(total as u64, &what);
     let log = pb.is_hidden();
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= total {
-                    break;
-                }
-                let (values, c) = &points[i];
-                let r = run_one(c, &mut |_| {}).map(|(evo, phase_scale)| MapRow {
-                    values: values.clone(),
-                    summary: report::summary(&report::Trajectory {
-                        label: format!("{i}"),
-                        cfg: c.clone(),
-                        evo,
-                        phase_scale,
-                    }),
-                });
-                results.lock().expect("lock")[i] = Some(r);
-                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                pb.set_position(d as u64);
-                if log && (d * 4 / total) > ((d - 1) * 4 / total) {
-                    eprintln!("lindblad: {what}: {d}/{total}");
-                }
-            });
+    let rows = map::run_map_points(&points, threads, &|d| {
+        pb.set_position(d as u64);
+        if log && (d * 4 / total) > ((d - 1) * 4 / total) {
+            eprintln!("lindblad: {what}: {d}/{total}");
         }
     });
     pb.finish_and_clear();
-    let rows: Vec<MapRow> = results
-        .into_inner()
-        .expect("lock")
-        .into_iter()
-        .map(|r| r.expect("every point ran"))
-        .collect::<Result<Vec<_>>>()?;
+    let rows = rows?;
     let wall = started.elapsed().as_secs_f64();
-    write_map(&a.out, &axes, &rows, name.as_deref(), wall, threads)?;
+    map::write_map(&a.out, &axes, &rows, name.as_deref(), wall, threads)?;
     eprintln!("lindblad: {what}: {wall:.1} s → {}", a.out.display());
     Ok(())
 }
 
-const MAP_COLUMNS: &[&str] = &[
-    "state",
-    "e_final",
-    "e_mean",
-    "period_ratio_final",
-    "period_ratio_mean",
-    "period_ratio_min",
-    "period_ratio_max",
-    "period_ratio_offset",
-    "period_ratio_offset_relative",
-    "period_ratio_drift",
-    "q_range",
-    "q_wraps",
-];
-
-/// map.csv, map.json and map.png of an evolve-map run.
-fn write_map(
-    out: &Path,
-    axes: &[Axis],
-    rows: &[MapRow],
-    preset: Option<&str>,
-    wall: f64,
-    threads: usize,
-) -> Result<()> {
-    std::fs::create_dir_all(out)?;
-    std::fs::write(out.join("map.csv"), map_csv(axes, rows))?;
-    let meta = map_json(axes, rows, preset, wall, threads);
-    std::fs::write(
-        out.join("map.json"),
-        serde_json::to_string_pretty(&meta).expect("json"),
-    )?;
-    let panels = map_panels(axes, rows);
-    let cols = if panels.len() > 1 { 2 } else { 1 };
-    save_panels(&out.join("map.png"), &panels, cols, (800, 520))?;
-    Ok(())
-}
-
-/// map.csv: the varied keys, then `MAP_COLUMNS`, a line per point.
-fn map_csv(axes: &[Axis], rows: &[MapRow]) -> String {
-    let mut csv = String::new();
-    let keys: Vec<&str> = axes.iter().map(|a| a.key.as_str()).collect();
-    csv += &keys.join(",");
-    csv += ",";
-    csv += &MAP_COLUMNS.join(",");
-    csv += "\n";
-    for r in rows {
-        let mut f: Vec<String> = r.values.iter().map(value_str).collect();
-        for c in MAP_COLUMNS {
-            f.push(match &r.summary[*c] {
-                serde_json::Value::String(s) => s.clone(),
-                v => v.to_string(),
-            });
-        }
-        csv += &f.join(",");
-        csv += "\n";
-    }
-    csv
-}
-
-/// map.json: the run's description and the table of every point.
-fn map_json(
-    axes: &[Axis],
-    rows: &[MapRow],
-    preset: Option<&str>,
-    wall: f64,
-    threads: usize,
-) -> serde_json::Value {
-    let keys: Vec<&str> = axes.iter().map(|a| a.key.as_str()).collect();
-    let table: Vec<_> = rows
-        .iter()
-        .map(|r| {
-            let mut o = serde_json::Map::new();
-            for (k, v) in keys.iter().zip(&r.values) {
-                o.insert(
-                    k.to_string(),
-                    value_f64(v)
-                        .map(|x| {
-                            if x.is_finite() {
-                                json!(x)
-                            } else {
-                                json!(value_str(v))
-                            }
-                        })
-                        .unwrap_or(json!(value_str(v))),
-                );
-            }
-            for c in MAP_COLUMNS {
-                o.insert(c.to_string(), r.summary[*c].clone());
-            }
-            serde_json::Value::Object(o)
-        })
-        .collect();
-    json!({
-        "preset": preset,
-        "vary": keys,
-        "points": rows.len(),
-        "threads": threads,
-        "wall_seconds": wall,
-        "time_unit": rows.first().map(|r| r.summary["time_unit"].clone()),
-        "t_end": rows.first().map(|r| r.summary["t_end"].clone()),
-        "table": table,
-    })
-}
-
-/// One panel per combination of the other axes; x = the first axis.
-fn map_panels(axes: &[Axis], rows: &[MapRow]) -> Vec<Panel> {
-    let n0 = axes[0].values.len();
-    let groups = rows.len() / n0;
-    let mut panels = Vec::new();
-    for g in 0..groups {
-        let chunk = &rows[g * n0..(g + 1) * n0];
-        let x = |k: usize, r: &MapRow| value_f64(&r.values[0]).unwrap_or(k as f64);
-        let pick = |c: &str| -> Vec<(f64, f64)> {
-            chunk
-                .iter()
-                .enumerate()
-                .filter_map(|(k, r)| r.summary[c].as_f64().map(|y| (x(k, r), y)))
-                .collect()
-        };
-        let title: Vec<String> = axes[1..]
-            .iter()
-            .zip(&chunk[0].values[1..])
-            .map(|(a, v)| format!("{} = {}", a.key, value_str(v)))
-            .collect();
-        panels.push(Panel {
-            title: if title.is_empty() {
-                "end state".into()
-            } else {
-                title.join(", ")
-            },
-            x_label: axes[0].key.clone(),
-            y_label: "period ratio".into(),
-            series: vec![
-                Series::points("at t_end", pick("period_ratio_final")).with_color(0),
-                Series::dashed("window min", pick("period_ratio_min")).with_color(7),
-                Series::dashed("window max", pick("period_ratio_max")).with_color(3),
-            ],
-            ..Default::default()
-        });
-    }
-    panels
-}
-
+/// `lindblad figures`: `evolve` for each preset (all, or those of `--only`) into its own
+/// folder, and `evolve-map` into its `map/` for each preset with a `[map]`.
 pub fn run_figures(a: &FiguresArgs) -> Result<()> {
     let names: Vec<String> = if a.only.is_empty() {
         presets::names().iter().map(|s| s.to_string()).collect()

@@ -10,7 +10,9 @@
 //!   `predictions` (Secs. 4.2–5 formulas), `classify` (end-state rules).
 //! - `params` (the TOML schema, overrides, validation), `presets` (TOML files in
 //!   `assets/presets/dynamics/`), `evolve` (one run: sampling and window
-//!   statistics), `report` (CSV, summary.json, plots), `cli` (the three commands).
+//!   statistics), `report` (CSV, summary.json, plots), `map` (evolve-map: the grid
+//!   of points, the worker pool, map.csv, map.json, map.png), `cli` (the three
+//!   commands' flags and drivers).
 //!
 //! One source of truth per formula: the CLI, the tests and the predictions all call
 //! the same functions.
@@ -20,6 +22,7 @@ pub mod cli;
 pub mod evolve;
 pub mod hamiltonian;
 pub mod integrator;
+pub mod map;
 pub mod pair;
 pub mod params;
 pub mod predictions;
