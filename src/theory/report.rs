@@ -206,7 +206,6 @@ pub fn write_csv(path: &std::path::Path, res: &Results) -> Result<()> {
         "r,x,window,psi_B,G_re,G_im,dZ_dr_re,dZ_dr_im,dT_dr_Q0,dT_dr_Q0_per_mass,T_cumulative_Q0\n",
     );
     let mut cum = 0.0;
-    let n = res.soft.samples.len();
     for (k, s) in res.soft.samples.iter().enumerate() {
         if k > 0 {
             let p = &res.soft.samples[k - 1];
@@ -220,7 +219,6 @@ pub fn write_csv(path: &std::path::Path, res: &Results) -> Result<()> {
             s.dz_dr.re / mu_b, cum
         );
     }
-    let _ = n;
     std::fs::write(path, out)?;
     Ok(())
 }
@@ -237,13 +235,11 @@ pub fn write_plots(dir: &std::path::Path, res: &Results) -> Result<()> {
         cum.push((q.r, c));
     }
     let r_l = s.local.r_l;
-    let ea = res.sys.b.e * res.sys.b.a;
     let vl = vec![
         (r_l, "ILR of A".to_string()),
         (res.sys.b.a * (1.0 - res.sys.b.e), "a_B(1−e_B)".to_string()),
         (res.sys.b.a * (1.0 + res.sys.b.e), "a_B(1+e_B)".to_string()),
     ];
-    let _ = ea;
     let p1 = Panel {
         title: format!(
             "Softened scheme: torque density on B, Q = 0 (m = {})",
