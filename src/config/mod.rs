@@ -11,7 +11,9 @@ mod overrides;
 mod presets;
 mod validate;
 
-pub use overrides::{apply_override, apply_shorthands, set_value, split_set, Kind, Shorthands};
+pub use overrides::{
+    apply_override, apply_shorthands, set_value, split_set, vary_values, Kind, Shorthands,
+};
 pub use presets::{preset_description, preset_names, preset_text};
 pub use validate::{spectral_radices, MIN_NR, NPHI_BLOCK};
 

@@ -174,6 +174,57 @@ pub fn split_set<'a>(kv: &'a str, example: &str) -> Result<(&'a str, &'a str)> {
     Ok((key.trim(), text.trim()))
 }
 
+/// Most values one `--vary KEY=FROM:TO:N` makes.
+pub const VARY_MAX: usize = 100_000;
+
+/// One `--vary` spec of the scans (`scan`, `evolve-map`): `KEY=FROM:TO:N`, N evenly
+/// spaced numbers with both ends (FROM and TO finite, 1 ≤ N ≤ `VARY_MAX`), or
+/// `KEY=V1,V2,…`. Returns the trimmed key and each value's text, as a `--set` of the
+/// key would take it (a range's numbers in Rust's shortest form that reads back the
+/// same f64).
+pub fn vary_values(spec: &str) -> Result<(String, Vec<String>)> {
+    let form = "KEY=FROM:TO:N or KEY=V1,V2,…";
+    let (key, rest) = spec
+        .split_once('=')
+        .ok_or_else(|| Error::field("--vary", spec, form))?;
+    let key = key.trim();
+    if key.is_empty() {
+        return Err(Error::field("--vary", spec, form));
+    }
+    let parts: Vec<&str> = rest.split(':').collect();
+    let values = match parts[..] {
+        [from, to, n] => {
+            let num = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+            let (Some(a), Some(b)) = (num(from), num(to)) else {
+                return Err(Error::field("--vary", spec, "FROM and TO finite numbers"));
+            };
+            let n = n
+                .trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|n| (1..=VARY_MAX).contains(n))
+                .ok_or_else(|| {
+                    Error::field("--vary", spec, &format!("N an integer 1 … {VARY_MAX}"))
+                })?;
+            (0..n)
+                .map(|k| match n {
+                    1 => format!("{a}"),
+                    _ => format!("{}", a + (b - a) * k as f64 / (n - 1) as f64),
+                })
+                .collect()
+        }
+        [list] => {
+            let v: Vec<String> = list.split(',').map(|s| s.trim().to_string()).collect();
+            if v.iter().any(|s| s.is_empty()) {
+                return Err(Error::field("--vary", spec, "no empty value in V1,V2,…"));
+            }
+            v
+        }
+        _ => return Err(Error::field("--vary", spec, form)),
+    };
+    Ok((key.to_string(), values))
+}
+
 /// The value of a `--set` for a field of this kind: a TOML value, or else a bare word
 /// as a string; numbers made the type the field wants (`coerce`).
 pub fn set_value(text: &str, kind: Kind) -> Value {
@@ -487,6 +538,32 @@ fn leaf_of<'a>(value: &'a Value, key: &str) -> Option<&'a Value> {
 mod tests {
     use super::*;
     use crate::config::{Config, Passive, Planet};
+
+    /// Both forms of `--vary`, and every malformed spec
+    /// refused with the spec and what is allowed.
+    #[test]
+    fn vary_makes_ranges_and_lists_or_says_what_is_wrong() {
+        let (k, v) = vary_values(" planet.A.mass = 1:2:5").unwrap();
+        assert_eq!(k, "planet.A.mass");
+        assert_eq!(v, ["1", "1.25", "1.5", "1.75", "2"]);
+        assert_eq!(vary_values("x=2:9:1").unwrap().1, ["2"]);
+        assert_eq!(
+            vary_values("tau=inf, -0.1,name").unwrap().1,
+            ["inf", "-0.1", "name"]
+        );
+        for (bad, says) in [
+            ("x", "KEY=FROM:TO:N"),
+            ("=1,2", "KEY=FROM:TO:N"),
+            ("x=1:2", "KEY=FROM:TO:N"),
+            ("x=1:inf:3", "finite"),
+            ("x=1:2:0", "N an integer 1"),
+            ("x=1:2:100001", "N an integer 1"),
+            ("x=1,,2", "no empty value"),
+        ] {
+            let e = vary_values(bad).unwrap_err().to_string();
+            assert!(e.contains(bad) && e.contains(says), "{bad}: {e}");
+        }
+    }
 
     fn tree(text: &str) -> Value {
         toml::from_str(text).unwrap()

@@ -18,46 +18,11 @@ pub struct Axis {
     pub values: Vec<toml::Value>,
 }
 
-/// One `--vary` spec: `KEY=FROM:TO:N` (N evenly spaced floats, ends included) or
-/// `KEY=V1,V2,…` (each value as `--set` parses it, `params::parse_value`).
+/// One `--vary` spec (`config::vary_values`: `KEY=FROM:TO:N` or `KEY=V1,V2,…`), each
+/// value as `--set` parses it (`params::parse_value`).
 pub fn parse_vary(spec: &str) -> Result<Axis> {
-    let (key, rest) = spec
-        .split_once('=')
-        .ok_or_else(|| Error::field("--vary", spec, "KEY=FROM:TO:N or KEY=V1,V2,…"))?;
-    let key = key.trim().to_string();
-    let parts: Vec<&str> = rest.split(':').collect();
-    let values = if parts.len() == 3 {
-        let num = |s: &str| -> Result<f64> {
-            s.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| Error::field("--vary", spec, "FROM and TO finite numbers"))
-        };
-        let (a, b) = (num(parts[0])?, num(parts[1])?);
-        let n: usize = parts[2]
-            .trim()
-            .parse()
-            .ok()
-            .filter(|n| (1..=100_000).contains(n))
-            .ok_or_else(|| Error::field("--vary", spec, "N an integer 1 … 100000"))?;
-        (0..n)
-            .map(|k| {
-                let v = if n == 1 {
-                    a
-                } else {
-                    a + (b - a) * k as f64 / (n - 1) as f64
-                };
-                toml::Value::Float(v)
-            })
-            .collect()
-    } else if parts.len() == 1 {
-        rest.split(',')
-            .map(|v| params::parse_value(&key, v.trim()))
-            .collect()
-    } else {
-        return Err(Error::field("--vary", spec, "KEY=FROM:TO:N or KEY=V1,V2,…"));
-    };
+    let (key, texts) = crate::config::vary_values(spec)?;
+    let values = texts.iter().map(|v| params::parse_value(&key, v)).collect();
     Ok(Axis { key, values })
 }
 

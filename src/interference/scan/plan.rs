@@ -60,31 +60,6 @@ pub fn member_file(k: usize) -> String {
     format!("{k:02}.toml")
 }
 
-fn parse_values(spec: &str) -> Result<Vec<String>> {
-    let parts: Vec<&str> = spec.split(':').collect();
-    if parts.len() == 3 {
-        let bad = || {
-            Error::Input(format!(
-                "--vary …={spec}: FROM:TO:N needs two numbers and N ≥ 2"
-            ))
-        };
-        let a: f64 = parts[0].trim().parse().map_err(|_| bad())?;
-        let b: f64 = parts[1].trim().parse().map_err(|_| bad())?;
-        let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
-        if n < 2 {
-            return Err(bad());
-        }
-        return Ok((0..n)
-            .map(|k| format!("{}", a + (b - a) * k as f64 / (n - 1) as f64))
-            .collect());
-    }
-    let v: Vec<String> = spec.split(',').map(|s| s.trim().to_string()).collect();
-    if v.iter().any(|s| s.is_empty()) {
-        return Err(Error::Input(format!("--vary: empty value in `{spec}`")));
-    }
-    Ok(v)
-}
-
 /// The points of a scan: one per value of `vary` (KEY=VALUES), or `angles` resonant
 /// angles (`--q-points`); and the varied key (none for a Q scan). Each point's pair is
 /// the configuration of `config` with its change.
@@ -96,13 +71,9 @@ pub fn points(
 ) -> Result<(Vec<Point>, Option<String>)> {
     match (vary, angles) {
         (Some(spec), None) => {
-            let (key, vals) = spec.split_once('=').ok_or_else(|| {
-                Error::Input(format!(
-                    "--vary `{spec}`: expected KEY=V1,V2,… or KEY=FROM:TO:N"
-                ))
-            })?;
+            let (key, vals) = crate::config::vary_values(spec)?;
             let mut out = Vec::new();
-            for (i, v) in parse_values(vals)?.into_iter().enumerate() {
+            for (i, v) in vals.into_iter().enumerate() {
                 let mut c = config.clone();
                 c.set.push(format!("{key}={v}"));
                 // What `--orbits` adjusted is the same at every point: said once.
@@ -119,7 +90,7 @@ pub fn points(
                     pair,
                 });
             }
-            Ok((out, Some(key.to_string())))
+            Ok((out, Some(key)))
         }
         (None, Some(n)) => {
             if n < 3 {
