@@ -41,6 +41,22 @@ pub struct Shape {
 }
 
 impl Shape {
+    /// The shape of an ensemble of `members` members, each with `nobj` bodies, on the
+    /// grid and numerics of `first` (the ensemble's shared configuration), on `gpu`,
+    /// with per-step buffers for `capacity` steps.
+    pub fn of(first: &Config, members: usize, nobj: usize, gpu: &Gpu, capacity: u64) -> Shape {
+        Shape {
+            nr: first.grid.nr as u64,
+            nphi: first.grid.nphi as u64,
+            members: members as u64,
+            nobj: nobj as u64,
+            precision: first.numerics.precision,
+            software: gpu.is_software(),
+            capacity,
+            spectral: first.numerics.spectral_shift(),
+        }
+    }
+
     /// The runs and workgroups `Ensemble::new` would choose.
     pub fn placement(&self) -> Placement {
         let size = |v: u64| v.min(usize::MAX as u64) as usize;
@@ -392,16 +408,13 @@ pub fn shape_of(gpu: &Gpu, configs: &[Config]) -> Result<Option<Shape>> {
     let steps = CflHistory::new(members.len())
         .plan(0, interval, &members, &radii)
         .map_or(1, |(_, n)| n as u64);
-    Ok(Some(Shape {
-        nr: first.grid.nr as u64,
-        nphi: first.grid.nphi as u64,
-        members: configs.len() as u64,
-        nobj: nobj as u64,
-        precision: first.numerics.precision,
-        software: gpu.is_software(),
-        capacity: steps.next_power_of_two(),
-        spectral: first.numerics.spectral_shift(),
-    }))
+    Ok(Some(Shape::of(
+        first,
+        configs.len(),
+        nobj,
+        gpu,
+        steps.next_power_of_two(),
+    )))
 }
 
 /// `check` for the ensemble `configs` would build, against `gpu`'s limits.

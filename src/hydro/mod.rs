@@ -248,17 +248,7 @@ impl Ensemble {
         let interval_len = ORBIT / first.run.torque_samples_per_orbit as f64;
         let cfl = CflHistory::new(members.len());
         let nmembers = members.len();
-        let spectral_on = first.numerics.spectral_shift();
-        let shape = limits::Shape {
-            nr: radii.nr as u64,
-            nphi: radii.nphi as u64,
-            members: members.len() as u64,
-            nobj: nobj as u64,
-            precision,
-            software: gpu.is_software(),
-            capacity: 1,
-            spectral: spectral_on,
-        };
+        let shape = limits::Shape::of(&first, members.len(), nobj, &gpu, 1);
         let bufs = Buffers::new(&gpu, &shape, nchunk);
         let step_kernels = pipelines
             .into_iter()
@@ -401,16 +391,14 @@ impl Ensemble {
     /// What this ensemble's buffers depend on, with per-step buffers for `capacity`
     /// steps.
     pub(crate) fn shape(&self, capacity: usize) -> limits::Shape {
-        limits::Shape {
-            nr: self.radii.nr as u64,
-            nphi: self.radii.nphi as u64,
-            members: self.members.len() as u64,
-            nobj: self.nobj as u64,
-            precision: self.precision,
-            software: self.gpu.is_software(),
-            capacity: capacity as u64,
-            spectral: self.members[0].cfg.numerics.spectral_shift(),
-        }
+        let first = &self.members[0].cfg;
+        limits::Shape::of(
+            first,
+            self.members.len(),
+            self.nobj,
+            &self.gpu,
+            capacity as u64,
+        )
     }
 
     /// Angle of the grid's x axis in the inertial frame at the current time.

@@ -67,7 +67,7 @@ pub fn compute(cfg: &Config, m: Option<u32>) -> Result<Results> {
     let (sys, names, q_config) = system_from_config(cfg, m)?;
     let va = vertical_average(&sys, 1.0);
     let va_flip = vertical_average(&sys, -1.0);
-    let soft = softened_torque(&sys, 1201);
+    let soft = softened_torque(&sys, super::softened::SAMPLES);
     let all = [va.t_in, soft.t_b];
     if all.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
         return Err(Error::Run("theory: a torque is not finite".into()));

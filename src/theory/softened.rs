@@ -144,6 +144,11 @@ pub struct Softened {
     pub t_b: C64,
 }
 
+/// Samples `theory` and a scan's theory curve take (`softened_torque`'s `n_x`): past
+/// converged, as from 401 to 801 samples the torque already moves by under 1e-3
+/// (`simpson_sum_is_converged`).
+pub const SAMPLES: usize = 1201;
+
 /// Eq. (tb2) with the softened Ψ's: T_B = π m σ Ψ_A/𝒟 ∫ dx f Ψ_B Re[G(x) e^{−iQ}]
 /// (Eq. tb2 with Eq. ua substituted; σ, 𝒟 at r_L). `n_x` samples over [−w, w] (Simpson).
 pub fn softened_torque(sys: &System, n_x: usize) -> Softened {

@@ -298,7 +298,7 @@ fn rename_keys_deep(v: Value, r: &Roles) -> Value {
 /// of T = amplitude cos(Q − phase); `None` where the theory does not apply.
 pub fn theory_curve(cfg: &Config, m: u32) -> Option<(f64, f64)> {
     let (sys, _, _) = crate::theory::system_from_config(cfg, Some(m)).ok()?;
-    let z = crate::theory::softened::softened_torque(&sys, 1201).t_b;
+    let z = crate::theory::softened::softened_torque(&sys, crate::theory::softened::SAMPLES).t_b;
     let z = z.scale(1.0 / sys.b.mu);
     let amp = (z.re * z.re + z.im * z.im).sqrt();
     amp.is_finite().then(|| (amp, wrap_angle(z.im.atan2(z.re))))
