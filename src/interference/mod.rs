@@ -30,7 +30,7 @@ use crate::gpu::Gpu;
 use crate::hydro::Ensemble;
 use crate::pair::Roles;
 use crate::planets::wrap_angle;
-use crate::run::outputs::WindowSums;
+use crate::run::outputs::{in_window, WindowSums};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
@@ -234,8 +234,7 @@ pub fn window_stats(
     let mut weighted = 0.0;
     let mut dur = 0.0;
     for s in samples {
-        let mid = 0.5 * (s.t_start + s.t_end) / ORBIT;
-        if !(mid >= window[0] && mid <= window[1]) {
+        if !in_window(s.t_start, s.t_end, window) {
             continue;
         }
         let (inst, mean) = value(s);

@@ -8,7 +8,7 @@ use crate::output::atomic::write_atomic;
 use crate::output::frames::{frame_range, side_by_side, write_frames, Frame, Marker};
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::folder::mkdir;
-use crate::run::outputs::perturbation_of;
+use crate::run::outputs::{in_window, perturbation_of};
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -339,8 +339,7 @@ pub(super) fn passive_plot(
         let mut dur = 0.0;
         let mut running = Vec::new();
         for s in &run.samples {
-            let mid = 0.5 * (s.t_start + s.t_end) / ORBIT;
-            if mid < win[0] || mid > win[1] {
+            if !in_window(s.t_start, s.t_end, win) {
                 continue;
             }
             acc += f(s).1 * (s.t_end - s.t_start);

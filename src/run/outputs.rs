@@ -110,7 +110,14 @@ impl TorqueLog {
     }
 }
 
-/// f64 sums over the sample intervals whose midpoint lies in the window.
+/// Whether the sample interval from `t_start` to `t_end` (code time) counts towards
+/// `window` (orbits): its midpoint lies in the window, ends included.
+pub fn in_window(t_start: f64, t_end: f64, window: [f64; 2]) -> bool {
+    let mid = 0.5 * (t_start + t_end) / ORBIT;
+    mid >= window[0] && mid <= window[1]
+}
+
+/// f64 sums over the sample intervals whose midpoint lies in the window (`in_window`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct WindowSums {
     /// Window asked for, in orbits.
@@ -150,8 +157,7 @@ impl WindowSums {
     /// Add member `b`'s interval if its midpoint is inside the window (ensembles
     /// whose members are compared: pair vs single runs).
     pub fn add_member(&mut self, r: &IntervalReport, b: usize) {
-        let mid = 0.5 * (r.t_start + r.t_end) / ORBIT;
-        if !(mid >= self.requested[0] && mid <= self.requested[1]) {
+        if !in_window(r.t_start, r.t_end, self.requested) {
             return;
         }
         if self.t0.is_none() {
