@@ -38,6 +38,21 @@ impl Bodies {
     }
 }
 
+/// The interference torque on B in sample `s`, (instantaneous, interval mean): B's
+/// torque in the pair (body `kb`) minus B's alone (body `kbs`).
+fn pair_minus_single(s: &Sample, kb: usize, kbs: usize) -> (f64, f64) {
+    let (p, a) = (s.bodies[PAIR][kb], s.bodies[B_ALONE][kbs]);
+    (p[0] - a[0], p[2] - a[2])
+}
+
+/// The torque of A's waves on the passive particle in sample `s`, (instantaneous,
+/// interval mean): the passive's torque with A alone (body `kp`) minus its torque in
+/// the empty disc (body `kd`).
+fn passive_minus_empty(s: &Sample, kp: usize, kd: usize) -> (f64, f64) {
+    let (v, d) = (s.bodies[A_ALONE][kp], s.bodies[DISC_ALONE][kd]);
+    (v[0] - d[0], v[2] - d[2])
+}
+
 /// summary.json of a finished run (keys named after the planets), and the passive
 /// particle's net torque: one document, every field of it in one place.
 #[allow(clippy::too_many_arguments)]
@@ -59,21 +74,12 @@ pub(super) fn summary_json(
     let (tp_disc, pp_disc) = means(&run.windows, DISC_ALONE, kd);
     let (tp, pp) = (tp_raw - tp_disc, pp_raw - pp_disc);
     let win = cfg.window_orbits();
-    let passive_net = |s: &Sample| {
-        let (v, d) = (s.bodies[A_ALONE][kp], s.bodies[DISC_ALONE][kd]);
-        (v[0] - d[0], v[2] - d[2])
-    };
-    let passive_stats = window_stats(&run.samples, win, &passive_net);
+    let passive_stats = window_stats(&run.samples, win, &|s| passive_minus_empty(s, kp, kd));
     let passive_raw_stats = window_stats(&run.samples, win, &|s| {
         let v = s.bodies[A_ALONE][kp];
         (v[0], v[2])
     });
-    let int_stats = window_stats(&run.samples, win, &|s| {
-        (
-            s.bodies[PAIR][kb][0] - s.bodies[B_ALONE][kbs][0],
-            s.bodies[PAIR][kb][2] - s.bodies[B_ALONE][kbs][2],
-        )
-    });
+    let int_stats = window_stats(&run.samples, win, &|s| pair_minus_single(s, kb, kbs));
     let g = &ens.radii;
     let mut summary = json!({
         "status": "finished",
@@ -314,19 +320,12 @@ pub(super) fn passive_plot(
                 "torque on a passive particle on {}'s orbit: {} alone − disc alone",
                 r.b, r.a
             ),
-            Box::new(|s: &Sample| {
-                let (v, d) = (s.bodies[A_ALONE][kp], s.bodies[DISC_ALONE][kd]);
-                (v[0] - d[0], v[2] - d[2])
-            }) as Box<dyn Fn(&Sample) -> (f64, f64)>,
+            Box::new(|s: &Sample| passive_minus_empty(s, kp, kd))
+                as Box<dyn Fn(&Sample) -> (f64, f64)>,
         ),
         (
             format!("τ_{b}(pair) − τ_{b}(single)", b = r.b),
-            Box::new(|s: &Sample| {
-                (
-                    s.bodies[PAIR][kb][0] - s.bodies[B_ALONE][kbs][0],
-                    s.bodies[PAIR][kb][2] - s.bodies[B_ALONE][kbs][2],
-                )
-            }),
+            Box::new(|s: &Sample| pair_minus_single(s, kb, kbs)),
         ),
     ] {
         let inst: Vec<(f64, f64)> = run
