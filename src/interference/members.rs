@@ -6,11 +6,9 @@
 //! --resume` could continue (it would start the member over on its own clock).
 
 use super::EnsembleRun;
-use crate::config::ORBIT;
 use crate::error::Result;
-use crate::output::atomic::write_atomic;
 use crate::output::npy::write_npy_f32;
-use crate::run::outputs::{torques_header, write_times};
+use crate::run::outputs::{member_body_names, write_times, write_torques};
 use std::path::Path;
 
 /// `dir/<name>/` for every member: its torques.csv (columns as `run`'s) and
@@ -25,20 +23,8 @@ pub fn write_member_runs(dir: &Path, run: &EnsembleRun, names: &[String]) -> Res
         let d = dir.join(name);
         let snaps = d.join("snapshots");
         crate::run::folder::mkdir(&snaps)?;
-        let bodies: Vec<String> = ens.members[b]
-            .orbits
-            .iter()
-            .map(|o| o.name.clone())
-            .collect();
-        let mut s = torques_header(&bodies);
-        for x in &run.samples {
-            s.push_str(&format!("{},{}", x.t_start, x.t_start / ORBIT));
-            for v in &x.bodies[b] {
-                s.push_str(&format!(",{:e},{:e},{:e},{:e}", v[0], v[1], v[2], v[3]));
-            }
-            s.push('\n');
-        }
-        write_atomic(&d.join("torques.csv"), s.as_bytes())?;
+        let rows = run.samples.iter().map(|x| (x.t_start, &x.bodies[b]));
+        write_torques(&d.join("torques.csv"), &member_body_names(ens, b), rows)?;
         let mut data = Vec::with_capacity(3 * n);
         for f in [&sig, &vr, &vphi] {
             data.extend(f[b * n..(b + 1) * n].iter().map(|&x| x as f32));

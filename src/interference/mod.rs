@@ -30,7 +30,7 @@ use crate::gpu::Gpu;
 use crate::hydro::Ensemble;
 use crate::pair::Roles;
 use crate::planets::wrap_angle;
-use crate::run::outputs::{in_window, WindowSums};
+use crate::run::outputs::{in_window, interval_values, WindowSums};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
@@ -121,19 +121,10 @@ pub struct Sample {
 impl Sample {
     /// The sample of one interval the ensemble reported.
     pub fn of(r: &crate::hydro::IntervalReport) -> Sample {
-        let span = r.t_end - r.t_start;
         Sample {
             t_start: r.t_start,
             t_end: r.t_end,
-            bodies: r
-                .bodies
-                .iter()
-                .map(|m| {
-                    m.iter()
-                        .map(|f| [f.torque, f.power, f.torque_dt / span, f.power_dt / span])
-                        .collect()
-                })
-                .collect(),
+            bodies: (0..r.bodies.len()).map(|b| interval_values(r, b)).collect(),
         }
     }
 }

@@ -8,7 +8,7 @@ use crate::output::atomic::write_atomic;
 use crate::output::frames::{frame_range, side_by_side, write_frames, Frame, Marker};
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::folder::mkdir;
-use crate::run::outputs::{in_window, perturbation_of};
+use crate::run::outputs::{in_window, member_body_names, perturbation_of, write_torques};
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -257,29 +257,22 @@ pub(super) fn cumulative_plot(
     save_panels(path, &plots, 1, (900, 480))
 }
 
-/// torques.csv: per sample interval, per member and body, the instantaneous torque
-/// and power at the interval's start and their interval means.
+/// torques.csv: per sample interval, per member and body (columns named
+/// `<member>_<body>`), the instantaneous torque and power at the interval's start and
+/// their interval means.
 pub(super) fn write_torques_csv(path: &Path, run: &EnsembleRun, names: &[String]) -> Result<()> {
-    let mut s = String::from("t,orbit");
-    for (b, m) in run.ens.members.iter().enumerate() {
-        for o in &m.orbits {
-            let n = format!("{}_{}", names[b], o.name);
-            s.push_str(&format!(
-                ",{n}_torque,{n}_power,{n}_torque_mean,{n}_power_mean"
-            ));
-        }
-    }
-    s.push('\n');
-    for x in &run.samples {
-        s.push_str(&format!("{},{}", x.t_start, x.t_start / ORBIT));
-        for m in &x.bodies {
-            for v in m {
-                s.push_str(&format!(",{:e},{:e},{:e},{:e}", v[0], v[1], v[2], v[3]));
-            }
-        }
-        s.push('\n');
-    }
-    write_atomic(path, s.as_bytes())
+    let columns: Vec<String> = (0..run.ens.members.len())
+        .flat_map(|b| {
+            member_body_names(&run.ens, b)
+                .into_iter()
+                .map(move |o| format!("{}_{o}", names[b]))
+        })
+        .collect();
+    let rows = run
+        .samples
+        .iter()
+        .map(|x| (x.t_start, x.bodies.iter().flatten()));
+    write_torques(path, &columns, rows)
 }
 
 /// torque_profile.csv: r, then per column the window-mean dτ/dr and τ(<r).

@@ -13,7 +13,12 @@ use std::path::{Path, PathBuf};
 
 /// Names of every body of member 0: planets then passives, in config order.
 pub fn body_names(ens: &Ensemble) -> Vec<String> {
-    ens.members[0]
+    member_body_names(ens, 0)
+}
+
+/// Names of every body of member `b`: planets then passives, in config order.
+pub fn member_body_names(ens: &Ensemble, b: usize) -> Vec<String> {
+    ens.members[b]
         .orbits
         .iter()
         .map(|o| o.name.clone())
@@ -32,23 +37,45 @@ pub fn torques_header(names: &[String]) -> String {
     h
 }
 
-/// One torques.csv line for member 0: the interval's start time, the instantaneous
-/// torque and power there, and the means over the interval (∫ dt / Δt). Floats in
-/// Rust's shortest round-trip form, so the bytes depend only on the values.
-pub fn torques_line(r: &IntervalReport) -> String {
+/// Per body of member `b` in the interval `r`: the instantaneous torque and power at
+/// the interval's start and their means over the interval (∫ dt / Δt).
+pub fn interval_values(r: &IntervalReport, b: usize) -> Vec<[f64; 4]> {
     let span = r.t_end - r.t_start;
-    let mut s = format!("{},{}", r.t_start, r.t_start / ORBIT);
-    for b in &r.bodies[0] {
-        s.push_str(&format!(
-            ",{:e},{:e},{:e},{:e}",
-            b.torque,
-            b.power,
-            b.torque_dt / span,
-            b.power_dt / span
-        ));
+    r.bodies[b]
+        .iter()
+        .map(|f| [f.torque, f.power, f.torque_dt / span, f.power_dt / span])
+        .collect()
+}
+
+/// One torques.csv line: the interval's start time and orbit, then per body its
+/// `interval_values`. Floats in Rust's shortest round-trip form, so the bytes depend
+/// only on the values.
+pub fn torques_row<'a>(t_start: f64, values: impl IntoIterator<Item = &'a [f64; 4]>) -> String {
+    let mut s = format!("{},{}", t_start, t_start / ORBIT);
+    for v in values {
+        s.push_str(&format!(",{:e},{:e},{:e},{:e}", v[0], v[1], v[2], v[3]));
     }
     s.push('\n');
     s
+}
+
+/// One torques.csv line for member 0 of the interval `r` (`torques_row`).
+pub fn torques_line(r: &IntervalReport) -> String {
+    torques_row(r.t_start, &interval_values(r, 0))
+}
+
+/// A whole torques.csv: the header for the bodies `names`, then a line per row of
+/// `rows`, each the interval's start time and its bodies' values in `names`' order.
+pub fn write_torques<'a, R, V>(path: &Path, names: &[String], rows: R) -> Result<()>
+where
+    R: IntoIterator<Item = (f64, V)>,
+    V: IntoIterator<Item = &'a [f64; 4]>,
+{
+    let mut s = torques_header(names);
+    for (t_start, values) in rows {
+        s.push_str(&torques_row(t_start, values));
+    }
+    write_atomic(path, s.as_bytes())
 }
 
 /// Appends to torques.csv; its length after each flush is what a checkpoint records.
