@@ -161,17 +161,67 @@ pub(super) fn entry_label(entry: &Value, index: usize) -> String {
     }
 }
 
-/// Split one `--set KEY=VALUE` into its trimmed key and value text; `example` is what
-/// the message offers when there is no `=`.
-pub fn split_set<'a>(kv: &'a str, example: &str) -> Result<(&'a str, &'a str)> {
-    let Some((key, text)) = kv.split_once('=') else {
-        return Err(Error::field(
-            "--set",
-            kv,
-            &format!("expected KEY=VALUE, e.g. {example}"),
-        ));
-    };
-    Ok((key.trim(), text.trim()))
+/// One `--set KEY=VALUE` as both configurations (hydro and dynamics) read it: the
+/// trimmed key, its dot-separated parts (none empty) and the trimmed value text. An
+/// empty text (`KEY=`) removes the key (`put` with `None`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetArg<'a> {
+    pub key: &'a str,
+    pub parts: Vec<&'a str>,
+    pub text: &'a str,
+}
+
+/// Split one `--set KEY=VALUE`; `example` is the form the message offers when there is
+/// no `=` or the key is not dotted words (e.g. `planet.B.e=0.03`).
+pub fn split_set<'a>(kv: &'a str, example: &str) -> Result<SetArg<'a>> {
+    let bad = || Error::field("--set", kv, &format!("expected KEY=VALUE, e.g. {example}"));
+    let (key, text) = kv.split_once('=').ok_or_else(bad)?;
+    let key = key.trim();
+    let parts: Vec<&str> = key.split('.').collect();
+    if key.is_empty() || parts.iter().any(|p| p.is_empty()) {
+        return Err(bad());
+    }
+    Ok(SetArg {
+        key,
+        parts,
+        text: text.trim(),
+    })
+}
+
+/// The table at `path` below `root`, each missing table on the way created; an error
+/// naming `key` where a step is something else than a table.
+pub fn table_at<'a>(
+    root: &'a mut toml::Table,
+    path: &[&str],
+    key: &str,
+) -> Result<&'a mut toml::Table> {
+    let mut table = root;
+    for p in path {
+        let entry = table
+            .entry(p.to_string())
+            .or_insert_with(|| Value::Table(toml::Table::new()));
+        table = entry
+            .as_table_mut()
+            .ok_or_else(|| Error::Input(format!("`{key}`: `{p}` must be a table ([{p}])")))?;
+    }
+    Ok(table)
+}
+
+/// The edit every `--set` ends in: the fields `replaced` (the alternatives to `field`,
+/// which the user's choice overrides) removed, then `field` set to `value`, or
+/// removed with `None` so that it takes its default.
+pub fn put(table: &mut toml::Table, field: &str, value: Option<Value>, replaced: &[&str]) {
+    match value {
+        None => {
+            table.remove(field);
+        }
+        Some(v) => {
+            for other in replaced {
+                table.remove(*other);
+            }
+            table.insert(field.to_string(), v);
+        }
+    }
 }
 
 /// Most values one `--vary KEY=FROM:TO:N` makes.
@@ -310,18 +360,12 @@ fn array_entry<'a>(
         .ok_or_else(|| Error::Input(format!("`{section}` entry {k} is not a table")))
 }
 
-/// Apply one `--set key=value`. An empty value (`key=`) removes the key, so the
-/// field takes its default (or is unset: `--set disc.alpha= --set disc.nu=1e-5`).
+/// Apply one `--set key=value` to a hydro configuration's tree: the key checked
+/// against the schema (`SCHEMA`), a planet or passive found by name or index, then
+/// `put`. An empty value (`key=`) removes the key, so the field takes its default (or
+/// is unset: `--set disc.alpha= --set disc.nu=1e-5`).
 pub fn apply_override(value: &mut Value, kv: &str) -> Result<()> {
-    let (key, text) = split_set(kv, "planet.B.e=0.03 or grid.nr=384")?;
-    let parts: Vec<&str> = key.split('.').collect();
-    if key.is_empty() || parts.iter().any(|p| p.is_empty()) {
-        return Err(Error::field(
-            "--set",
-            kv,
-            "expected a dotted key such as grid.nr or planet.B.e before `=`",
-        ));
-    }
+    let SetArg { key, parts, text } = split_set(kv, "planet.B.e=0.03 or grid.nr=384")?;
     let section = parts[0];
     if fields_of(section).is_none() {
         return Err(unknown_section(section));
@@ -346,23 +390,11 @@ pub fn apply_override(value: &mut Value, kv: &str) -> Result<()> {
             ));
         }
         field_kind(section, parts[1], key)?;
-        let t = root
-            .entry(section)
-            .or_insert_with(|| Value::Table(toml::Table::new()));
-        let t = t
-            .as_table_mut()
-            .ok_or_else(|| Error::Input(format!("`{section}` must be a table ([{section}])")))?;
-        (t, parts[1])
+        (table_at(root, &[section], key)?, parts[1])
     };
-    if text.is_empty() {
-        table.remove(field);
-        return Ok(());
-    }
     let kind = field_kind(section, field, key)?;
-    for other in replaced_by(section, field) {
-        table.remove(*other);
-    }
-    table.insert(field.to_string(), set_value(text, kind));
+    let v = (!text.is_empty()).then(|| set_value(text, kind));
+    put(table, field, v, replaced_by(section, field));
     Ok(())
 }
 
@@ -391,15 +423,11 @@ fn replaced_by(section: &str, field: &str) -> &'static [&'static str] {
     &[]
 }
 
+/// A shorthand flag's edit: `section.field` set as `--set` would (`put`).
 fn set(value: &mut Value, section: &str, field: &str, v: Value) -> Result<()> {
-    let root = root_table(value)?;
-    let t = root
-        .entry(section)
-        .or_insert_with(|| Value::Table(toml::Table::new()));
-    let t = t
-        .as_table_mut()
-        .ok_or_else(|| Error::Input(format!("`{section}` must be a table ([{section}])")))?;
-    t.insert(field.to_string(), v);
+    let key = format!("{section}.{field}");
+    let table = table_at(root_table(value)?, &[section], &key)?;
+    put(table, field, Some(v), replaced_by(section, field));
     Ok(())
 }
 

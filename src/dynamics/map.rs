@@ -75,7 +75,7 @@ pub fn map_points(
         for ax in axes {
             let v = ax.values[rem % ax.values.len()].clone();
             rem /= ax.values.len();
-            params::set_key(&mut tree, &ax.key, v.clone())?;
+            params::set_key(&mut tree, &ax.key, Some(v.clone()))?;
             values.push(v);
         }
         let c = from_tree(tree).map_err(|e| match e {

@@ -6,7 +6,9 @@
 //! command line removes the others, so `--set tau_e=500` on a preset that used
 //! `tau_n_over_tau_e` does what it says. `inf` (a TOML float) switches a
 //! time-scale off. Overrides edit the TOML tree before deserialisation, so they go
-//! through the same parsing and validation as a file.
+//! through the same parsing and validation as a file, and through the hydro
+//! configuration's `--set` machinery (`config::split_set`, `set_value`, `table_at`,
+//! `put`); only the key check differs, as this schema is serde's alone.
 
 use crate::config::{self, Kind};
 use crate::error::{Error, Result};
@@ -533,54 +535,47 @@ fn kind_of(key: &str) -> Kind {
     }
 }
 
-/// Set a dotted key in the tree, clearing the other members of its group.
-pub fn set_key(tree: &mut toml::Table, key: &str, value: toml::Value) -> Result<()> {
+/// Set the dotted `key` in the tree as the hydro configuration's `--set` does
+/// (`config::table_at`, `config::put`): the other members of its `GROUPS` removed,
+/// an integer for a float key widened (a `[[case]]`'s values arrive parsed), `None`
+/// removing the key. There is no schema to check the key against here: serde's
+/// `deny_unknown_fields` names a misspelt one when the tree is read (`from_tree`).
+pub fn set_key(tree: &mut toml::Table, key: &str, value: Option<toml::Value>) -> Result<()> {
     let parts: Vec<&str> = key.split('.').collect();
-    if key.is_empty() || parts.iter().any(|p| p.is_empty()) {
+    if parts.iter().any(|p| p.is_empty()) {
         return Err(Error::field(
             "--set",
             key,
             "a dotted key such as `initial.e`",
         ));
     }
-    let mut table = tree;
-    for p in &parts[..parts.len() - 1] {
-        let entry = table
-            .entry(p.to_string())
-            .or_insert_with(|| toml::Value::Table(Default::default()));
-        table = match entry {
-            toml::Value::Table(t) => t,
-            _ => return Err(Error::field("--set", key, &format!("`{p}` is not a table"))),
-        };
-    }
-    let leaf = parts[parts.len() - 1];
-    for g in GROUPS {
-        if g.contains(&leaf) {
-            for other in g.iter().filter(|o| **o != leaf) {
-                table.remove(*other);
-            }
-        }
-    }
-    // Integers given for float keys are fine: widen them (a `[[case]]`'s values arrive
-    // parsed).
-    let value = match value {
+    let (leaf, path) = parts.split_last().expect("split gives one part at least");
+    let table = config::table_at(tree, path, key)?;
+    let value = value.map(|v| match v {
         toml::Value::Integer(i) if kind_of(key) == Kind::Float => toml::Value::Float(i as f64),
         v => v,
-    };
-    table.insert(leaf.to_string(), value);
+    });
+    let replaced: Vec<&str> = GROUPS
+        .iter()
+        .filter(|g| g.contains(leaf))
+        .flat_map(|g| g.iter().copied().filter(|o| o != leaf))
+        .collect();
+    config::put(table, leaf, value, &replaced);
     Ok(())
 }
 
 const INTEGER_KEYS: &[&str] = &["m", "run.samples", "run.stat_samples"];
 
-/// Parse `key=value` into (key, value).
-pub fn split_kv(kv: &str) -> Result<(String, toml::Value)> {
-    let (key, text) = config::split_set(kv, "initial.e=0.05 or tau_e=500")?;
-    Ok((key.to_string(), parse_value(key, text)))
+/// One `--set KEY=VALUE` (`config::split_set`): the key and its value
+/// (`parse_value`), `None` for an empty value, which removes the key.
+pub fn split_kv(kv: &str) -> Result<(String, Option<toml::Value>)> {
+    let set = config::split_set(kv, "initial.e=0.05 or tau_e=500")?;
+    let value = (!set.text.is_empty()).then(|| parse_value(set.key, set.text));
+    Ok((set.key.to_string(), value))
 }
 
 /// Build a model configuration from TOML text plus overrides, validated.
-pub fn load(text: &str, sets: &[(String, toml::Value)]) -> Result<ModelConfig> {
+pub fn load(text: &str, sets: &[(String, Option<toml::Value>)]) -> Result<ModelConfig> {
     let mut tree: toml::Table = toml::from_str(text)
         .map_err(|e| Error::field("config", "(toml)", &e.to_string().replace('\n', " ")))?;
     for (k, v) in sets {
@@ -623,7 +618,7 @@ pub fn case_config(base: &ModelConfig, case: &Case) -> Result<ModelConfig> {
     let mut tree = to_tree(base);
     tree.remove("case");
     for (k, v) in &case.set {
-        set_key(&mut tree, k, v.clone())?;
+        set_key(&mut tree, k, Some(v.clone()))?;
     }
     from_tree(tree)
 }
@@ -668,6 +663,22 @@ varpi = 0.0
         let c = load(BASE, &[split_kv("tau_0_over_tau_n=inf").unwrap()]).unwrap();
         let ModelConfig::Single(s) = &c else { panic!() };
         assert_eq!(s.params().unwrap().inv_tau_0, 0.0);
+    }
+
+    #[test]
+    fn an_empty_value_removes_the_key_as_for_the_hydro_configuration() {
+        // BASE damps e through tau_n_over_tau_e; `KEY=` removes it, so no time-scale
+        // of the group is left and e is not damped (1/τ_e = 0).
+        let c = load(BASE, &[split_kv("tau_n_over_tau_e=").unwrap()]).unwrap();
+        let ModelConfig::Single(s) = &c else { panic!() };
+        assert_eq!(s.tau_n_over_tau_e, None);
+        assert_eq!(s.params().unwrap().inv_tau_e, 0.0);
+        // A key with an empty part is refused, from the command line and from a case.
+        let e = split_kv("initial..e=1").unwrap_err();
+        assert!(e.to_string().contains("initial..e"), "{e}");
+        let mut tree = to_tree(&c);
+        let e = set_key(&mut tree, "initial..e", Some(toml::Value::Float(1.0))).unwrap_err();
+        assert!(e.to_string().contains("initial..e"), "{e}");
     }
 
     #[test]
