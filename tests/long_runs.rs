@@ -536,6 +536,18 @@ fn bad_scan_and_resume_flags_exit_2_and_write_nothing() {
         &["--stop-after-outputs", "at least 1"],
     );
     input_error(&scan(&dir, &["--force"]), &["--force", "--resume"]);
+    // The three commands share these flags and their checks.
+    input_error(&interference(&dir, &["--force"]), &["--force", "--resume"]);
+    let run = |extra: &[&str]| {
+        let mut a = vec!["run", "--preset", "demo", "--out", s(&dir)];
+        a.extend_from_slice(extra);
+        lindblad(&a)
+    };
+    input_error(&run(&["--force"]), &["--force", "--resume"]);
+    input_error(
+        &run(&["--stop-after-outputs", "0"]),
+        &["--stop-after-outputs", "at least 1"],
+    );
     // --array-max 0; --sbatch-arg without --slurm.
     input_error(
         &scan(&dir, &["--slurm", "--array-max", "0"]),

@@ -8,7 +8,7 @@ use crate::config::ConfigArgs;
 use crate::gpu::GpuArgs;
 use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::lock::lock_folder;
-use crate::run::folder::{self, finished, mkdir, record_failure, Kind};
+use crate::run::folder::{self, finished, mkdir, record_failure, Kind, ResumeArgs};
 use crate::run::provenance;
 use outputs::{
     cumulative_plot, interference_frames, passive_plot, profile_columns, summary_json,
@@ -32,22 +32,6 @@ pub struct InterferenceArgs {
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
-}
-
-/// Continuing a long command after it was killed.
-#[derive(Debug, Clone, Default, clap::Args)]
-pub struct ResumeArgs {
-    /// Continue the run in --out from its last checkpoint (configuration from DIR).
-    #[arg(long)]
-    pub resume: bool,
-    /// With --resume (or scan --task): continue even if the binary or the adapter
-    /// differs from the one that started the run (the result is then not bit-identical).
-    #[arg(long)]
-    pub force: bool,
-    /// Stop cleanly after N checkpoints (this invocation), as if killed after the
-    /// N-th; `--resume` continues. For tests of resuming.
-    #[arg(long, value_name = "N")]
-    pub stop_after_outputs: Option<u64>,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -101,20 +85,6 @@ pub struct ScanArgs {
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
-}
-
-impl ResumeArgs {
-    /// Flags that make no sense on their own, before anything is opened.
-    pub fn check(&self) -> Result<()> {
-        if self.stop_after_outputs == Some(0) {
-            return Err(Error::field(
-                "--stop-after-outputs",
-                0,
-                "at least 1 (checkpoints before this invocation stops)",
-            ));
-        }
-        Ok(())
-    }
 }
 
 pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
@@ -199,13 +169,7 @@ type Prepared = (Config, Roles, Vec<Config>, Arc<Gpu>);
 /// resumed run is already finished.
 fn prepare(a: &InterferenceArgs) -> Result<Option<Prepared>> {
     let dir = &a.out;
-    a.resume.check()?;
-    if a.resume.force && !a.resume.resume {
-        return Err(Error::Input(
-            "--force only applies to --resume (continuing a run with another binary or adapter)"
-                .into(),
-        ));
-    }
+    a.resume.check(false)?;
     let cfg = folder::input_config(dir, Kind::Interference, &a.config, a.resume.resume, a.quiet)?;
     // Both a new and a resumed run build their members from config.toml's text.
     let cfg = Config::from_toml_str(&cfg.to_toml_string(), "config.toml")?;

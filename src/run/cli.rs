@@ -2,7 +2,7 @@
 //! folder (`session`).
 
 use super::checkpoint::{self, RunState};
-use super::folder::{self, Kind};
+use super::folder::{self, Kind, ResumeArgs};
 use super::provenance;
 use super::session::{RunEnd, Session};
 use crate::config::{Config, ConfigArgs, ORBIT};
@@ -23,20 +23,11 @@ pub struct RunArgs {
     /// Output folder (created; must be new or empty unless --resume).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Continue the run in --out from its last checkpoint (config from DIR/config.toml).
-    #[arg(long)]
-    pub resume: bool,
-    /// With --resume: continue even if the binary or the adapter differs from the one
-    /// that started the run (the result is then not bit-identical).
-    #[arg(long, requires = "resume")]
-    pub force: bool,
+    #[command(flatten)]
+    pub resume: ResumeArgs,
     /// No progress bar or log lines.
     #[arg(long)]
     pub quiet: bool,
-    /// Stop cleanly after N outputs (this invocation), as if killed after the
-    /// N-th checkpoint; `--resume` continues. For tests of resuming.
-    #[arg(long, value_name = "N")]
-    pub stop_after_outputs: Option<u64>,
 }
 
 /// `lindblad run`: the input checked, the folder opened, then the session's time loop
@@ -51,7 +42,7 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
     let ended = run.run(
         &mut ens,
         &cfg,
-        a.stop_after_outputs,
+        a.resume.stop_after_outputs,
         &mut |r| {
             if let Some(b) = &bar {
                 b.set_position(r.index + 1);
@@ -81,7 +72,7 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
         RunEnd::Stopped => eprintln!(
             "lindblad run: stopped after {} outputs as asked; continue with `lindblad run \
              --resume --out {}`",
-            a.stop_after_outputs.unwrap_or(0),
+            a.resume.stop_after_outputs.unwrap_or(0),
             a.out.display()
         ),
         RunEnd::AlreadyFinished => {
@@ -97,14 +88,15 @@ pub fn run_run(a: &RunArgs) -> Result<()> {
 /// ensemble.
 fn prepare(a: &RunArgs) -> Result<(Config, Option<RunState>, Arc<Gpu>, Ensemble)> {
     let dir = &a.out;
-    let cfg = folder::input_config(dir, Kind::Run, &a.config, a.resume, a.quiet)?;
-    let resumed = match a.resume {
+    a.resume.check(false)?;
+    let cfg = folder::input_config(dir, Kind::Run, &a.config, a.resume.resume, a.quiet)?;
+    let resumed = match a.resume.resume {
         true => checkpoint::load(&dir.join("checkpoint"))?,
         false => None,
     };
     let gpu = Arc::new(Gpu::new(a.gpu)?);
-    if a.resume {
-        provenance::check(dir, &gpu, a.force)?;
+    if a.resume.resume {
+        provenance::check(dir, &gpu, a.resume.force)?;
     }
     let ens = Ensemble::new(gpu.clone(), vec![cfg.clone()])?;
     Ok((cfg, resumed, gpu, ens))

@@ -16,6 +16,46 @@ use crate::error::{Error, Result};
 use std::fmt;
 use std::path::Path;
 
+/// The flags that continue a long command's folder after it was killed (`run`,
+/// `interference`, `scan`).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ResumeArgs {
+    /// Continue the run in --out from its last checkpoint (configuration from
+    /// DIR/config.toml).
+    #[arg(long)]
+    pub resume: bool,
+    /// With --resume (or scan --task): continue even if the binary or the adapter
+    /// differs from the one that started the run (the result is then not bit-identical).
+    #[arg(long)]
+    pub force: bool,
+    /// Stop cleanly after N checkpoints (this invocation), as if killed after the
+    /// N-th; `--resume` continues. For tests of resuming.
+    #[arg(long, value_name = "N")]
+    pub stop_after_outputs: Option<u64>,
+}
+
+impl ResumeArgs {
+    /// The flags that make no sense as given, before anything is opened; `task` when
+    /// the command continues a scan's task, which `--force` applies to as well.
+    pub fn check(&self, task: bool) -> Result<()> {
+        if self.stop_after_outputs == Some(0) {
+            return Err(Error::field(
+                "--stop-after-outputs",
+                0,
+                "at least 1 (checkpoints before this invocation stops)",
+            ));
+        }
+        if self.force && !self.resume && !task {
+            return Err(Error::Input(
+                "--force only applies to --resume (or scan's --task): continuing with another \
+                 binary or adapter"
+                    .into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The command whose output a folder holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {

@@ -62,14 +62,7 @@ pub fn run(a: &ScanArgs) -> Result<()> {
         .out
         .clone()
         .ok_or_else(|| Error::Input("scan: give --out DIR (or --collect DIR)".into()))?;
-    a.resume.check()?;
-    if a.resume.force && !a.resume.resume && a.task.is_none() {
-        return Err(Error::Input(
-            "--force only applies to --resume and --task (continuing with another binary or \
-             adapter)"
-                .into(),
-        ));
-    }
+    a.resume.check(a.task.is_some())?;
     if let Some(k) = a.task {
         if a.config.any_given() {
             return Err(Error::Input(
