@@ -1,5 +1,5 @@
 //! `lindblad interference` and `lindblad scan`: their flags, and the driver of
-//! `interference` (what it writes is `outputs.rs`, the scan's driver `scan.rs`, the
+//! `interference` (what it writes is `outputs.rs`, the scan's driver `scan/`, the
 //! members and their comparison `comparison.rs`; docs/interference.md).
 
 use super::comparison::*;

@@ -247,37 +247,24 @@ mod tests {
         std::fs::remove_dir_all(&dir).ok();
     }
 
-    /// Optional cross-check against NumPy itself; skipped where numpy is missing.
+    /// NumPy's own files (tests/data/numpy/README.md says how they were made): the
+    /// writer gives their bytes exactly and the reader reads their values.
     #[test]
-    fn numpy_reads_it_when_available() {
-        let has_numpy = std::process::Command::new("python3")
-            .args(["-c", "import numpy"])
-            .output()
-            .map(|o| o.status.success())
-            .unwrap_or(false);
-        if !has_numpy {
-            eprintln!("numpy not available; skipping cross-check");
-            return;
-        }
+    fn the_files_numpy_writes_are_the_ones_written_and_read_here() {
         let dir = test_dir("npy-numpy");
-        let p = dir.join("n.npy");
+        let f32_ref = include_bytes!("../../tests/data/numpy/f32_3x4.npy");
+        let f64_ref = include_bytes!("../../tests/data/numpy/f64_6.npy");
         let data: Vec<f32> = (0..12).map(|k| k as f32 * 0.5).collect();
+        let d64 = [1.0, -2.5, f64::MAX, 1e-300, 0.0, std::f64::consts::PI];
+        let (p, q) = (dir.join("a.npy"), dir.join("b.npy"));
         write_npy_f32(&p, &[3, 4], &data).unwrap();
-        let out = std::process::Command::new("python3")
-            .args([
-                "-c",
-                "import numpy,sys; a=numpy.load(sys.argv[1]); print(a.dtype, a.shape, a[2,3])",
-                p.to_str().unwrap(),
-            ])
-            .output()
-            .unwrap();
-        let s = String::from_utf8_lossy(&out.stdout);
-        assert_eq!(
-            s.trim(),
-            "float32 (3, 4) 5.5",
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        write_npy_f64(&q, &[6], &d64).unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), f32_ref);
+        assert_eq!(std::fs::read(&q).unwrap(), f64_ref);
+        std::fs::write(&p, f32_ref).unwrap();
+        std::fs::write(&q, f64_ref).unwrap();
+        assert_eq!(read_npy_f32(&p).unwrap(), (vec![3, 4], data));
+        assert_eq!(read_npy_f64(&q).unwrap(), (vec![6], d64.to_vec()));
         std::fs::remove_dir_all(&dir).ok();
     }
 }
