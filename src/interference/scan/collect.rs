@@ -11,20 +11,53 @@ use crate::run::folder::{self, Kind};
 use serde_json::{json, Value};
 use std::path::Path;
 
+/// What `collect` assembled: the number of points, the batches' wall seconds summed,
+/// and the adapters they ran on (more than one: points differ at round-off).
+pub struct CollectReport {
+    pub points: usize,
+    pub wall: f64,
+    pub adapters: Vec<String>,
+}
+
 /// Assemble scan.csv, summary.json and tau_int.png from the batches' results.
-pub fn collect(dir: &Path, quiet: bool) -> Result<()> {
+pub fn collect(dir: &Path) -> Result<CollectReport> {
     folder::expect(dir, Kind::Scan, "--collect")?;
     let plan = read_plan(dir)?;
     let first = Config::from_file(&dir.join("config.toml"))?;
     let r0 = roles(&first)?;
-    let got = read_results(dir, &plan, quiet)?;
-    let rows = &got.rows;
-    write_atomic(&dir.join("scan.csv"), scan_csv(&plan, rows).as_bytes())?;
-    let pts = &plan.points;
-    let tau: Vec<f64> = rows.iter().map(|x| x.2.interference_b()).collect();
-    let key = plan.vary.clone();
+    let got = read_results(dir, &plan)?;
+    write_atomic(&dir.join("scan.csv"), scan_csv(&plan, &got.rows).as_bytes())?;
+    let mut summary = summary_json(&plan, &first, &r0, &got);
+    let mut panels = Vec::new();
+    if plan.q_scan {
+        let (fields, panel) = q_projection(&plan, &got.rows, &first, &r0);
+        if let Value::Object(m) = &mut summary {
+            m.extend(fields);
+        }
+        panels.push(panel);
+    } else {
+        panels.extend(vary_panel(&plan, &got.rows, &r0));
+    }
+    let summary = rename_keys_deep(summary, &r0);
+    if !panels.is_empty() {
+        save_panels(&dir.join("tau_int.png"), &panels, 1, (900, 600))?;
+    }
+    // Last: a summary saying "finished" means every other output is complete.
+    write_json_atomic(&dir.join("summary.json"), &summary)?;
+    Ok(CollectReport {
+        points: got.rows.len(),
+        wall: got.wall,
+        adapters: got.adapters,
+    })
+}
+
+/// summary.json before its keys are named after the planets (`rename_keys_deep`) and
+/// before a Q scan's projection is added: one document, every field in one place.
+fn summary_json(plan: &Plan, first: &Config, r0: &Roles, got: &Collected) -> Value {
+    let (rows, pts) = (&got.rows, &plan.points);
     let (adapters, members, wall) = (&got.adapters, got.members, got.wall);
-    let mut summary = json!({
+    let key = &plan.vary;
+    json!({
         "status": "finished",
         "adapter": adapters.join(", "),
         "vary": key,
@@ -51,48 +84,24 @@ pub fn collect(dir: &Path, quiet: bool) -> Result<()> {
         "members": members,
         "wall_seconds": wall,
         "units": "torque and power per unit planet mass, by the disc, code units; Q in rad",
-    });
-    let mut panels = Vec::new();
-    if plan.q_scan {
-        let (fields, panel) = q_projection(&plan, rows, &first, &r0);
-        if let Value::Object(m) = &mut summary {
-            m.extend(fields);
-        }
-        panels.push(panel);
-    } else {
-        let xs: Vec<Option<f64>> = rows.iter().map(|x| pts[x.0].value.as_f64()).collect();
-        if xs.iter().all(|x| x.is_some()) {
-            panels.push(Panel {
-                title: format!("interference torque on {}", r0.b),
-                x_label: key.clone().unwrap_or_default(),
-                y_label: "τ_int per unit mass".into(),
-                series: vec![Series::points(
-                    "τ_int",
-                    xs.iter()
-                        .flatten()
-                        .cloned()
-                        .zip(tau.iter().cloned())
-                        .collect(),
-                )],
-                hlines: vec![(0.0, String::new())],
-                ..Default::default()
-            });
-        }
-    }
-    let summary = rename_keys_deep(summary, &r0);
-    if !panels.is_empty() {
-        save_panels(&dir.join("tau_int.png"), &panels, 1, (900, 600))?;
-    }
-    // Last: a summary saying "finished" means every other output is complete.
-    write_json_atomic(&dir.join("summary.json"), &summary)?;
-    if !quiet {
-        eprintln!(
-            "lindblad scan: {} points in {wall:.1} s of batch time; outputs in {}",
-            rows.len(),
-            dir.display()
-        );
-    }
-    Ok(())
+    })
+}
+
+/// τ_int against the varied field's value, where every point's value is a number.
+fn vary_panel(plan: &Plan, rows: &[(usize, Roles, Comparison)], r0: &Roles) -> Option<Panel> {
+    let xs: Option<Vec<f64>> = rows
+        .iter()
+        .map(|x| plan.points[x.0].value.as_f64())
+        .collect();
+    let tau = rows.iter().map(|x| x.2.interference_b());
+    Some(Panel {
+        title: format!("interference torque on {}", r0.b),
+        x_label: plan.vary.clone().unwrap_or_default(),
+        y_label: "τ_int per unit mass".into(),
+        series: vec![Series::points("τ_int", xs?.into_iter().zip(tau).collect())],
+        hlines: vec![(0.0, String::new())],
+        ..Default::default()
+    })
 }
 
 /// What the finished batches of a scan hold: per point (in order) its roles and
@@ -106,7 +115,7 @@ struct Collected {
 
 /// Every batch's result, or an error naming the batches that have none yet and how to
 /// run them.
-fn read_results(dir: &Path, plan: &Plan, quiet: bool) -> Result<Collected> {
+fn read_results(dir: &Path, plan: &Plan) -> Result<Collected> {
     let mut rows: Vec<Option<(Roles, Comparison)>> = vec![None; plan.points.len()];
     let mut adapters: Vec<String> = Vec::new();
     let mut wall = 0.0;
@@ -156,13 +165,6 @@ fn read_results(dir: &Path, plan: &Plan, quiet: bool) -> Result<Collected> {
             names.join("; "),
             dir.display()
         )));
-    }
-    if adapters.len() > 1 && !quiet {
-        eprintln!(
-            "lindblad scan: note: the batches ran on different adapters ({}); points from \
-             different adapters differ at round-off",
-            adapters.join(", ")
-        );
     }
     let rows: Vec<(usize, Roles, Comparison)> = rows
         .into_iter()

@@ -19,7 +19,7 @@ mod batch;
 mod collect;
 mod plan;
 
-pub use collect::{collect, theory_curve};
+pub use collect::{collect, theory_curve, CollectReport};
 pub use plan::{batch_dir, read_plan, task_command, Plan, PlanPoint, PLAN};
 
 use super::cli::ScanArgs;
@@ -32,6 +32,26 @@ use batch::{read_result, run_batch, TaskOutcome};
 use clap::ValueEnum;
 use plan::{points, prepare};
 use std::path::Path;
+
+/// The lines that say what `collect` did (none with `quiet`).
+fn tell_collected(r: &CollectReport, dir: &Path, quiet: bool) {
+    if quiet {
+        return;
+    }
+    if r.adapters.len() > 1 {
+        eprintln!(
+            "lindblad scan: note: the batches ran on different adapters ({}); points from \
+             different adapters differ at round-off",
+            r.adapters.join(", ")
+        );
+    }
+    eprintln!(
+        "lindblad scan: {} points in {:.1} s of batch time; outputs in {}",
+        r.points,
+        r.wall,
+        dir.display()
+    );
+}
 
 /// The flags that pick this scan's adapter, for its tasks' command lines.
 fn gpu_flags(g: &crate::gpu::GpuArgs) -> Vec<String> {
@@ -56,7 +76,7 @@ pub fn run(a: &ScanArgs) -> Result<()> {
                 "--collect DIR reads everything from DIR; drop the other flags".into(),
             ));
         }
-        return collect(d, a.quiet);
+        return collect(d).map(|r| tell_collected(&r, d, a.quiet));
     }
     let dir = a
         .out
@@ -159,7 +179,7 @@ fn run_local(dir: &Path, plan: &Plan, gpu: &Arc<Gpu>, a: &ScanArgs) -> Result<()
             return Ok(());
         }
     }
-    collect(dir, a.quiet)
+    collect(dir).map(|r| tell_collected(&r, dir, a.quiet))
 }
 
 /// `--task K`: one batch, as an array task runs it.
