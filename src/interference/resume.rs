@@ -16,11 +16,11 @@ use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::hydro::Ensemble;
+use crate::output::append::AppendLog;
 use crate::run::checkpoint::{self, Clock, StateFile};
 use crate::run::outputs::{WindowBits, WindowSums};
 use serde::{Deserialize, Serialize};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -140,25 +140,15 @@ fn decode(ens: &Ensemble, bytes: &[u8]) -> Vec<Sample> {
 
 /// The append-only sample log and its running CRC.
 struct Log {
-    path: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
+    file: AppendLog,
     crc: crc32fast::Hasher,
-    bytes: u64,
 }
 
 impl Log {
-    fn io(&self, e: std::io::Error) -> Error {
-        Error::Run(format!("{}: {e}", self.path.display()))
-    }
-
     fn create(path: &Path) -> Result<Log> {
-        let f = std::fs::File::create(path)
-            .map_err(|e| Error::Run(format!("create {}: {e}", path.display())))?;
         Ok(Log {
-            path: path.to_path_buf(),
-            out: std::io::BufWriter::new(f),
+            file: AppendLog::create(path, &[])?,
             crc: crc32fast::Hasher::new(),
-            bytes: 0,
         })
     }
 
@@ -190,39 +180,19 @@ impl Log {
                 mark.bytes, mark.crc32
             )));
         }
-        let io = |e: std::io::Error| Error::Run(format!("{}: {e}", path.display()));
-        let f = std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .map_err(io)?;
-        f.set_len(mark.bytes).map_err(io)?;
-        drop(f);
-        let f = std::fs::OpenOptions::new()
-            .append(true)
-            .open(path)
-            .map_err(io)?;
-        Ok((
-            Log {
-                path: path.to_path_buf(),
-                out: std::io::BufWriter::new(f),
-                crc,
-                bytes: mark.bytes,
-            },
-            bytes,
-        ))
+        let file = AppendLog::cut_to(path, mark.bytes)?;
+        Ok((Log { file, crc }, bytes))
     }
 
     fn append(&mut self, rec: &[u8]) -> Result<()> {
-        self.out.write_all(rec).map_err(|e| self.io(e))?;
+        self.file.append(rec)?;
         self.crc.update(rec);
-        self.bytes += rec.len() as u64;
         Ok(())
     }
 
     fn mark(&mut self) -> Result<LogMark> {
-        self.out.flush().map_err(|e| self.io(e))?;
         Ok(LogMark {
-            bytes: self.bytes,
+            bytes: self.file.flush()?,
             crc32: self.crc.clone().finalize(),
         })
     }

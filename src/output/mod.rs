@@ -1,4 +1,5 @@
 //! Everything that leaves the program as a file.
+pub mod append;
 pub mod atomic;
 pub mod colormap;
 pub mod frames;

@@ -4,12 +4,12 @@
 use crate::config::ORBIT;
 use crate::error::{Error, Result};
 use crate::hydro::{Ensemble, IntervalReport};
+use crate::output::append::AppendLog;
 use crate::output::atomic::write_atomic;
 use crate::output::frames::{frame_range, write_frames, Frame, Marker};
 use crate::output::npy::write_npy_f32;
 use serde::{Deserialize, Serialize};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Names of every body of member 0: planets then passives, in config order.
 pub fn body_names(ens: &Ensemble) -> Vec<String> {
@@ -78,63 +78,23 @@ where
     write_atomic(path, s.as_bytes())
 }
 
-/// Appends to torques.csv; its length after each flush is what a checkpoint records.
-pub struct TorqueLog {
-    path: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
-}
-
-impl TorqueLog {
-    /// Open for appending; `keep` = bytes to keep (the checkpoint's length), or
-    /// `None` to start a new file with `header`.
-    pub fn open(path: &Path, header: &str, keep: Option<u64>) -> Result<TorqueLog> {
-        let io = |e: std::io::Error| Error::Run(format!("{}: {e}", path.display()));
-        let file = match keep {
-            Some(len) => {
-                let f = std::fs::OpenOptions::new()
-                    .write(true)
-                    .open(path)
-                    .map_err(io)?;
-                let have = f.metadata().map_err(io)?.len();
-                if have < len {
-                    return Err(Error::Run(format!(
-                        "{} holds {have} bytes but the checkpoint recorded {len}",
-                        path.display()
-                    )));
-                }
-                f.set_len(len).map_err(io)?;
-                drop(f);
-                std::fs::OpenOptions::new()
-                    .append(true)
-                    .open(path)
-                    .map_err(io)?
-            }
-            None => {
-                std::fs::write(path, header).map_err(io)?;
-                std::fs::OpenOptions::new()
-                    .append(true)
-                    .open(path)
-                    .map_err(io)?
-            }
-        };
-        Ok(TorqueLog {
-            path: path.to_path_buf(),
-            out: std::io::BufWriter::new(file),
-        })
+/// torques.csv for appending: a new file with `header`, or with `keep` (a
+/// checkpoint's length of it) the file cut back to that length; its length after each
+/// flush is what a checkpoint records.
+pub fn open_torque_log(path: &Path, header: &str, keep: Option<u64>) -> Result<AppendLog> {
+    let Some(len) = keep else {
+        return AppendLog::create(path, header.as_bytes());
+    };
+    let have = std::fs::metadata(path)
+        .map_err(|e| Error::Run(format!("{}: {e}", path.display())))?
+        .len();
+    if have < len {
+        return Err(Error::Run(format!(
+            "{} holds {have} bytes but the checkpoint recorded {len}",
+            path.display()
+        )));
     }
-
-    pub fn append(&mut self, line: &str) -> Result<()> {
-        self.out
-            .write_all(line.as_bytes())
-            .map_err(|e| Error::Run(format!("{}: {e}", self.path.display())))
-    }
-
-    /// Flush and return the file's length.
-    pub fn flush(&mut self) -> Result<u64> {
-        let io = |e: std::io::Error| Error::Run(format!("{}: {e}", self.path.display()));
-        self.out.flush().map_err(io)?;
-        Ok(self.out.get_ref().metadata().map_err(io)?.len())
-    }
+    AppendLog::cut_to(path, len)
 }
 
 /// Whether the sample interval from `t_start` to `t_end` (code time) counts towards

@@ -5,13 +5,14 @@
 
 use super::checkpoint::{self, RunState};
 use super::folder::mkdir;
-use super::outputs::{self, TorqueLog, WindowSums};
+use super::outputs::{self, WindowSums};
 use super::provenance;
 use super::summary::{summary, Progress};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::hydro::{Ensemble, IntervalReport};
+use crate::output::append::AppendLog;
 use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -20,7 +21,7 @@ use std::time::Instant;
 pub struct Session {
     pub dir: PathBuf,
     pub window: WindowSums,
-    log: TorqueLog,
+    log: AppendLog,
     frame_range: Option<f64>,
     times: Vec<f64>,
     /// Outputs written, this invocation's and earlier ones'.
@@ -64,7 +65,7 @@ impl Session {
                 let s = Session {
                     dir: dir.to_path_buf(),
                     window: WindowSums::from_bits(&st.window),
-                    log: TorqueLog::open(&torques, &header, Some(st.torques_len))?,
+                    log: outputs::open_torque_log(&torques, &header, Some(st.torques_len))?,
                     frame_range: st.frame_range_bits.map(f64::from_bits),
                     times: outputs::floats(&st.snapshot_times_bits),
                     done: st.outputs,
@@ -77,7 +78,7 @@ impl Session {
             None => Session {
                 dir: dir.to_path_buf(),
                 window: WindowSums::new(cfg.window_orbits(), names.len(), ens.radii.nr),
-                log: TorqueLog::open(&torques, &header, None)?,
+                log: outputs::open_torque_log(&torques, &header, None)?,
                 frame_range: cfg.output.frame_range,
                 times: Vec::new(),
                 done: 0,
@@ -90,7 +91,7 @@ impl Session {
 
     /// One sample interval's line of torques.csv and its share of the window sums.
     pub fn record(&mut self, r: &IntervalReport) -> Result<()> {
-        self.log.append(&outputs::torques_line(r))?;
+        self.log.append(outputs::torques_line(r).as_bytes())?;
         self.window.add(r);
         Ok(())
     }
