@@ -33,6 +33,57 @@ impl Comparison {
     pub fn interference_b(&self) -> f64 {
         self.torque_b_pair - self.torque_b_single
     }
+
+    /// The six measured numbers, in the order a scan batch stores them (as bits).
+    pub fn measured(&self) -> [f64; 6] {
+        [
+            self.torque_b_pair,
+            self.torque_b_single,
+            self.power_b_pair,
+            self.power_b_single,
+            self.torque_a_pair,
+            self.power_a_pair,
+        ]
+    }
+
+    /// The comparison of the numbers `measured` gave.
+    pub fn from_measured(f: [f64; 6]) -> Comparison {
+        Comparison {
+            torque_b_pair: f[0],
+            torque_b_single: f[1],
+            power_b_pair: f[2],
+            power_b_single: f[3],
+            torque_a_pair: f[4],
+            power_a_pair: f[5],
+        }
+    }
+
+    /// Every number summaries and scan.csv give, the differences included, by the
+    /// name they give it (B and A become the planets' names in JSON, `rename_keys`),
+    /// in scan.csv's column order.
+    pub fn named(&self) -> [(&'static str, f64); 8] {
+        [
+            ("torque_B_pair", self.torque_b_pair),
+            ("torque_B_single", self.torque_b_single),
+            ("interference_B", self.interference_b()),
+            ("torque_A_pair", self.torque_a_pair),
+            ("power_B_pair", self.power_b_pair),
+            ("power_B_single", self.power_b_single),
+            (
+                "power_interference_B",
+                self.power_b_pair - self.power_b_single,
+            ),
+            ("power_A_pair", self.power_a_pair),
+        ]
+    }
+
+    /// `named` as JSON fields.
+    pub fn json_fields(&self) -> serde_json::Map<String, Value> {
+        self.named()
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), json!(v)))
+            .collect()
+    }
 }
 
 pub(crate) fn compare(

@@ -84,18 +84,10 @@ pub(super) fn summary_json(
     let mut summary = json!({
         "status": "finished",
         "adapter": ens.gpu.info.name,
-        "torque_B_pair": c.torque_b_pair,
-        "torque_B_single": c.torque_b_single,
-        "interference_B": c.interference_b(),
         "passive_B": tp,
-        "torque_A_pair": c.torque_a_pair,
         "torque_A_single": tas,
         "interference_A": c.torque_a_pair - tas,
-        "power_B_pair": c.power_b_pair,
-        "power_B_single": c.power_b_single,
-        "power_interference_B": c.power_b_pair - c.power_b_single,
         "power_passive_B": pp,
-        "power_A_pair": c.power_a_pair,
         "power_A_single": pas,
         "power_interference_A": c.power_a_pair - pas,
         "passive_B_raw": tp_raw,
@@ -125,6 +117,7 @@ pub(super) fn summary_json(
     });
     if let (Value::Object(m), Value::Object(x)) = (&mut summary, roles_json(r)) {
         m.extend(x);
+        m.extend(c.json_fields());
     }
     // Rename the generic keys to the planets' names (torque_B_pair → torque_<B>_pair).
     let summary = rename_keys(summary, r);

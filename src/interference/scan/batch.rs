@@ -30,27 +30,11 @@ pub struct BatchResult {
 }
 
 fn to_bits(c: &Comparison) -> [u64; 6] {
-    [
-        c.torque_b_pair,
-        c.torque_b_single,
-        c.power_b_pair,
-        c.power_b_single,
-        c.torque_a_pair,
-        c.power_a_pair,
-    ]
-    .map(f64::to_bits)
+    c.measured().map(f64::to_bits)
 }
 
 pub fn from_bits(b: &[u64; 6]) -> Comparison {
-    let f = b.map(f64::from_bits);
-    Comparison {
-        torque_b_pair: f[0],
-        torque_b_single: f[1],
-        power_b_pair: f[2],
-        power_b_single: f[3],
-        torque_a_pair: f[4],
-        power_a_pair: f[5],
-    }
+    Comparison::from_measured(b.map(f64::from_bits))
 }
 
 pub fn read_result(dir: &Path, k: usize) -> Result<Option<BatchResult>> {

@@ -61,19 +61,13 @@ fn summary_json(plan: &Plan, first: &Config, r0: &Roles, got: &Collected) -> Val
         "status": "finished",
         "adapter": adapters.join(", "),
         "vary": key,
-        "points": rows.iter().map(|(i, r, c)| json!({
-            "label": pts[*i].label,
-            "value": pts[*i].value,
-            "resonant_angle_Q": r.q,
-            "torque_B_pair": c.torque_b_pair,
-            "torque_B_single": c.torque_b_single,
-            "interference_B": c.interference_b(),
-            "torque_A_pair": c.torque_a_pair,
-            "power_B_pair": c.power_b_pair,
-            "power_B_single": c.power_b_single,
-            "power_interference_B": c.power_b_pair - c.power_b_single,
-            "power_A_pair": c.power_a_pair,
-        })).collect::<Vec<_>>(),
+        "points": rows.iter().map(|(i, r, c)| {
+            let mut p = c.json_fields();
+            p.insert("label".into(), json!(pts[*i].label));
+            p.insert("value".into(), pts[*i].value.clone());
+            p.insert("resonant_angle_Q".into(), json!(r.q));
+            Value::Object(p)
+        }).collect::<Vec<_>>(),
         "names": {"B": r0.b, "A": r0.a},
         "m": r0.m,
         "ilr_A_radius": r0.ilr_a,
@@ -182,29 +176,26 @@ fn read_results(dir: &Path, plan: &Plan) -> Result<Collected> {
     })
 }
 
-/// scan.csv: a line per point.
+/// scan.csv: a line per point, its label, value and Q, then `Comparison::named`.
 fn scan_csv(plan: &Plan, rows: &[(usize, Roles, Comparison)]) -> String {
     let pts = &plan.points;
-    let q_of = |i: usize| f64::from_bits(pts[i].q_bits);
-    let mut s = String::from(
-        "label,value,Q,torque_B_pair,torque_B_single,interference_B,torque_A_pair,power_B_pair,power_B_single,power_interference_B,power_A_pair\n",
-    );
+    let mut s = String::from("label,value,Q");
+    for (name, _) in Comparison::default().named() {
+        s.push_str(&format!(",{name}"));
+    }
+    s.push('\n');
     for (i, _, c) in rows {
         let p = &pts[*i];
         s.push_str(&format!(
-            "{},{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+            "{},{},{}",
             p.label,
             p.value,
-            q_of(*i),
-            c.torque_b_pair,
-            c.torque_b_single,
-            c.interference_b(),
-            c.torque_a_pair,
-            c.power_b_pair,
-            c.power_b_single,
-            c.power_b_pair - c.power_b_single,
-            c.power_a_pair
+            f64::from_bits(p.q_bits)
         ));
+        for (_, v) in c.named() {
+            s.push_str(&format!(",{v:e}"));
+        }
+        s.push('\n');
     }
     s
 }
