@@ -9,10 +9,11 @@ use crate::gpu::GpuArgs;
 use crate::output::atomic::{create_dir_atomic, write_atomic, write_json_atomic};
 use crate::output::lock::lock_folder;
 use crate::run::folder::{self, finished, mkdir, record_failure, Kind, ResumeArgs};
+use crate::run::outputs::write_profile_columns;
 use crate::run::provenance;
 use outputs::{
     cumulative_plot, interference_frames, passive_plot, profile_columns, summary_json,
-    write_profile_csv, write_torques_csv, Bodies,
+    write_torques_csv, Bodies,
 };
 use resume::{progress_printer, run_checkpointed, Outcome, StopAfter};
 use serde_json::json;
@@ -123,7 +124,7 @@ pub fn run_interference(a: &InterferenceArgs) -> Result<()> {
     write_torques_csv(&dir.join("torques.csv"), &run, &names)?;
     super::members::write_member_runs(&dir.join("members"), &run, &names)?;
     let cols = profile_columns(&run, &r, &k);
-    write_profile_csv(&dir.join("torque_profile.csv"), &run.ens, &cols)?;
+    write_profile_columns(&dir.join("torque_profile.csv"), &run.ens.radii, &cols, true)?;
     let win = cfg.window_orbits();
     cumulative_plot(&dir.join("cumulative_torque.png"), &run.ens, &cols, &r, win)?;
     passive_plot(

@@ -4,7 +4,6 @@
 
 use super::comparison::*;
 use super::*;
-use crate::output::atomic::write_atomic;
 use crate::output::frames::{frame_range, side_by_side, write_frames, Frame, Marker};
 use crate::output::plot::{save_panels, Panel, Series};
 use crate::run::folder::mkdir;
@@ -266,30 +265,6 @@ pub(super) fn write_torques_csv(path: &Path, run: &EnsembleRun, names: &[String]
         .iter()
         .map(|x| (x.t_start, x.bodies.iter().flatten()));
     write_torques(path, &columns, rows)
-}
-
-/// torque_profile.csv: r, then per column the window-mean dτ/dr and τ(<r).
-pub(super) fn write_profile_csv(
-    path: &Path,
-    ens: &Ensemble,
-    cols: &[(String, Vec<f64>)],
-) -> Result<()> {
-    let g = &ens.radii;
-    let mut s = String::from("r");
-    for (n, _) in cols {
-        s.push_str(&format!(",{n}_dtau_dr,{n}_tau_cumulative"));
-    }
-    s.push('\n');
-    let mut cum = vec![0.0; cols.len()];
-    for j in 0..g.nr {
-        s.push_str(&format!("{}", g.centre(j as i64)));
-        for (k, (_, v)) in cols.iter().enumerate() {
-            cum[k] += v[j];
-            s.push_str(&format!(",{:e},{:e}", v[j] / g.dr, cum[k]));
-        }
-        s.push('\n');
-    }
-    write_atomic(path, s.as_bytes())
 }
 
 pub(super) fn passive_plot(

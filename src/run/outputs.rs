@@ -3,6 +3,7 @@
 
 use crate::config::ORBIT;
 use crate::error::{Error, Result};
+use crate::hydro::profiles::Radii;
 use crate::hydro::{Ensemble, IntervalReport};
 use crate::output::append::AppendLog;
 use crate::output::atomic::write_atomic;
@@ -225,27 +226,39 @@ pub fn floats(v: &[u64]) -> Vec<f64> {
     v.iter().map(|&x| f64::from_bits(x)).collect()
 }
 
-/// torque_profile.csv: r, then per body the window-mean dτ/dr (row torque / Δr)
-/// and the cumulative τ(<r) from r_min. Only the header before the window begins.
+/// A run's torque_profile.csv: `write_profile_columns` with member 0's bodies'
+/// window-mean row torques; only the header before the window begins.
 pub fn write_torque_profile(path: &Path, ens: &Ensemble, w: &WindowSums) -> Result<()> {
-    let names = body_names(ens);
-    let g = &ens.radii;
+    let cols: Vec<(String, Vec<f64>)> = body_names(ens)
+        .into_iter()
+        .zip(&w.rows)
+        .map(|(n, rows)| (n, rows.iter().map(|x| x / w.duration).collect()))
+        .collect();
+    write_profile_columns(path, &ens.radii, &cols, w.duration > 0.0)
+}
+
+/// torque_profile.csv (a run's and an interference run's): r, then per column of
+/// window-mean row torques `<name>_dtau_dr` (row torque / Δr) and `<name>_tau_cumulative`
+/// (τ(<r) from r_min); a line per row when `with_rows`, else the header alone.
+pub fn write_profile_columns(
+    path: &Path,
+    g: &Radii,
+    cols: &[(String, Vec<f64>)],
+    with_rows: bool,
+) -> Result<()> {
     let mut s = String::from("r");
-    for n in &names {
+    for (n, _) in cols {
         s.push_str(&format!(",{n}_dtau_dr,{n}_tau_cumulative"));
     }
     s.push('\n');
-    if w.duration > 0.0 {
-        let mut cum = vec![0.0; names.len()];
-        for j in 0..g.nr {
-            s.push_str(&format!("{}", g.centre(j as i64)));
-            for (k, c) in cum.iter_mut().enumerate() {
-                let row = w.rows[k][j] / w.duration;
-                *c += row;
-                s.push_str(&format!(",{:e},{:e}", row / g.dr, *c));
-            }
-            s.push('\n');
+    let mut cum = vec![0.0; cols.len()];
+    for j in (0..g.nr).filter(|_| with_rows) {
+        s.push_str(&format!("{}", g.centre(j as i64)));
+        for (c, (_, v)) in cum.iter_mut().zip(cols) {
+            *c += v[j];
+            s.push_str(&format!(",{:e},{:e}", v[j] / g.dr, *c));
         }
+        s.push('\n');
     }
     write_atomic(path, s.as_bytes())
 }
