@@ -5,6 +5,7 @@
 //! plots look the same on CI and on a laptop).
 
 use crate::error::{Error, Result};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
@@ -106,8 +107,12 @@ fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The panel's chart: its coordinates over `x_range` × `y_range`, on which the guide
+/// lines, series and legend are drawn.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
 /// One panel: axes, ticks, each series and the guide lines, in plotters' order of
-/// drawing.
+/// drawing (later elements are painted over earlier ones).
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     p: &Panel,
@@ -115,7 +120,26 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let x_range = p
+    let (x_range, y_range) = panel_ranges(p);
+    let mut chart = draw_axes(area, p, x_range, y_range)?;
+    draw_guides(&mut chart, p, x_range, y_range)?;
+    if draw_each_series(&mut chart, p)? {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// The panel's x and y ranges: as given, or padded around the data (and, for y, the
+/// horizontal guide lines); a square panel gets the larger span on both axes, about
+/// the same centres.
+fn panel_ranges(p: &Panel) -> ((f64, f64), (f64, f64)) {
+    let mut x_range = p
         .x_range
         .unwrap_or_else(|| range_of(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0))));
     let mut y_range = p.y_range.unwrap_or_else(|| {
@@ -126,7 +150,6 @@ where
                 .chain(p.hlines.iter().map(|h| h.0)),
         )
     });
-    let mut x_range = x_range;
     if p.square {
         let cx = 0.5 * (x_range.0 + x_range.1);
         let cy = 0.5 * (y_range.0 + y_range.1);
@@ -134,6 +157,19 @@ where
         x_range = (cx - half, cx + half);
         y_range = (cy - half, cy + half);
     }
+    (x_range, y_range)
+}
+
+/// The caption, the axes with their labels and the ticks.
+fn draw_axes<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, plotters::coord::Shift>,
+    p: &Panel,
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+) -> std::result::Result<Chart<'a, DB>, String>
+where
+    DB::ErrorType: 'static,
+{
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, ("sans-serif", 20))
         .margin(12)
@@ -150,6 +186,21 @@ where
         .x_label_formatter(&|v| format_axis_tick(*v, x_range.1 - x_range.0))
         .draw()
         .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
+/// The guide lines in grey: each vertical one dashed across the panel with its label
+/// near the top (stacked downwards so neighbours do not overlap), then each
+/// horizontal one solid.
+fn draw_guides<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    p: &Panel,
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+) -> std::result::Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
     for (k, (x, label)) in p.vlines.iter().enumerate() {
         let c = PALETTE[7];
         chart
@@ -179,6 +230,19 @@ where
             ))
             .map_err(|e| e.to_string())?;
     }
+    Ok(())
+}
+
+/// Each series in its style and palette colour, its non-finite points left out, and
+/// its legend entry if it has a label. Returns whether any series has one (whether
+/// the panel needs a legend).
+fn draw_each_series<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    p: &Panel,
+) -> std::result::Result<bool, String>
+where
+    DB::ErrorType: 'static,
+{
     let mut any_label = false;
     for (k, s) in p.series.iter().enumerate() {
         let c = PALETTE[s.color.unwrap_or(k) % PALETTE.len()];
@@ -206,16 +270,7 @@ where
             });
         }
     }
-    if any_label {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(|e| e.to_string())?;
-    }
-    Ok(())
+    Ok(any_label)
 }
 
 /// A tick on an axis spanning `span`: the axis places ticks at lo + k·step, so the
