@@ -1,6 +1,6 @@
 //! `lindblad export` and `lindblad import-fargo3d`: flags and the report.
 
-use super::export::{export, RunFolder};
+use super::export::{export, ExportSource};
 use super::import::import_files;
 use crate::error::{Error, Result};
 use crate::output::atomic::write_atomic;
@@ -27,7 +27,7 @@ pub struct ExportArgs {
 }
 
 pub fn run_export(a: &ExportArgs) -> Result<()> {
-    let run = RunFolder::read(&a.dir)?;
+    let run = ExportSource::read(&a.dir)?;
     let done = match a.format {
         Format::Fargo3d => export(&run, &a.out)?,
     };

@@ -36,8 +36,9 @@ use crate::output::npy::read_npy_f32;
 use crate::planets::{orbits_of, Orbit};
 use std::path::{Path, PathBuf};
 
-/// A lindblad run folder, read and checked before anything is written.
-pub struct RunFolder {
+/// The lindblad folder being exported (a run's, or an `interference` member's), read
+/// and checked before anything is written.
+pub struct ExportSource {
     pub dir: PathBuf,
     pub cfg: Config,
     /// (t, file) of every snapshot, in order; each checked to hold (3, nr, nphi)
@@ -53,81 +54,18 @@ fn input(dir: &Path, m: impl std::fmt::Display) -> Error {
     Error::Input(format!("{}: {m}", dir.display()))
 }
 
-impl RunFolder {
-    pub fn read(dir: &Path) -> Result<RunFolder> {
-        let members = dir.join("members");
-        if members.is_dir() && !dir.join("snapshots").is_dir() {
-            let mut names: Vec<String> = std::fs::read_dir(&members)?
-                .flatten()
-                .filter(|e| e.path().is_dir())
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .collect();
-            names.sort();
-            return Err(input(
-                dir,
-                format!(
-                    "is an `interference` folder; export one of its members: {}",
-                    names
-                        .iter()
-                        .map(|n| members.join(n).display().to_string())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            ));
-        }
-        // A run's configuration is DIR/config.toml; an interference member's,
-        // members/<name>.toml next to its folder.
-        let beside = dir.file_name().map(|n| {
-            let mut f = n.to_os_string();
-            f.push(".toml");
-            dir.with_file_name(f)
-        });
-        let in_members = dir
-            .parent()
-            .and_then(Path::file_name)
-            .is_some_and(|n| n == "members");
-        let config = match beside {
-            _ if dir.join("config.toml").is_file() => dir.join("config.toml"),
-            Some(b) if in_members && b.is_file() && dir.join("torques.csv").is_file() => b,
-            _ => return Err(input(dir, "holds no lindblad run (no config.toml)")),
-        };
-        let cfg = Config::from_file(&config)?;
-        let (nr, nphi) = (cfg.grid.nr as usize, cfg.grid.nphi as usize);
-        let snaps = dir.join("snapshots");
-        let times_text = std::fs::read_to_string(snaps.join("times.csv")).map_err(|e| {
-            input(
-                dir,
-                format!(
-                    "no snapshots/times.csv ({e}); the run wrote no snapshots \
-                     (output.snapshots = false, or it stopped before its first output)"
-                ),
-            )
-        })?;
-        let mut snapshots = Vec::new();
-        for (k, line) in times_text.lines().skip(1).enumerate() {
-            let t: f64 = line
-                .split(',')
-                .nth(1)
-                .and_then(|x| x.parse().ok())
-                .ok_or_else(|| {
-                    input(dir, format!("snapshots/times.csv line {}: `{line}`", k + 2))
-                })?;
-            let path = snaps.join(format!("snap_{k:04}.npy"));
-            let (shape, _) = read_npy_f32(&path).map_err(|e| input(dir, e))?;
-            if shape != [3, nr, nphi] {
-                return Err(input(
-                    dir,
-                    format!(
-                        "{} has shape {shape:?}, the config's grid needs [3, {nr}, {nphi}]",
-                        path.display()
-                    ),
-                ));
-            }
-            snapshots.push((t, path));
-        }
+impl ExportSource {
+    /// The folder `dir`: its configuration, the list of its snapshots (each one's
+    /// shape checked against the grid) and its torques. An `interference` folder
+    /// itself is refused with the names of its members, which are what can be
+    /// exported.
+    pub fn read(dir: &Path) -> Result<ExportSource> {
+        refuse_interference_folder(dir)?;
+        let cfg = Config::from_file(&config_file(dir)?)?;
+        let snapshots = read_snapshot_list(dir, cfg.grid.nr as usize, cfg.grid.nphi as usize)?;
         let bodies = orbits_of(&cfg)?;
         let torques = read_torques(dir, &bodies)?;
-        Ok(RunFolder {
+        Ok(ExportSource {
             dir: dir.to_path_buf(),
             cfg,
             snapshots,
@@ -135,6 +73,87 @@ impl RunFolder {
             bodies,
         })
     }
+}
+
+/// An error naming the members if `dir` is an `interference` folder (members/ and
+/// no snapshots/ of its own).
+fn refuse_interference_folder(dir: &Path) -> Result<()> {
+    let members = dir.join("members");
+    if members.is_dir() && !dir.join("snapshots").is_dir() {
+        let mut names: Vec<String> = std::fs::read_dir(&members)?
+            .flatten()
+            .filter(|e| e.path().is_dir())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        return Err(input(
+            dir,
+            format!(
+                "is an `interference` folder; export one of its members: {}",
+                names
+                    .iter()
+                    .map(|n| members.join(n).display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The configuration file of the folder `dir`: a run's is DIR/config.toml; an
+/// interference member's, members/<name>.toml next to its folder.
+fn config_file(dir: &Path) -> Result<PathBuf> {
+    let beside = dir.file_name().map(|n| {
+        let mut f = n.to_os_string();
+        f.push(".toml");
+        dir.with_file_name(f)
+    });
+    let in_members = dir
+        .parent()
+        .and_then(Path::file_name)
+        .is_some_and(|n| n == "members");
+    Ok(match beside {
+        _ if dir.join("config.toml").is_file() => dir.join("config.toml"),
+        Some(b) if in_members && b.is_file() && dir.join("torques.csv").is_file() => b,
+        _ => return Err(input(dir, "holds no lindblad run (no config.toml)")),
+    })
+}
+
+/// (t, file) of every snapshot listed in snapshots/times.csv, each file checked to
+/// hold (3, nr, nphi) float32 values (the values are not kept).
+fn read_snapshot_list(dir: &Path, nr: usize, nphi: usize) -> Result<Vec<(f64, PathBuf)>> {
+    let snaps = dir.join("snapshots");
+    let times_text = std::fs::read_to_string(snaps.join("times.csv")).map_err(|e| {
+        input(
+            dir,
+            format!(
+                "no snapshots/times.csv ({e}); the run wrote no snapshots \
+                 (output.snapshots = false, or it stopped before its first output)"
+            ),
+        )
+    })?;
+    let mut snapshots = Vec::new();
+    for (k, line) in times_text.lines().skip(1).enumerate() {
+        let t: f64 = line
+            .split(',')
+            .nth(1)
+            .and_then(|x| x.parse().ok())
+            .ok_or_else(|| input(dir, format!("snapshots/times.csv line {}: `{line}`", k + 2)))?;
+        let path = snaps.join(format!("snap_{k:04}.npy"));
+        let (shape, _) = read_npy_f32(&path).map_err(|e| input(dir, e))?;
+        if shape != [3, nr, nphi] {
+            return Err(input(
+                dir,
+                format!(
+                    "{} has shape {shape:?}, the config's grid needs [3, {nr}, {nphi}]",
+                    path.display()
+                ),
+            ));
+        }
+        snapshots.push((t, path));
+    }
+    Ok(snapshots)
 }
 
 fn read_torques(dir: &Path, bodies: &[Orbit]) -> Result<Vec<(f64, Vec<f64>)>> {
@@ -232,7 +251,7 @@ pub struct Exported {
 /// Write `run` as a FARGO3D output folder at `out` (new or empty). Everything is
 /// written into a sibling temporary folder first and renamed into place at the end,
 /// so a failure leaves no half-written export.
-pub fn export(run: &RunFolder, out: &Path) -> Result<Exported> {
+pub fn export(run: &ExportSource, out: &Path) -> Result<Exported> {
     crate::run::folder::expect_empty(out)?;
     let mut done = None;
     crate::output::atomic::create_dir_atomic(out, |d| {
@@ -245,7 +264,7 @@ pub fn export(run: &RunFolder, out: &Path) -> Result<Exported> {
 /// Every file of FARGO3D's output folder, in FARGO3D's order: the parameter file,
 /// the planet files, the domain files and the fields of each snapshot; a list of
 /// writes, as long as the list.
-fn write_all(run: &RunFolder, dir: &Path, out: &Path) -> Result<Exported> {
+fn write_all(run: &ExportSource, dir: &Path, out: &Path) -> Result<Exported> {
     let cfg = &run.cfg;
     let io = |p: &Path, e: std::io::Error| Error::Run(format!("write {}: {e}", p.display()));
     let write = |name: &str, bytes: &[u8]| -> Result<()> {
