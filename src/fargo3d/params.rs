@@ -220,14 +220,7 @@ pub fn config_from_fargo3d(
     planets_origin: &str,
 ) -> Result<Config> {
     let mut refused: Vec<String> = par.params.iter().filter_map(classify).collect();
-    // Parameters whose FARGO3D default lindblad cannot run, when they are absent.
-    for (name, default, ok, why) in FIXED {
-        if par.get(name).is_none() && !ok(default) {
-            refused.push(format!(
-                "{name} absent (FARGO3D's default {default}): {why}"
-            ));
-        }
-    }
+    refuse_absent_defaults(par, &mut refused);
     let n = Numbers::read(par, &mut refused);
     let (nr, nphi) = grid_cells(&n, &mut refused);
     let samples = samples_per_orbit(n.dt, &mut refused);
@@ -249,16 +242,52 @@ pub fn config_from_fargo3d(
     cfg.grid.nphi = nphi;
     cfg.grid.r_min = n.ymin;
     cfg.grid.r_max = n.ymax;
-    cfg.disc = Disc {
+    cfg.disc = disc(&n);
+    cfg.damping = damping(&n);
+    cfg.numerics.cfl = n.cfl;
+    cfg.numerics.frame_rotation = frame_rotation;
+    cfg.planets = lindblad_planets(&planets, &n);
+    cfg.run = Run {
+        orbits: ntot / samples,
+        output_every: ninterm / samples,
+        window: None,
+        torque_samples_per_orbit: samples as u32,
+    };
+    cfg.validate().map_err(|e| match e {
+        Error::Input(m) => Error::Input(format!("{} as a lindblad configuration: {m}", par.origin)),
+        e => e,
+    })?;
+    Ok(cfg)
+}
+
+/// Refuse each parameter whose FARGO3D default lindblad cannot run, when it is absent
+/// from `par` (so FARGO3D would run with that default).
+fn refuse_absent_defaults(par: &ParFile, refused: &mut Vec<String>) {
+    for (name, default, ok, why) in FIXED {
+        if par.get(name).is_none() && !ok(default) {
+            refused.push(format!(
+                "{name} absent (FARGO3D's default {default}): {why}"
+            ));
+        }
+    }
+}
+
+/// The disc: FARGO3D's alpha viscosity where Alpha > 0, else its constant Nu.
+fn disc(n: &Numbers) -> Disc {
+    Disc {
         aspect_ratio: n.aspect,
         flaring_index: n.flaring,
         sigma0: n.sigma0,
         sigma_slope: n.slope,
         alpha: (n.alpha > 0.0).then_some(n.alpha),
         nu: (n.alpha <= 0.0).then_some(n.nu),
-    };
-    cfg.damping = Damping {
-        // FARGO3D: "values smaller than one prevent damping".
+    }
+}
+
+/// The wave-damping zones: FARGO3D's "values smaller than one prevent damping", so
+/// a DampingZone of at most 1 turns damping off (and lindblad's default zone is kept).
+fn damping(n: &Numbers) -> Damping {
+    Damping {
         enabled: n.zone > 1.0,
         zone: if n.zone > 1.0 {
             n.zone
@@ -266,10 +295,13 @@ pub fn config_from_fargo3d(
             Damping::default().zone
         },
         tau: n.tau,
-    };
-    cfg.numerics.cfl = n.cfl;
-    cfg.numerics.frame_rotation = frame_rotation;
-    cfg.planets = planets
+    }
+}
+
+/// The planets as lindblad's: the file's one Eccentricity and ThicknessSmoothing for
+/// all of them, each starting as FARGO3D starts it.
+fn lindblad_planets(planets: &[PlanetLine], n: &Numbers) -> Vec<Planet> {
+    planets
         .iter()
         .map(|p| Planet {
             name: p.name.clone(),
@@ -283,18 +315,7 @@ pub fn config_from_fargo3d(
             lambda0: 0.0,
             softening: n.smoothing,
         })
-        .collect();
-    cfg.run = Run {
-        orbits: ntot / samples,
-        output_every: ninterm / samples,
-        window: None,
-        torque_samples_per_orbit: samples as u32,
-    };
-    cfg.validate().map_err(|e| match e {
-        Error::Input(m) => Error::Input(format!("{} as a lindblad configuration: {m}", par.origin)),
-        e => e,
-    })?;
-    Ok(cfg)
+        .collect()
 }
 
 /// The numeric parameters lindblad reads, with FARGO3D's defaults where absent; one
