@@ -103,29 +103,7 @@ pub fn window_stats(rows: &[[f64; 7]]) -> WindowStats {
         period_ratio_max: f64::NEG_INFINITY,
         ..Default::default()
     };
-    let mut q = rows[0][3];
-    let (mut qmin, mut qmax) = (q, q);
-    let (mut cs, mut sn) = (0.0, 0.0);
-    let (mut st, mut sp, mut stt, mut stp) = (0.0, 0.0, 0.0, 0.0);
-    let t0 = rows[0][0];
-    let (mut zx, mut zy) = (0.0, 0.0);
     for r in rows {
-        zx += r[2] * r[3].cos();
-        zy += r[2] * r[3].sin();
-    }
-    let (zx, zy) = (zx / n as f64, zy / n as f64);
-    let mut radius = 0.0;
-    for (k, r) in rows.iter().enumerate() {
-        radius += (r[2] * r[3].cos() - zx).hypot(r[2] * r[3].sin() - zy);
-        if k > 0 {
-            let mut d = r[3] - rows[k - 1][3];
-            d -= std::f64::consts::TAU * (d / std::f64::consts::TAU).round();
-            q += d;
-        }
-        qmin = qmin.min(q);
-        qmax = qmax.max(q);
-        cs += r[3].cos();
-        sn += r[3].sin();
         w.e_mean += r[2];
         w.e_min = w.e_min.min(r[2]);
         w.e_max = w.e_max.max(r[2]);
@@ -135,39 +113,92 @@ pub fn window_stats(rows: &[[f64; 7]]) -> WindowStats {
         w.n_inner_mean += r[4];
         w.n_outer_mean += r[5];
         w.e_outer_mean += r[6];
-        let t = r[0] - t0;
-        st += t;
-        sp += r[1];
-        stt += t * t;
-        stp += t * r[1];
     }
     let nf = n as f64;
     w.e_mean /= nf;
-    radius /= nf;
-    w.centre_offset = if radius > 0.0 {
-        zx.hypot(zy) / radius
-    } else {
-        f64::INFINITY
-    };
     w.period_ratio_mean /= nf;
     w.n_inner_mean /= nf;
     w.n_outer_mean /= nf;
     w.e_outer_mean /= nf;
     w.e_final = rows[n - 1][2];
     w.period_ratio_final = rows[n - 1][1];
+    w.centre_offset = centre_offset(rows);
+    w.period_ratio_drift = period_ratio_slope(rows) * (w.t_to - w.t_from);
+    (w.q_min, w.q_max, w.q_wraps) = unwrapped_q(rows);
+    w.q_range = w.q_max - w.q_min;
+    w.q_mean = circular_mean_q(rows);
+    w
+}
+
+/// |⟨z⟩| / ⟨|z − ⟨z⟩|⟩ for z = e e^{iQ} over the samples: how far the centre of the
+/// path in the (e cos Q, e sin Q) plane lies from the origin, in units of the path's
+/// mean distance from that centre (infinite when every sample is at the centre).
+fn centre_offset(rows: &[[f64; 7]]) -> f64 {
+    let nf = rows.len() as f64;
+    let (mut zx, mut zy) = (0.0, 0.0);
+    for r in rows {
+        zx += r[2] * r[3].cos();
+        zy += r[2] * r[3].sin();
+    }
+    let (zx, zy) = (zx / nf, zy / nf);
+    let mut radius = 0.0;
+    for r in rows {
+        radius += (r[2] * r[3].cos() - zx).hypot(r[2] * r[3].sin() - zy);
+    }
+    radius /= nf;
+    if radius > 0.0 {
+        zx.hypot(zy) / radius
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The least-squares slope of the period ratio against time (0 when all samples
+/// share one time).
+fn period_ratio_slope(rows: &[[f64; 7]]) -> f64 {
+    let t0 = rows[0][0];
+    let (mut st, mut sp, mut stt, mut stp) = (0.0, 0.0, 0.0, 0.0);
+    for r in rows {
+        let t = r[0] - t0;
+        st += t;
+        sp += r[1];
+        stt += t * t;
+        stp += t * r[1];
+    }
+    let nf = rows.len() as f64;
     let denom = nf * stt - st * st;
-    let slope = if denom > 0.0 {
+    if denom > 0.0 {
         (nf * stp - st * sp) / denom
     } else {
         0.0
-    };
-    w.period_ratio_drift = slope * (w.t_to - w.t_from);
-    w.q_min = qmin;
-    w.q_max = qmax;
-    w.q_range = qmax - qmin;
-    w.q_wraps = (q - rows[0][3]) / std::f64::consts::TAU;
-    w.q_mean = sn.atan2(cs);
-    w
+    }
+}
+
+/// Q unwrapped by continuity (each step taken as the one of least size modulo 2π):
+/// its minimum, its maximum and its net turns over the window.
+fn unwrapped_q(rows: &[[f64; 7]]) -> (f64, f64, f64) {
+    let mut q = rows[0][3];
+    let (mut qmin, mut qmax) = (q, q);
+    for (k, r) in rows.iter().enumerate() {
+        if k > 0 {
+            let mut d = r[3] - rows[k - 1][3];
+            d -= std::f64::consts::TAU * (d / std::f64::consts::TAU).round();
+            q += d;
+        }
+        qmin = qmin.min(q);
+        qmax = qmax.max(q);
+    }
+    (qmin, qmax, (q - rows[0][3]) / std::f64::consts::TAU)
+}
+
+/// The direction of the mean of the unit vectors at Q: the mean of an angle.
+fn circular_mean_q(rows: &[[f64; 7]]) -> f64 {
+    let (mut cs, mut sn) = (0.0, 0.0);
+    for r in rows {
+        cs += r[3].cos();
+        sn += r[3].sin();
+    }
+    sn.atan2(cs)
 }
 
 #[cfg(test)]
