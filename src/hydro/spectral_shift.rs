@@ -42,12 +42,12 @@ pub fn four_step(n: u32) -> (u32, u32) {
 /// `fft_shift` for rows of `v.nphi` cells as WGSL: the exact shift of a row by the
 /// fraction c as a four-step transform (`four_step`), whose column transforms are
 /// written out here, every index a constant, so that a software adapter keeps their
-/// values in registers (an indexed private array costs it a load per lane). Step 1:
-/// for each n2 < len2, the DFT over n1 of the cells n2 + len2·n1, twiddled by
-/// ω^{n2 k1} (ω = e^{−2πi/N}); step 2: for each k1 < len1, the DFT over n2 (modes
-/// k1 + len1·k2), the modes' factors, the inverse; step 3: step 1's adjoint. Each step
-/// runs in place in `spectrum` and `spectrum_l`. It writes WGSL: the three steps' text,
-/// in the order it is emitted.
+/// values in registers (an indexed private array costs it a load per lane). Step 1
+/// (`twiddled_columns`): for each n2 < len2, the DFT over n1 of the cells
+/// n2 + len2·n1, twiddled by ω^{n2 k1} (ω = e^{−2πi/N}); step 2 (`shifted_rows`): for
+/// each k1 < len1, the DFT over n2 (modes k1 + len1·k2), the modes' factors, the
+/// inverse; step 3 (`untwiddled_columns`): step 1's adjoint. Each step runs in place
+/// in `spectrum` and `spectrum_l`.
 fn fft_schedule(v: Variant) -> String {
     let n = v.nphi.max(1);
     let (n1, n2) = four_step(n);
@@ -68,7 +68,6 @@ fn fft_schedule(v: Variant) -> String {
             out.join(", ")
         );
     }
-    let list = |f: &dyn Fn(u32) -> String, len: u32| (0..len).map(f).collect::<Vec<_>>().join(", ");
     let _ = writeln!(s, "fn fft_shift(b: u32, j: u32, c: real) {{");
     // The loops' lengths from the uniform, not the constants, so that the compiler
     // keeps them loops: unrolled, their bodies would make the kernel take minutes to
@@ -77,7 +76,20 @@ fn fft_schedule(v: Variant) -> String {
         s,
         "    let len2 = grid.nphi / N1;\n    let len1 = grid.nphi / N2;"
     );
-    // Step 1.
+    twiddled_columns(&mut s, n1, n2);
+    shifted_rows(&mut s, n1, n2);
+    untwiddled_columns(&mut s, n1, n2);
+    let _ = writeln!(s, "}}");
+    s
+}
+
+/// `f(0), f(1), …, f(len − 1)`: the elements of a WGSL array constructor.
+fn list(f: &dyn Fn(u32) -> String, len: u32) -> String {
+    (0..len).map(f).collect::<Vec<_>>().join(", ")
+}
+
+/// Step 1 of `fft_schedule`: each column's DFT over n1, twiddled.
+fn twiddled_columns(s: &mut String, n1: u32, n2: u32) {
     let _ = writeln!(s, "    for (var n2 = 0u; n2 < len2; n2++) {{");
     let _ = writeln!(
         s,
@@ -93,7 +105,10 @@ fn fft_schedule(v: Variant) -> String {
         let _ = writeln!(s, "        z_store(b, j, n2 + {}u, {val});", k * n2);
     }
     let _ = writeln!(s, "    }}");
-    // Step 2.
+}
+
+/// Step 2 of `fft_schedule`: each row's DFT over n2, the modes' factors, the inverse.
+fn shifted_rows(s: &mut String, n1: u32, n2: u32) {
     let _ = writeln!(s, "    for (var k1 = 0u; k1 < len1; k1++) {{");
     let _ = writeln!(s, "        let o = k1 * N2;");
     let _ = writeln!(
@@ -113,7 +128,11 @@ fn fft_schedule(v: Variant) -> String {
         let _ = writeln!(s, "        z_store(b, j, o + {k}u, w[{k}]);");
     }
     let _ = writeln!(s, "    }}");
-    // Step 3.
+}
+
+/// Step 3 of `fft_schedule`, step 1's adjoint: each column untwiddled, then its
+/// inverse DFT over n1.
+fn untwiddled_columns(s: &mut String, n1: u32, n2: u32) {
     let _ = writeln!(s, "    for (var n2 = 0u; n2 < len2; n2++) {{");
     let _ = writeln!(
         s,
@@ -130,8 +149,7 @@ fn fft_schedule(v: Variant) -> String {
     for k in 0..n1 {
         let _ = writeln!(s, "        z_store(b, j, n2 + {}u, y[{k}]);", k * n2);
     }
-    let _ = writeln!(s, "    }}\n}}");
-    s
+    let _ = writeln!(s, "    }}");
 }
 
 /// Straight-line WGSL of a DFT over Z3 values: `let` temporaries in `s`.
