@@ -54,6 +54,9 @@ fn args(preset: &str, grid: &str, orbits: f64, window: &str, every: f64) -> Conf
     }
 }
 
+/// One interference run checked for its summary, its files and the superposition of
+/// its members, because each run (four members at 96×160 for an orbit) costs about
+/// half a minute on a software adapter.
 #[test]
 fn interference_writes_its_outputs_and_the_passive_particle_agrees_with_pair_minus_single() {
     let _g = gpu_lock();

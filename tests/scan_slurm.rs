@@ -42,6 +42,8 @@ fn logs(dir: &Path) -> String {
     s
 }
 
+/// One scan through the cluster checked for every file its jobs write and against the
+/// local scan, because each waits on the cluster's queue (up to 300 s here).
 #[test]
 #[ignore = "validation tier (needs a Slurm cluster): cargo test --release -- --ignored"]
 fn a_scan_on_a_slurm_cluster_gives_the_numbers_of_the_local_scan() {
