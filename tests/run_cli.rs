@@ -44,7 +44,16 @@ fn run_writes_every_documented_file() {
     let cfg = lindblad::config::Config::from_file(&dir.join("config.toml")).unwrap();
     assert_eq!((cfg.grid.nr, cfg.grid.nphi), (24, 48));
     let names = ["B", "A"];
+    let rows = check_torques_csv(&dir, &names);
+    let prof = check_torque_profile(&dir);
+    check_summary(&dir, &names, &rows, &prof);
+    check_snapshots_frames_and_checkpoint(&dir);
+    check_rerun_and_resume(&dir);
+    std::fs::remove_dir_all(&dir).ok();
+}
 
+/// torques.csv of `run_writes_every_documented_file`'s run; returns its rows.
+fn check_torques_csv(dir: &Path, names: &[&str]) -> Vec<Vec<f64>> {
     // torques.csv: header, one line per sample interval (0.6 orbits × 20).
     let csv = std::fs::read_to_string(dir.join("torques.csv")).unwrap();
     let mut lines = csv.lines();
@@ -63,7 +72,11 @@ fn run_writes_every_documented_file() {
         assert!((r[1] - k as f64 / 20.0).abs() < 1e-6, "orbit column {r:?}");
         assert!((r[0] / r[1] - std::f64::consts::TAU).abs() < 1e-9 || k == 0);
     }
+    rows
+}
 
+/// torque_profile.csv of `run_writes_every_documented_file`'s run; returns its rows.
+fn check_torque_profile(dir: &Path) -> Vec<Vec<f64>> {
     // torque_profile.csv: r plus two columns per body, one line per row.
     let prof = std::fs::read_to_string(dir.join("torque_profile.csv")).unwrap();
     let mut lines = prof.lines();
@@ -76,9 +89,14 @@ fn run_writes_every_documented_file() {
         .collect();
     assert_eq!(prof.len(), 24);
     assert!(prof.windows(2).all(|w| w[1][0] > w[0][0]));
+    prof
+}
 
+/// summary.json of `run_writes_every_documented_file`'s run, against the torques'
+/// `rows` and the profile `prof`.
+fn check_summary(dir: &Path, names: &[&str], rows: &[Vec<f64>], prof: &[Vec<f64>]) {
     // summary.json: keys, window, the cumulative torque ends at the mean torque.
-    let s = summary(&dir);
+    let s = summary(dir);
     for k in [
         "adapter",
         "backend",
@@ -135,7 +153,10 @@ fn run_writes_every_documented_file() {
             "{from_csv} vs {tau}"
         );
     }
+}
 
+/// The snapshots, frames and checkpoint of `run_writes_every_documented_file`'s run.
+fn check_snapshots_frames_and_checkpoint(dir: &Path) {
     // Snapshots: (3, nr, nphi) float32, Σ > 0, and times.csv.
     for k in 0..3 {
         let p = dir.join(format!("snapshots/snap_{k:04}.npy"));
@@ -164,10 +185,14 @@ fn run_writes_every_documented_file() {
         .collect();
     assert_eq!(states.len(), 1);
     assert!(dir.join("checkpoint/run.json").is_file());
+}
 
+/// `run_writes_every_documented_file`'s folder run again: refused without --resume,
+/// and with it nothing left to do.
+fn check_rerun_and_resume(dir: &Path) {
     // The same folder again without --resume: refused, nothing touched.
     let before = std::fs::read(dir.join("torques.csv")).unwrap();
-    let again = run_tiny(&dir, &[]);
+    let again = run_tiny(dir, &[]);
     assert_eq!(again.status.code(), Some(2), "{}", text(&again.stderr));
     assert!(text(&again.stderr).contains("--resume"));
     assert_eq!(std::fs::read(dir.join("torques.csv")).unwrap(), before);
@@ -175,8 +200,7 @@ fn run_writes_every_documented_file() {
     let out = lindblad(&["run", "--resume", "--quiet", "--out", dir.to_str().unwrap()]);
     ok(&out);
     assert_eq!(std::fs::read(dir.join("torques.csv")).unwrap(), before);
-    assert_eq!(summary(&dir)["status"], "finished");
-    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(summary(dir)["status"], "finished");
 }
 
 #[test]
@@ -441,7 +465,19 @@ fn bench_sweep_prints_a_table_and_the_same_cases_as_json() {
     let _g = gpu_lock();
     let out = lindblad(SWEEP);
     ok(&out);
-    let table = text(&out.stdout);
+    check_sweep_table(&text(&out.stdout));
+    let mut args = SWEEP.to_vec();
+    args.push("--json");
+    let out = lindblad(&args);
+    ok(&out);
+    check_sweep_json(&out.stdout);
+}
+
+/// SWEEP's cases, in the order the sweep runs them: (grid, members).
+const SWEEP_CASES: [(&str, usize); 4] = [("48x80", 1), ("48x80", 2), ("96x160", 1), ("96x160", 2)];
+
+/// The table `bench --sweep` prints for SWEEP.
+fn check_sweep_table(table: &str) {
     let lines: Vec<&str> = table.lines().collect();
     assert!(lines[0].starts_with("adapter: "), "{table}");
     for k in ["backend: ", "precision: f32"] {
@@ -456,8 +492,7 @@ fn bench_sweep_prints_a_table_and_the_same_cases_as_json() {
     }
     let rows = &lines[2..];
     assert_eq!(rows.len(), 4, "{table}");
-    let want = [("48x80", 1), ("48x80", 2), ("96x160", 1), ("96x160", 2)];
-    for (row, (grid, members)) in rows.iter().zip(want) {
+    for (row, (grid, members)) in rows.iter().zip(SWEEP_CASES) {
         let f: Vec<&str> = row.split_whitespace().collect();
         assert!(f.len() >= 10, "{row}");
         assert_eq!(f[0], grid, "{row}");
@@ -474,13 +509,12 @@ fn bench_sweep_prints_a_table_and_the_same_cases_as_json() {
             assert!(*share == "–" || share.ends_with('%'), "{row}");
         }
     }
+}
 
-    let mut args = SWEEP.to_vec();
-    args.push("--json");
-    let out = lindblad(&args);
-    ok(&out);
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("{e}: {}", text(&out.stdout)));
+/// The JSON `bench --sweep --json` prints for SWEEP.
+fn check_sweep_json(stdout: &[u8]) {
+    let v: serde_json::Value =
+        serde_json::from_slice(stdout).unwrap_or_else(|e| panic!("{e}: {}", text(stdout)));
     for k in [
         "adapter",
         "backend",
@@ -493,7 +527,7 @@ fn bench_sweep_prints_a_table_and_the_same_cases_as_json() {
     assert_eq!(v["seconds_per_case"], 0.2);
     let cases = v["cases"].as_array().unwrap();
     assert_eq!(cases.len(), 4, "{v}");
-    for (c, (grid, members)) in cases.iter().zip(want) {
+    for (c, (grid, members)) in cases.iter().zip(SWEEP_CASES) {
         let (nr, nphi) = grid.split_once('x').unwrap();
         let g = serde_json::json!([nr.parse::<u64>().unwrap(), nphi.parse::<u64>().unwrap()]);
         assert_eq!(c["grid"], g, "{c}");
