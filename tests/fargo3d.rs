@@ -83,8 +83,30 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
         s(&out),
     ]));
     let cfg = Config::from_file(&run.join("config.toml")).unwrap();
+    let (nx, ny, omega_f) = check_variables(&out, &cfg);
+    let (xe, ymed) = check_mesh(&out, nx, ny);
+    let times: Vec<f64> = loadtxt_csv(&run.join("snapshots/times.csv"));
+    assert_eq!(times.len(), 2);
+    check_fields(&run, &out, (nx, ny), &xe, &ymed, omega_f, &times);
+    check_initial_state(&out, (nx, ny), &ymed, omega_f);
+    check_planet_files(&run, &out, &cfg, omega_f, &times);
+    check_summaries(&out, &times);
+    let cfg_text = std::fs::read_to_string(out.join("planets.cfg")).unwrap();
+    assert!(
+        cfg_text.lines().any(|l| l.starts_with("B\t1.0\t1e-5")),
+        "{cfg_text}"
+    );
+    assert_eq!(Config::from_file(&out.join("lindblad.toml")).unwrap(), cfg);
 
-    let par = variables(&out);
+    let other = check_bad_input_refused(&run, &out);
+    for d in [run, out, other] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
+
+/// The export's variables.par against the run's `cfg`; returns NX, NY, OMEGAFRAME.
+fn check_variables(out: &Path, cfg: &Config) -> (usize, usize, f64) {
+    let par = variables(out);
     let nx: usize = par["NX"].parse().unwrap();
     let ny: usize = par["NY"].parse().unwrap();
     assert_eq!((nx, ny), (32, 16));
@@ -93,7 +115,11 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
     assert_eq!(par["XMIN"].parse::<f64>().unwrap(), -std::f64::consts::PI);
     assert_eq!(par["SIGMA0"].parse::<f64>().unwrap(), cfg.disc.sigma0);
     assert_eq!(par["ALPHA"].parse::<f64>().unwrap(), 0.01);
+    (nx, ny, omega_f)
+}
 
+/// domain_x.dat and domain_y.dat; returns the azimuthal edges and the radial centres.
+fn check_mesh(out: &Path, nx: usize, ny: usize) -> (Vec<f64>, Vec<f64>) {
     // Mesh: edges with FARGO3D's ghost convention.
     let xe: Vec<f64> = loadtxt(&out.join("domain_x.dat"))
         .into_iter()
@@ -112,11 +138,21 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
     );
     assert!((ye[0] - 0.2).abs() < 1e-15 && (ye[ny] - 4.0).abs() < 1e-15);
     let ymed: Vec<f64> = (0..ny).map(|j| 0.5 * (ye[j] + ye[j + 1])).collect();
+    (xe, ymed)
+}
 
+/// Each output's gas fields against the run's snapshot at `times`.
+fn check_fields(
+    run: &Path,
+    out: &Path,
+    (nx, ny): (usize, usize),
+    xe: &[f64],
+    ymed: &[f64],
+    omega_f: f64,
+    times: &[f64],
+) {
     // Output N = snapshot N − 1, in FARGO3D's azimuth (Xmin = −π: shifted by NX/2),
     // FARGO3D's rotating-frame vx, and the same staggering.
-    let times: Vec<f64> = loadtxt_csv(&run.join("snapshots/times.csv"));
-    assert_eq!(times.len(), 2);
     for (k, _) in times.iter().enumerate() {
         let n = k + 1;
         let (shape, snap) = read_npy_f32(&run.join(format!("snapshots/snap_{k:04}.npy"))).unwrap();
@@ -143,6 +179,10 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
             }
         }
     }
+}
+
+/// Output 0's gas fields.
+fn check_initial_state(out: &Path, (nx, ny): (usize, usize), ymed: &[f64], omega_f: f64) {
     // Output 0: the initial state, Σ0 r^−s, v_r = 0, v_φ = r Ω_K sqrt(1 + h²(2f − 1 − s)).
     let dens0 = fromfile(&out.join("gasdens0.dat"), nx, ny);
     let vx0 = fromfile(&out.join("gasvx0.dat"), nx, ny);
@@ -155,9 +195,12 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
         assert!((dens0[j * nx] / sigma - 1.0).abs() < 1e-12);
         assert!((vx0[j * nx + 5] - (vphi - omega_f * r)).abs() < 1e-12);
     }
+}
 
+/// The planet, torque-monitor and bigplanet files of each body of `cfg`.
+fn check_planet_files(run: &Path, out: &Path, cfg: &Config, omega_f: f64, times: &[f64]) {
     // Planets: one line per output, `N x y z vx vy vz m t OmegaFrame`, in the frame's axes.
-    let orbits = lindblad::planets::orbits_of(&cfg).unwrap();
+    let orbits = lindblad::planets::orbits_of(cfg).unwrap();
     for (k, o) in orbits.iter().enumerate() {
         let p = loadtxt(&out.join(format!("planet{k}.dat")));
         assert_eq!(p.len(), 3);
@@ -202,6 +245,10 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
             [0.0, 0.0, 0.0, 1.0, 1.0, 1.0]
         );
     }
+}
+
+/// summary{N}.dat of each output.
+fn check_summaries(out: &Path, times: &[f64]) {
     // summary{N}.dat per output, in FARGO3D's sections: the output's time, MSTAR,
     // and each planet's state (`#### Planet k out of n`, then x y z vx vy vz mass).
     assert!(!out.join("summary3.dat").exists());
@@ -228,13 +275,11 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
             [p[n][1], p[n][2], p[n][3], p[n][4], p[n][5], p[n][6], p[n][7]]
         );
     }
-    let cfg_text = std::fs::read_to_string(out.join("planets.cfg")).unwrap();
-    assert!(
-        cfg_text.lines().any(|l| l.starts_with("B\t1.0\t1e-5")),
-        "{cfg_text}"
-    );
-    assert_eq!(Config::from_file(&out.join("lindblad.toml")).unwrap(), cfg);
+}
 
+/// Exports that must be refused (exit 2, nothing written); returns the folder made
+/// for them, for the caller to remove.
+fn check_bad_input_refused(run: &Path, out: &Path) -> PathBuf {
     // Bad input: not a run, a non-empty --out. Exit 2, nothing written.
     let other = fresh_dir("not-a-run");
     std::fs::create_dir_all(&other).unwrap();
@@ -250,16 +295,14 @@ fn export_reads_back_as_fargo3d_describes_and_matches_the_snapshots() {
     assert!(!fresh_dir("x1").exists());
     let e = refused(&lindblad(&[
         "export",
-        s(&run),
+        s(run),
         "--format",
         "fargo3d",
         "--out",
-        s(&out),
+        s(out),
     ]));
     assert!(e.contains("not an empty folder"), "{e}");
-    for d in [run, out, other] {
-        std::fs::remove_dir_all(d).ok();
-    }
+    other
 }
 
 fn loadtxt_csv(path: &Path) -> Vec<f64> {
@@ -307,8 +350,7 @@ fn write_setup(tag: &str, par: &str, cfg: &str) -> (PathBuf, PathBuf) {
 }
 
 #[test]
-fn import_reads_the_fargo_setup_and_round_trips_through_export() {
-    let _g = gpu_lock();
+fn import_reads_the_fargo_setup() {
     let (par, dir) = write_setup("import", FARGO_PAR, JUPITER_CFG);
     let toml = dir.join("imported.toml");
     // PlanetConfig is found next to the parameter file.
@@ -338,8 +380,18 @@ fn import_reads_the_fargo_setup_and_round_trips_through_export() {
     // Refuses to overwrite.
     let e = refused(&lindblad(&["import-fargo3d", s(&par), "--out", s(&toml)]));
     assert!(e.contains("exists"), "{e}");
+    std::fs::remove_dir_all(dir).ok();
+}
 
-    // Round trip: run it, export, import the export's variables.par: the same config.
+/// The imported fargo set-up run, exported and imported again from the export's
+/// variables.par: the same configuration, and the parameters carry the file's values.
+#[test]
+fn an_imported_setup_round_trips_through_export() {
+    let _g = gpu_lock();
+    let (par, dir) = write_setup("round-trip", FARGO_PAR, JUPITER_CFG);
+    let toml = dir.join("imported.toml");
+    ok(&lindblad(&["import-fargo3d", s(&par), "--out", s(&toml)]));
+    let c = Config::from_file(&toml).unwrap();
     let run = dir.join("run");
     let out = dir.join("export");
     ok(&lindblad(&[
