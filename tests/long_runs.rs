@@ -408,8 +408,13 @@ fn a_truncated_or_bit_flipped_checkpoint_is_reported_and_not_resumed_from() {
     std::fs::write(&ej, &orig_json).unwrap();
     ok(&resume("interference", &dir, &[]));
     assert_eq!(json(&dir.join("summary.json"))["status"], "finished");
+    std::fs::remove_dir_all(&dir).ok();
+}
 
-    // `lindblad run`'s checkpoint carries the same checks.
+/// `lindblad run`'s checkpoint carries the same checks as the interference one's.
+#[test]
+fn a_bit_flipped_run_checkpoint_is_reported_and_not_resumed_from() {
+    let _g = gpu_lock();
     let run = fresh_dir("corrupt-run");
     let r = |extra: &[&str]| {
         let mut a = vec![
@@ -437,7 +442,6 @@ fn a_truncated_or_bit_flipped_checkpoint_is_reported_and_not_resumed_from() {
     input_error(&resume("run", &run, &[]), &["corrupt", "CRC"]);
     std::fs::write(&state, &orig).unwrap();
     ok(&resume("run", &run, &[]));
-    std::fs::remove_dir_all(&dir).ok();
     std::fs::remove_dir_all(&run).ok();
 }
 
