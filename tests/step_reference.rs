@@ -139,6 +139,37 @@ fn compare_at(
     notches: bool,
 ) -> u32 {
     let _g = gpu_lock();
+    let (mut e, cfg, start) = ensemble_at_start(nphi, precision, layout, remap, notches);
+    let label = format!("{precision:?} {layout:?} {remap:?}");
+    let mut cases: Vec<(Terms, &str)> = Terms::EACH.iter().map(|&(t, n, _)| (t, n)).collect();
+    cases.push((Terms::ALL, "all terms"));
+    let mut failures = Vec::new();
+    let mut fallback = 0;
+    for (terms, name) in cases {
+        let (worst, moved) = step_error(&mut e, &cfg, &start, terms, name, tol, &label);
+        fallback = moved;
+        if worst.is_nan() || worst >= tol {
+            failures.push(format!("{name} ({worst:.2e})"));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{label}: GPU step differs from the reference beyond {tol:.0e} in: {}",
+        failures.join(", ")
+    );
+    fallback
+}
+
+/// `config(precision)` on `nphi` columns as an ensemble in `layout` with `remap`,
+/// advanced away from t = 0, holding the perturbed (notched if `notches`) state;
+/// returns it, its configuration and that state as the kernels hold it.
+fn ensemble_at_start(
+    nphi: u32,
+    precision: Precision,
+    layout: Layout,
+    remap: SubcellRemap,
+    notches: bool,
+) -> (Ensemble, Config, Vec<f64>) {
     let gpu = gpu();
     if precision == Precision::F64 {
         assert!(gpu.has_f64(), "adapter has no SHADER_F64");
@@ -156,63 +187,66 @@ fn compare_at(
     // The state as the kernels hold it (rounded to f32 in an f32 build).
     e.upload_cons(&state);
     let start = e.download_cons();
-    let mut cases: Vec<(Terms, &str)> = Terms::EACH.iter().map(|&(t, n, _)| (t, n)).collect();
-    cases.push((Terms::ALL, "all terms"));
-    let mut failures = Vec::new();
+    (e, cfg, start)
+}
+
+/// One GPU step with `terms` from `start` against the reference's, printed per plane
+/// after `label`: the worst plane's error, and the faces the spectral shift's PPM
+/// fallback moved. Panics if the terms changed the state too little for the
+/// comparison at `tol` to mean anything.
+fn step_error(
+    e: &mut Ensemble,
+    cfg: &Config,
+    start: &[f64],
+    terms: Terms,
+    name: &str,
+    tol: f64,
+    label: &str,
+) -> (f64, u32) {
+    e.set_terms(terms);
+    e.upload_cons(start);
+    let mut step = None;
     let mut fallback = 0;
-    for (terms, name) in cases {
-        e.set_terms(terms);
-        e.upload_cons(&start);
-        let mut step = None;
-        e.advance(1, &mut |r| {
-            step = Some((r.t_start, r.dt, r.steps));
-            fallback = r.fallback[0];
-            Ok(())
-        })
-        .unwrap();
-        let (t, dt, steps) = step.unwrap();
-        assert_eq!(steps, 1, "one step per interval");
-        let m = &e.members[0];
-        let bodies: Vec<_> = m
-            .orbits
-            .iter()
-            .map(|o| body_at(o, &m.disc, cfg.numerics.frame_rotation, t))
-            .collect();
-        let want = reference::step(&cfg, &start, &bodies, dt, terms);
-        let none = reference::step(&cfg, &start, &bodies, dt, Terms(0));
-        let got = e.download_cons();
-        let err = plane_errors(&got, &want);
-        let worst = err.iter().fold(0.0f64, |a, &b| a.max(b));
-        // What the term did in this step (against a step with no term, which only
-        // re-forms each face's momenta from the two cells sharing it), on the same
-        // scale: agreement below the tolerance means something only if the term
-        // changed the state well above it.
-        let change = plane_errors(&none, &want)
-            .iter()
-            .fold(0.0f64, |a, &b| a.max(b));
-        assert!(
-            change > 20.0 * tol,
-            "{name}: the step changed the state by only {change:.1e} (tolerance {tol:.0e})"
-        );
-        println!(
-            "{precision:?} {layout:?} {remap:?} {name:>22} (changed {change:.1e}): {}",
-            PLANES
-                .iter()
-                .zip(err)
-                .map(|(p, x)| format!("{p} {x:.1e}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        if worst.is_nan() || worst >= tol {
-            failures.push(format!("{name} ({worst:.2e})"));
-        }
-    }
+    e.advance(1, &mut |r| {
+        step = Some((r.t_start, r.dt, r.steps));
+        fallback = r.fallback[0];
+        Ok(())
+    })
+    .unwrap();
+    let (t, dt, steps) = step.unwrap();
+    assert_eq!(steps, 1, "one step per interval");
+    let m = &e.members[0];
+    let bodies: Vec<_> = m
+        .orbits
+        .iter()
+        .map(|o| body_at(o, &m.disc, cfg.numerics.frame_rotation, t))
+        .collect();
+    let want = reference::step(cfg, start, &bodies, dt, terms);
+    let none = reference::step(cfg, start, &bodies, dt, Terms(0));
+    let got = e.download_cons();
+    let err = plane_errors(&got, &want);
+    let worst = err.iter().fold(0.0f64, |a, &b| a.max(b));
+    // What the term did in this step (against a step with no term, which only
+    // re-forms each face's momenta from the two cells sharing it), on the same
+    // scale: agreement below the tolerance means something only if the term
+    // changed the state well above it.
+    let change = plane_errors(&none, &want)
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b));
     assert!(
-        failures.is_empty(),
-        "{precision:?} {layout:?} {remap:?}: GPU step differs from the reference beyond {tol:.0e} in: {}",
-        failures.join(", ")
+        change > 20.0 * tol,
+        "{name}: the step changed the state by only {change:.1e} (tolerance {tol:.0e})"
     );
-    fallback
+    println!(
+        "{label} {name:>22} (changed {change:.1e}): {}",
+        PLANES
+            .iter()
+            .zip(err)
+            .map(|(p, x)| format!("{p} {x:.1e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    (worst, fallback)
 }
 
 /// One remap in every precision and layout: f64 and f32, rows in φ order and
