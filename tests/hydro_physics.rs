@@ -293,22 +293,7 @@ fn orbital_advection_on_and_off_agree() {
         let disc = e.members[0].disc.clone();
         let mut cons = e.download_cons();
         bg = cons[..g.nr * g.nphi].to_vec();
-        let (mut m, mut mw) = (0.0, 0.0);
-        for j in 0..g.nr {
-            let r = g.centre(j as i64);
-            for i in 0..g.nphi {
-                let mut dphi = g.phi(i) - phib;
-                dphi -= TAU * (dphi / TAU).round();
-                let d = amp
-                    * disc.sigma(r)
-                    * (-(r - rb).powi(2) / (2.0 * sr * sr) - dphi * dphi / (2.0 * sp * sp)).exp();
-                // At rest relative to the rotation curve: δℓ = 0 and v_r = 0, so the
-                // momentum planes stay 0 and only Σ changes.
-                cons[j * g.nphi + i] += d;
-                m += d * r;
-                mw += d * r * disc.vphi(r) / r;
-            }
-        }
+        let (m, mw) = add_blob(&mut cons, &g, &disc, (rb, phib, sr, sp, amp));
         blob_mass = m * g.dr * g.dphi;
         expected_shift = mw / m * orbits * ORBIT;
         e.upload_cons(&cons);
@@ -323,26 +308,9 @@ fn orbital_advection_on_and_off_agree() {
         fields.push((sigma_of(&e, 0), e.radii.clone()));
     }
     let g = &fields[0].1;
-    let centroid = |s: &[f64]| {
-        let (mut cx, mut cy) = (0.0, 0.0);
-        for j in 0..g.nr {
-            for i in 0..g.nphi {
-                let d = s[j * g.nphi + i] - bg[j * g.nphi + i];
-                cx += d * g.centre(j as i64) * g.phi(i).cos();
-                cy += d * g.centre(j as i64) * g.phi(i).sin();
-            }
-        }
-        cy.atan2(cx)
-    };
+    let centroid = |s: &[f64]| excess_centroid(s, &bg, g);
     let wrap = |x: f64| x - TAU * (x / TAU).round();
-    let mut l1 = 0.0;
-    for j in 0..g.nr {
-        for i in 0..g.nphi {
-            let k = j * g.nphi + i;
-            l1 += (fields[0].0[k] - fields[1].0[k]).abs() * g.centre(j as i64);
-        }
-    }
-    let l1 = l1 * g.dr * g.dphi / blob_mass;
+    let l1 = l1_difference(&fields[0].0, &fields[1].0, g) * g.dr * g.dphi / blob_mass;
     let want = wrap(phib + expected_shift);
     let (c_on, c_off) = (centroid(&fields[0].0), centroid(&fields[1].0));
     let peak = |s: &[f64]| {
@@ -368,6 +336,60 @@ fn orbital_advection_on_and_off_agree() {
         "OA off: centroid {c_off} vs {want}"
     );
     assert!(wrap(c_on - c_off).abs() < 0.01);
+}
+
+/// Adds to the Σ plane of `cons` a Gaussian blob `amp` Σ(r) exp(−Δr²/2sr² − Δφ²/2sp²)
+/// about (rb, phib), at rest relative to the rotation curve; returns Σ_cells d·r and
+/// Σ_cells d·r·Ω(r) (the blob's mass and its mass-weighted rotation, without the
+/// cell area).
+fn add_blob(
+    cons: &mut [f64],
+    g: &Radii,
+    disc: &Disc,
+    (rb, phib, sr, sp, amp): (f64, f64, f64, f64, f64),
+) -> (f64, f64) {
+    let (mut m, mut mw) = (0.0, 0.0);
+    for j in 0..g.nr {
+        let r = g.centre(j as i64);
+        for i in 0..g.nphi {
+            let mut dphi = g.phi(i) - phib;
+            dphi -= TAU * (dphi / TAU).round();
+            let d = amp
+                * disc.sigma(r)
+                * (-(r - rb).powi(2) / (2.0 * sr * sr) - dphi * dphi / (2.0 * sp * sp)).exp();
+            // At rest relative to the rotation curve: δℓ = 0 and v_r = 0, so the
+            // momentum planes stay 0 and only Σ changes.
+            cons[j * g.nphi + i] += d;
+            m += d * r;
+            mw += d * r * disc.vphi(r) / r;
+        }
+    }
+    (m, mw)
+}
+
+/// The azimuth of the centroid of Σ − `bg` on the grid `g`.
+fn excess_centroid(s: &[f64], bg: &[f64], g: &Radii) -> f64 {
+    let (mut cx, mut cy) = (0.0, 0.0);
+    for j in 0..g.nr {
+        for i in 0..g.nphi {
+            let d = s[j * g.nphi + i] - bg[j * g.nphi + i];
+            cx += d * g.centre(j as i64) * g.phi(i).cos();
+            cy += d * g.centre(j as i64) * g.phi(i).sin();
+        }
+    }
+    cy.atan2(cx)
+}
+
+/// Σ_cells |a − b|·r on the grid `g` (an L1 distance without the cell area).
+fn l1_difference(a: &[f64], b: &[f64], g: &Radii) -> f64 {
+    let mut l1 = 0.0;
+    for j in 0..g.nr {
+        for i in 0..g.nphi {
+            let k = j * g.nphi + i;
+            l1 += (a[k] - b[k]).abs() * g.centre(j as i64);
+        }
+    }
+    l1
 }
 
 // ---------------------------------------------------------------------------------
