@@ -12,8 +12,8 @@ mod presets;
 mod validate;
 
 pub use overrides::{
-    apply_override, apply_shorthands, put, set_value, split_set, table_at, vary_values, Kind,
-    SetArg, Shorthands,
+    apply_override, apply_shorthands, dotted_parts, put, set_value, split_set, table_at,
+    vary_values, Kind, SetArg, Shorthands,
 };
 pub use presets::{preset_description, preset_names, preset_text};
 pub use validate::{spectral_radices, MIN_NR, NPHI_BLOCK};

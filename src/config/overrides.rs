@@ -172,20 +172,30 @@ pub struct SetArg<'a> {
 }
 
 /// Split one `--set KEY=VALUE`; `example` is the form the message offers when there is
-/// no `=` or the key is not dotted words (e.g. `planet.B.e=0.03`).
+/// no `=` or a part of the key is empty (e.g. `planet.B.e=0.03`).
 pub fn split_set<'a>(kv: &'a str, example: &str) -> Result<SetArg<'a>> {
     let bad = || Error::field("--set", kv, &format!("expected KEY=VALUE, e.g. {example}"));
     let (key, text) = kv.split_once('=').ok_or_else(bad)?;
     let key = key.trim();
-    let parts: Vec<&str> = key.split('.').collect();
-    if key.is_empty() || parts.iter().any(|p| p.is_empty()) {
-        return Err(bad());
-    }
+    let parts = dotted_parts(key).ok_or_else(|| {
+        Error::field(
+            "--set",
+            kv,
+            &format!("expected a dotted key before `=`, e.g. {example}"),
+        )
+    })?;
     Ok(SetArg {
         key,
         parts,
         text: text.trim(),
     })
+}
+
+/// A dotted key's parts, `None` where one is empty (`initial..e`, `.e`, ``): the
+/// check every `--set` key goes through.
+pub fn dotted_parts(key: &str) -> Option<Vec<&str>> {
+    let parts: Vec<&str> = key.split('.').collect();
+    (!parts.iter().any(|p| p.is_empty())).then_some(parts)
 }
 
 /// The table at `path` below `root`, each missing table on the way created; an error
@@ -371,7 +381,7 @@ pub fn apply_override(value: &mut Value, kv: &str) -> Result<()> {
         return Err(unknown_section(section));
     }
     let root = root_table(value)?;
-    let (table, field) = if ARRAYS.contains(&section) {
+    let (table, field, kind) = if ARRAYS.contains(&section) {
         if parts.len() != 3 {
             return Err(Error::field(
                 "--set",
@@ -379,8 +389,8 @@ pub fn apply_override(value: &mut Value, kv: &str) -> Result<()> {
                 &format!("expected {section}.NAME.FIELD (or {section}.INDEX.FIELD)"),
             ));
         }
-        field_kind(section, parts[2], key)?;
-        (array_entry(root, section, parts[1], key)?, parts[2])
+        let kind = field_kind(section, parts[2], key)?;
+        (array_entry(root, section, parts[1], key)?, parts[2], kind)
     } else {
         if parts.len() != 2 {
             return Err(Error::field(
@@ -389,10 +399,9 @@ pub fn apply_override(value: &mut Value, kv: &str) -> Result<()> {
                 &format!("expected {section}.FIELD"),
             ));
         }
-        field_kind(section, parts[1], key)?;
-        (table_at(root, &[section], key)?, parts[1])
+        let kind = field_kind(section, parts[1], key)?;
+        (table_at(root, &[section], key)?, parts[1], kind)
     };
-    let kind = field_kind(section, field, key)?;
     let v = (!text.is_empty()).then(|| set_value(text, kind));
     put(table, field, v, replaced_by(section, field));
     Ok(())

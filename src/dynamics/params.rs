@@ -541,14 +541,13 @@ fn kind_of(key: &str) -> Kind {
 /// removing the key. There is no schema to check the key against here: serde's
 /// `deny_unknown_fields` names a misspelt one when the tree is read (`from_tree`).
 pub fn set_key(tree: &mut toml::Table, key: &str, value: Option<toml::Value>) -> Result<()> {
-    let parts: Vec<&str> = key.split('.').collect();
-    if parts.iter().any(|p| p.is_empty()) {
+    let Some(parts) = config::dotted_parts(key) else {
         return Err(Error::field(
             "--set",
             key,
             "a dotted key such as `initial.e`",
         ));
-    }
+    };
     let (leaf, path) = parts.split_last().expect("split gives one part at least");
     let table = config::table_at(tree, path, key)?;
     let value = value.map(|v| match v {
