@@ -229,12 +229,16 @@ pub fn floats(v: &[u64]) -> Vec<f64> {
 /// A run's torque_profile.csv: `write_profile_columns` with member 0's bodies'
 /// window-mean row torques; only the header before the window begins.
 pub fn write_torque_profile(path: &Path, ens: &Ensemble, w: &WindowSums) -> Result<()> {
+    let begun = w.duration > 0.0;
     let cols: Vec<(String, Vec<f64>)> = body_names(ens)
         .into_iter()
         .zip(&w.rows)
-        .map(|(n, rows)| (n, rows.iter().map(|x| x / w.duration).collect()))
+        .map(|(n, rows)| match begun {
+            true => (n, rows.iter().map(|x| x / w.duration).collect()),
+            false => (n, Vec::new()),
+        })
         .collect();
-    write_profile_columns(path, &ens.radii, &cols, w.duration > 0.0)
+    write_profile_columns(path, &ens.radii, &cols, begun)
 }
 
 /// torque_profile.csv (a run's and an interference run's): r, then per column of
@@ -252,7 +256,8 @@ pub fn write_profile_columns(
     }
     s.push('\n');
     let mut cum = vec![0.0; cols.len()];
-    for j in (0..g.nr).filter(|_| with_rows) {
+    let rows = if with_rows { g.nr } else { 0 };
+    for j in 0..rows {
         s.push_str(&format!("{}", g.centre(j as i64)));
         for (c, (_, v)) in cum.iter_mut().zip(cols) {
             *c += v[j];
