@@ -1,6 +1,7 @@
 // spectral_shift.wgsl — the row-uniform part of the orbital advection with
-// `subcell_remap = "spectral"`: each row, after `transport`'s radial and residual
-// stages, is moved by its uniform motion s_j = u_j Δt/(r_j Δφ) = n_j + c_j cells: the
+// `subcell_remap = "spectral"`: each row within `numerics.spectral_reach` of a body
+// (P_SPECTRAL), after `transport`'s radial and residual stages, is moved by its
+// uniform motion s_j = u_j Δt/(r_j Δφ) = n_j + c_j cells: the
 // fraction c_j ∈ [−½, ½] by shifting the row's trigonometric interpolant (every Fourier
 // mode k, |k| < N/2, times e^{−2πi k c/N}, N = nφ), or with PPM where that shift is not
 // to be trusted, then the whole cells n_j by re-indexing on write.
@@ -300,7 +301,8 @@ fn velocity_rings(b: u32, j: u32, c: real, len: u32) -> bool {
 fn spectral_shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let b = gid.z;
     let j = gid.x;
-    if (j >= grid.nr) {
+    // Rows far from every body take PPM in `transport` (P_SPECTRAL, spectral_rows).
+    if (j >= grid.nr || prof(b, P_SPECTRAL, j) < real(0.5)) {
         return;
     }
     // s_j in cells, as `transport`'s row_motion: whole cells brought into [0, N).

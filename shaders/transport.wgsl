@@ -20,8 +20,9 @@
 //      dt once the planet's potential spans a few cells;
 //   3. the whole-cell shift, a re-indexing on write.
 // A shift of any size is exact, so dt does not feel the Keplerian speed. With
-// `subcell_remap = "spectral"` this kernel stops after stage 1 and `spectral_shift`
-// moves each row by its whole uniform motion, fraction and whole cells at once.
+// `subcell_remap = "spectral"` this kernel stops after stage 1 on the rows near a
+// body (`P_SPECTRAL`) and `spectral_shift` moves each of them by its whole uniform
+// motion, fraction and whole cells at once; the rows beyond take PPM here.
 //
 // Marching: a thread owns a run of cells of rows j0 and j0 + 1 and walks along φ: it
 // loads one column (rows j0−2..j0+3, seven loads for both rows: a software adapter
@@ -216,6 +217,7 @@ fn residual_face(l: RCol, r: RCol, vres: real, dt_rdphi: real) -> MassQ {
 
 // The row-uniform part of row j's azimuthal motion in this step.
 struct RowMotion {
+    spectral: bool,         // moved by `spectral_shift`: this kernel leaves the uniform part
     shift: i32,             // whole cells, brought into [0, nφ)
     vres: real,             // added to δv* on a face: its residual over the grid
     c: real,                // the fraction of a cell moved by the uniform stage, |c| ≤ 1/2
@@ -229,9 +231,9 @@ fn row_motion(b: u32, j: i32, k: RowProfiles) -> RowMotion {
     let nt = u * k.dt_rdphi;
     let n = floor(nt + real(0.5));
     var m: RowMotion;
-    // The spectral remap moves the whole uniform part in its own kernel.
-    let moved = SUBCELL_REMAP != REMAP_SPECTRAL;
-    m.shift = select(0, i32(whole_cells(n)), moved);
+    // The spectral remap moves the whole uniform part of its rows in its own kernel.
+    m.spectral = SUBCELL_REMAP == REMAP_SPECTRAL && prof(b, P_SPECTRAL, u32(j)) > real(0.5);
+    m.shift = select(i32(whole_cells(n)), 0, m.spectral);
     m.vres = v0 - u;
     m.c = nt - n;
     m.ppm = ppm_weights(m.c);
@@ -367,13 +369,13 @@ fn transport_row(st: ptr<function, RowMarch>, rk: RowProfiles, mo: RowMotion, ra
     (*st).e5 = e;
     // Stage 2: the flux through the face between m = x − 3 (e2) and x − 2 (e3).
     var fu: MassQ;
-    if (SUBCELL_REMAP == REMAP_SPECTRAL) {
+    if (mo.spectral) {
         fu.m = real(0.0);
         fu.mq = vec4<real>(real(0.0));
     } else if (SUBCELL_REMAP == REMAP_WENO) {
         fu = uniform_face((*st).e0, (*st).e1, (*st).e2, (*st).e3, (*st).e4, e, mo.c, mo.weno);
     } else {
-        // PPM: slope of x − 1, interface value between x − 2 and x − 1, the parabola
+        // PPM (also the rows `spectral_shift` leaves): slope of x − 1, interface value between x − 2 and x − 1, the parabola
         // of x − 2, and the flux from upwind.
         let e3 = (*st).e3;
         let e4 = (*st).e4;

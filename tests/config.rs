@@ -548,6 +548,18 @@ const VALIDATION_CASES: &[(&str, &[&str], &str, &str)] = &[
     ),
     (
         "paper-2to1",
+        &["numerics.spectral_reach=-1"],
+        "numerics.spectral_reach",
+        "-1",
+    ),
+    (
+        "paper-2to1",
+        &["numerics.spectral_reach=inf"],
+        "numerics.spectral_reach",
+        "inf",
+    ),
+    (
+        "paper-2to1",
         &["numerics.fixed_dt=0"],
         "numerics.fixed_dt",
         "0",

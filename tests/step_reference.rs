@@ -25,6 +25,7 @@ use common::{gpu, gpu_lock};
 use lindblad::config::{Config, Planet, Precision, SubcellRemap, ORBIT};
 use lindblad::hydro::layout::Layout;
 use lindblad::hydro::reference;
+use lindblad::hydro::spectral_rows;
 use lindblad::hydro::terms::Terms;
 use lindblad::hydro::{body_at, Ensemble};
 
@@ -282,6 +283,13 @@ fn gpu_step_matches_the_reference_weno() {
 /// 2 × 6 × 6e-8 = 7e-7 on top of the other terms' 6e-7, within 2e-6.
 #[test]
 fn gpu_step_matches_the_reference_spectral() {
+    // The grid holds rows of both kinds: the spectral shift's near the planets, PPM's
+    // beyond `numerics.spectral_reach` (below r = 0.6 and above r = 2.16).
+    let rows = spectral_rows(&config(Precision::F64));
+    assert!(
+        rows.contains(&true) && rows.contains(&false),
+        "every row of one kind: {rows:?}"
+    );
     for nphi in [64, 80, 96, 112, 176] {
         compare_at(
             nphi,

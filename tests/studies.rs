@@ -16,7 +16,7 @@ mod common;
 
 use common::measured::FARGO3D;
 use common::rel;
-use common::torques::{torque, torque_with, Body, Grid, Setup, PRESET};
+use common::torques::{torque, torque_with, Body, Grid, Setup, DEFAULT_REACH, EVERY_ROW, PRESET};
 use lindblad::config::SubcellRemap;
 
 /// The spectral shift at 192×320 and CFL 0.44 against 0.11: A drifting at Ω_f = 1
@@ -26,9 +26,12 @@ use lindblad::config::SubcellRemap;
 /// (`tests/torque_frames.rs`).
 /// Grid and length: the FARGO3D runs' (192×320, [3, 6]); the fast tier holds the claim
 /// at 96×160.
+/// Measured with the shift on every row (`EVERY_ROW`); the default's rows within 6 H
+/// of A give A's torque within 0.006% of that (`rows_near_the_planet_keep_the_spectral_torque`
+/// in `tests/torque_frames.rs`, docs/validation.md).
 #[test]
 fn spectral_shift_takes_out_the_timestep() {
-    let spectral = PRESET.with(SubcellRemap::Spectral);
+    let spectral = PRESET.with(SubcellRemap::Spectral).reach(EVERY_ROW);
     let a1 = torque_with(Body::A, 1.0, 0.44, 0.0, spectral);
     let a1_small = torque_with(Body::A, 1.0, 0.11, 0.0, spectral);
     let a05 = torque_with(Body::A, 0.5, 0.44, 0.0, spectral);
@@ -99,6 +102,7 @@ fn ppm_drifting_torque_moves_with_the_timestep() {
 fn weno_takes_the_timestep_out_of_a_resolved_planet() {
     let weno = Setup {
         remap: SubcellRemap::Weno,
+        reach: DEFAULT_REACH,
         softening: 1.2,
         grid: Grid::Reference,
     };
@@ -173,10 +177,12 @@ fn weno_at_384x640_matches_in_frames_timesteps_and_fargo3d() {
 /// (docs/validation.md). No row falls back on these planets (μ ≤ 3e-5), so these are
 /// the exact shift's torques.
 /// Grid and length: 384×640 for 3 orbits, [1, 3], FARGO3D's finer runs; 192×320 for
-/// 6, [3, 6], for the placements at the coarser grid.
+/// 6, [3, 6], for the placements at the coarser grid. The shift on every row, as
+/// `spectral_shift_takes_out_the_timestep`.
 #[test]
 fn spectral_shift_at_384x640_is_free_of_frame_timestep_and_placement() {
-    let fine = PRESET.with(SubcellRemap::Spectral).on(Grid::Fine);
+    let every_row = PRESET.with(SubcellRemap::Spectral).reach(EVERY_ROW);
+    let fine = every_row.on(Grid::Fine);
     let a1 = torque_with(Body::A, 1.0, 0.44, 0.0, fine);
     let a1_small = torque_with(Body::A, 1.0, 0.11, 0.0, fine);
     let placed: Vec<f64> = [0.0, 0.25, 0.5, 0.75]
@@ -185,7 +191,7 @@ fn spectral_shift_at_384x640_is_free_of_frame_timestep_and_placement() {
         .collect();
     let coarse: Vec<f64> = [0.0, 0.25, 0.5, 0.75]
         .iter()
-        .map(|&o| torque_with(Body::A, 0.5, 0.44, o, PRESET.with(SubcellRemap::Spectral)))
+        .map(|&o| torque_with(Body::A, 0.5, 0.44, o, every_row))
         .collect();
     let spread = |v: &[f64]| {
         let mean = v.iter().sum::<f64>() / v.len() as f64;

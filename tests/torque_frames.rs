@@ -19,7 +19,7 @@ mod common;
 
 use common::measured::FARGO3D;
 use common::rel;
-use common::torques::{torque, torque_at, torque_with, Body, Grid, PRESET};
+use common::torques::{torque, torque_at, torque_with, Body, Grid, EVERY_ROW, PRESET};
 use lindblad::config::SubcellRemap;
 
 /// FARGO3D at CFL 0.44 with the planet corotating with its grid (`measured::FARGO3D`).
@@ -166,6 +166,37 @@ fn spectral_shift_keeps_an_eccentric_planet_in_any_frame() {
         rel(turning, inertial) < 0.01,
         "B: Ω_f = 1 {turning:.4e}, Ω_f = 0 {inertial:.4e}"
     );
+}
+
+/// The spectral shift on the rows within `numerics.spectral_reach` (6 H) of the planet
+/// and PPM beyond, against the shift on every row: P drifting forwards (Ω_f = 0,
+/// the fastest drift of these planets) and the eccentric B in the inertial grid, at
+/// 192×320, [3, 6]. The rows beyond 6 H carry about (1.3/6)³ ≈ 1% of a planet's
+/// Lindblad torque (its density falls as x⁻⁴ beyond ~H), and PPM loses at most about
+/// 40% of a wake there (`tests/torque_frames.rs`' PPM rows; a 10-cell wave carried 50
+/// cells keeps 57–62%): tolerance 0.3%, a little below that product. Measured 0.12%
+/// (P) and 0.07% (B); A, drifting or corotating, 0.006% and 0.003%.
+/// Grid and length: the reference runs', whose torques at every reach are recorded.
+#[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
+fn rows_near_the_planet_keep_the_spectral_torque() {
+    let near = PRESET.with(SubcellRemap::Spectral);
+    let every = near.reach(EVERY_ROW);
+    for (body, omega_f) in [(Body::P, 0.0), (Body::B, 0.0)] {
+        let (t_near, t_every) = (
+            torque_with(body, omega_f, 0.44, 0.0, near),
+            torque_with(body, omega_f, 0.44, 0.0, every),
+        );
+        println!(
+            "{body:?} Ω_f = {omega_f}: near the planet {t_near:.4e}, every row {t_every:.4e} \
+             ({:.3}%)",
+            100.0 * rel(t_near, t_every)
+        );
+        assert!(
+            rel(t_near, t_every) < 3e-3,
+            "{body:?}: near {t_near:.4e}, every row {t_every:.4e}"
+        );
+    }
 }
 
 // ---------------------------------------------------------------------------------

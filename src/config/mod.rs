@@ -173,6 +173,12 @@ pub struct Numerics {
     pub frame_rotation: f64,
     /// The remap of the row-uniform fraction of a cell in the orbital advection.
     pub subcell_remap: SubcellRemap,
+    /// With `subcell_remap = "spectral"`: the rows that take the spectral shift, as a
+    /// distance from the nearest body's radial excursion [a(1 − e), a(1 + e)] in units
+    /// of its scale height h(a)·a; PPM moves the rows beyond. A planet's torque comes
+    /// from within a few H of it (docs/physics.md); a reach wider than the grid puts
+    /// every row in.
+    pub spectral_reach: f64,
     pub precision: Precision,
     pub boundary: Boundary,
     /// Fixed timestep in code time (tests); `None` = CFL timestep.
@@ -184,6 +190,10 @@ pub struct Numerics {
     /// always in the potential.
     pub disc_indirect_term: bool,
 }
+
+/// The default `numerics.spectral_reach`, in scale heights: the rows beyond carry
+/// about 1% of a planet's Lindblad torque ((1.3/6)³, `hydro::spectral_shift::spectral_rows`).
+pub const SPECTRAL_REACH: f64 = 6.0;
 
 impl Numerics {
     /// The spectral shift runs as its own kernel: `subcell_remap = "spectral"` with a
@@ -300,6 +310,7 @@ impl Default for Numerics {
             precision: Precision::F32,
             boundary: Boundary::Fargo,
             subcell_remap: SubcellRemap::Spectral,
+            spectral_reach: SPECTRAL_REACH,
             fixed_dt: None,
             disc_indirect_term: false,
         }

@@ -65,6 +65,7 @@ pub(super) const SCHEMA: &[(&str, &[(&str, Kind)])] = &[
             ("precision", Str),
             ("boundary", Str),
             ("subcell_remap", Str),
+            ("spectral_reach", Float),
             ("fixed_dt", Float),
             ("disc_indirect_term", Bool),
         ],

@@ -176,6 +176,7 @@ impl Config {
             "0 < cfl ≤ 1",
         )?;
         non_negative("numerics.artificial_viscosity", n.artificial_viscosity)?;
+        non_negative("numerics.spectral_reach", n.spectral_reach)?;
         check(
             n.frame_rotation.is_finite() && n.frame_rotation.abs() <= 100.0,
             "numerics.frame_rotation",

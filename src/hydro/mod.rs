@@ -55,6 +55,7 @@ pub mod torque;
 mod transport;
 
 pub use bodies::{body_at, to_grid_frame, BodyStep};
+pub use spectral_shift::{spectral_row_count, spectral_rows};
 pub use state::primitives;
 
 use crate::config::{Config, Precision, ORBIT};

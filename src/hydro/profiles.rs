@@ -35,8 +35,11 @@ indices! { PLANES:
     P_LSLOPE = 12;
     /// v_φ0(r_j) − Ω_f r_j: the row's initial velocity over the grid.
     P_VROW0 = 13;
+    /// 1 where row j's uniform fraction takes the spectral shift, 0 where PPM moves
+    /// it (`spectral_rows`; read only with `subcell_remap = "spectral"`).
+    P_SPECTRAL = 14;
     /// Scalars of the member, at the slots `MISC` names.
-    P_MISC = 14;
+    P_MISC = 15;
 }
 
 /// Profile planes per member.
@@ -206,6 +209,9 @@ pub fn member_profiles(cfg: &Config) -> Vec<f64> {
         p[P_LSLOPE * nr + j] = ell0_slope(&disc, rc);
         // The row's initial azimuthal velocity over the grid, turning at Ω_f.
         p[P_VROW0 * nr + j] = disc.vphi(rc) - cfg.numerics.frame_rotation * rc;
+    }
+    for (j, &on) in super::spectral_shift::spectral_rows(cfg).iter().enumerate() {
+        p[P_SPECTRAL * nr + j] = if on { 1.0 } else { 0.0 };
     }
     let misc = P_MISC * nr;
     let (ghost_in, ghost_out) = match cfg.numerics.boundary {

@@ -5,7 +5,9 @@
 
 use super::buffers::Buf;
 use super::kernels::{Access::*, Groups, Kernel, Variant};
-use crate::config::Numerics;
+use super::profiles::{Disc, Radii};
+use crate::config::{Config, Numerics};
+use crate::planets::orbits_of;
 use std::fmt::Write;
 
 /// The row-uniform shift of the orbital advection, in Fourier space.
@@ -27,6 +29,45 @@ pub const SPECTRAL_SHIFT: Kernel = Kernel {
     runs: Numerics::spectral_shift,
     groups: Groups::Rows,
 };
+
+/// Which rows take the spectral shift (the `P_SPECTRAL` plane): those within
+/// `numerics.spectral_reach` scale heights of some body's radial excursion
+/// [a(1 − e), a(1 + e)], planets and passive particles alike (a passive's torque is
+/// measured too). The torque on a body comes from the gas within a few H of it: the
+/// Lindblad torque density falls as |r − a|⁻⁴ beyond ~H (Goldreich & Tremaine 1980;
+/// Ward 1997), so the rows beyond carry under (1.3 H/x)³ of it, and there PPM's
+/// remap error on the wake, tens of per cent, weighs on the torque by that fraction
+/// (docs/physics.md). Without a body, or if the orbits cannot be made (the
+/// configuration's check names the field), every row.
+pub fn spectral_rows(cfg: &Config) -> Vec<bool> {
+    let g = Radii::of(cfg);
+    let disc = Disc::of(cfg);
+    let reach = cfg.numerics.spectral_reach;
+    let bands: Vec<(f64, f64)> = orbits_of(cfg)
+        .unwrap_or_default()
+        .iter()
+        .map(|o| {
+            let room = reach * disc.aspect(o.a) * o.a;
+            (o.a * (1.0 - o.e) - room, o.a * (1.0 + o.e) + room)
+        })
+        .collect();
+    (0..g.nr as i64)
+        .map(|j| {
+            let r = g.centre(j);
+            bands.is_empty() || bands.iter().any(|&(lo, hi)| r >= lo && r <= hi)
+        })
+        .collect()
+}
+
+/// How many rows of a member take the spectral shift: `spectral_rows`' count, or 0
+/// where the numerics run no spectral shift (summary.json's `spectral_rows`).
+pub fn spectral_row_count(cfg: &Config) -> usize {
+    if cfg.numerics.spectral_shift() {
+        spectral_rows(cfg).iter().filter(|&&on| on).count()
+    } else {
+        0
+    }
+}
 
 /// The row lengths of the four-step transform of a row of n cells (Bailey 1990):
 /// n = n1 · n2, n1 the largest divisor of n not above √n.
@@ -254,5 +295,70 @@ impl Emit {
                 })
                 .collect(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{preset_text, Passive, SPECTRAL_REACH};
+
+    fn preset(name: &str) -> Config {
+        Config::from_toml_str(preset_text(name).unwrap(), name).unwrap()
+    }
+
+    /// The radii of the rows taken, as (first, last) of each contiguous run.
+    fn runs(cfg: &Config) -> Vec<(f64, f64)> {
+        let g = Radii::of(cfg);
+        let rows = spectral_rows(cfg);
+        let mut out: Vec<(f64, f64)> = Vec::new();
+        for (j, &on) in rows.iter().enumerate() {
+            let r = g.centre(j as i64);
+            match (on, j > 0 && rows[j - 1]) {
+                (true, true) => out.last_mut().unwrap().1 = r,
+                (true, false) => out.push((r, r)),
+                _ => {}
+            }
+        }
+        out
+    }
+
+    /// The paper's pair: B (a = 1, e = 0.1) and A (a = 2^{2/3}, e = 0.001) on the
+    /// paper's disc (h = 0.05): one run of rows from a(1 − e) − 6H of B,
+    /// 0.9 − 0.3 = 0.6, to a(1 + e) + 6H of A, 1.5890 + 0.4762 = 2.065: the first
+    /// and last row centres inside, within a row (Δr = 0.0099) of those radii; the
+    /// rest of the grid takes PPM.
+    #[test]
+    fn rows_within_the_reach_of_the_pair() {
+        let cfg = preset("paper-2to1");
+        assert_eq!(cfg.numerics.spectral_reach, SPECTRAL_REACH);
+        let dr = Radii::of(&cfg).dr;
+        let a = 2f64.powf(2.0 / 3.0);
+        let (lo, hi) = (0.9 - 6.0 * 0.05, a * 1.001 + 6.0 * 0.05 * a);
+        let got = runs(&cfg);
+        assert_eq!(got.len(), 1, "{got:?}");
+        assert!(got[0].0 >= lo && got[0].0 < lo + dr, "{got:?} vs {lo}");
+        assert!(got[0].1 <= hi && got[0].1 > hi - dr, "{got:?} vs {hi}");
+    }
+
+    /// A passive particle's rows are taken as a planet's (its torque is measured);
+    /// without any body every row is; a reach over the grid takes every row.
+    #[test]
+    fn passives_and_no_body_and_a_wide_reach() {
+        let mut cfg = preset("circular-planet");
+        cfg.passives.push(Passive {
+            name: "Q".into(),
+            a: Some(3.0),
+            ..Default::default()
+        });
+        let got = runs(&cfg);
+        assert_eq!(got.len(), 2, "{got:?}");
+        assert!(got[1].0 < 3.0 - 0.8 && got[1].1 > 3.0 + 0.8, "{got:?}");
+        let mut wide = cfg.clone();
+        wide.numerics.spectral_reach = 1000.0;
+        assert!(spectral_rows(&wide).iter().all(|&on| on));
+        cfg.planets.clear();
+        cfg.passives.clear();
+        assert!(spectral_rows(&cfg).iter().all(|&on| on));
     }
 }

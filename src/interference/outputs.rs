@@ -106,6 +106,7 @@ pub(super) fn summary_json(
             let mut m = member_json(n, c);
             m["fallback_faces"] = json!(ens.fallback[b]);
             m["fallback_fraction"] = json!(ens.fallback_fraction(b));
+            m["spectral_rows"] = json!(crate::hydro::spectral_row_count(c));
             m
         }).collect::<Vec<_>>(),
         "wall_seconds": wall,

@@ -85,6 +85,8 @@ pub fn summary(ens: &Ensemble, w: &WindowSums, p: &Progress) -> Value {
         // every face of every step (one face per cell and step).
         "fallback_faces": ens.fallback[0],
         "fallback_fraction": ens.fallback_fraction(0),
+        // Rows moved by the spectral shift (those near a body); PPM moves the rest.
+        "spectral_rows": crate::hydro::spectral_row_count(cfg),
         "window_requested": w.requested,
         "window": w.used_orbits(),
         "window_intervals": w.intervals,

@@ -62,27 +62,27 @@ impl Fargo3d {
 pub const LINDBLAD: &[(&str, f64)] = &[
     // The fast tier: 96×160, 2 orbits, mean over [1, 2] (tests/torque_frames.rs).
     (
-        "P Ω_f 0 CFL 0.44 offset 0 Spectral softening 0.6 Small",
-        -3.488e-7,
+        "P Ω_f 0 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Small",
+        -3.489e-7,
     ),
     (
-        "P Ω_f 2 CFL 0.44 offset 0 Spectral softening 0.6 Small",
-        -3.490e-7,
+        "P Ω_f 2 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Small",
+        -3.489e-7,
     ),
     (
-        "A Ω_f 1 CFL 0.44 offset 0 Spectral softening 0.6 Small",
+        "A Ω_f 1 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Small",
         -1.069e-6,
     ),
     (
-        "A Ω_f 1 CFL 0.11 offset 0 Spectral softening 0.6 Small",
+        "A Ω_f 1 CFL 0.11 offset 0 Spectral reach 6 softening 0.6 Small",
         -1.069e-6,
     ),
     (
-        "B Ω_f 0 CFL 0.44 offset 0 Spectral softening 0.6 Small",
+        "B Ω_f 0 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Small",
         4.799e-7,
     ),
     (
-        "B Ω_f 0.5 CFL 0.44 offset 0 Spectral softening 0.6 Small",
+        "B Ω_f 0.5 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Small",
         4.799e-7,
     ),
     (
@@ -155,44 +155,60 @@ pub const LINDBLAD: &[(&str, f64)] = &[
         -3.941e-7,
     ),
     (
-        "A Ω_f 1 CFL 0.44 offset 0 Spectral softening 0.6 Reference",
+        "A Ω_f 1 CFL 0.44 offset 0 Spectral reach all softening 0.6 Reference",
         -8.036e-7,
     ),
     (
-        "A Ω_f 1 CFL 0.11 offset 0 Spectral softening 0.6 Reference",
+        "A Ω_f 1 CFL 0.11 offset 0 Spectral reach all softening 0.6 Reference",
         -8.038e-7,
     ),
     (
-        "A Ω_f 0.5 CFL 0.44 offset 0 Spectral softening 0.6 Reference",
+        "A Ω_f 0.5 CFL 0.44 offset 0 Spectral reach all softening 0.6 Reference",
         -8.038e-7,
     ),
     (
-        "P Ω_f 0 CFL 0.44 offset 0 Spectral softening 0.6 Reference",
-        -2.645e-7,
+        "P Ω_f 0 CFL 0.44 offset 0 Spectral reach all softening 0.6 Reference",
+        -2.644e-7,
     ),
     (
-        "P Ω_f 1 CFL 0.44 offset 0 Spectral softening 0.6 Reference",
-        -2.632e-7,
-    ),
-    (
-        "A Ω_f 0.5 CFL 0.44 offset 0.25 Spectral softening 0.6 Reference",
+        "A Ω_f 0.5 CFL 0.44 offset 0.25 Spectral reach all softening 0.6 Reference",
         -7.446e-7,
     ),
     (
-        "A Ω_f 0.5 CFL 0.44 offset 0.5 Spectral softening 0.6 Reference",
+        "A Ω_f 0.5 CFL 0.44 offset 0.5 Spectral reach all softening 0.6 Reference",
         -8.034e-7,
     ),
     (
-        "A Ω_f 0.5 CFL 0.44 offset 0.75 Spectral softening 0.6 Reference",
+        "A Ω_f 0.5 CFL 0.44 offset 0.75 Spectral reach all softening 0.6 Reference",
         -8.615e-7,
     ),
     (
-        "B Ω_f 1 CFL 0.44 offset 0 Spectral softening 0.6 Reference",
-        2.476e-7,
+        "B Ω_f 0 CFL 0.44 offset 0 Spectral reach all softening 0.6 Reference",
+        2.477e-7,
     ),
     (
-        "B Ω_f 0 CFL 0.44 offset 0 Spectral softening 0.6 Reference",
-        2.475e-7,
+        "A Ω_f 1 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Reference",
+        -8.035e-7,
+    ),
+    (
+        "A Ω_f 0.5 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Reference",
+        -8.040e-7,
+    ),
+    (
+        "P Ω_f 0 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Reference",
+        -2.641e-7,
+    ),
+    (
+        "P Ω_f 1 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Reference",
+        -2.632e-7,
+    ),
+    (
+        "B Ω_f 1 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Reference",
+        2.479e-7,
+    ),
+    (
+        "B Ω_f 0 CFL 0.44 offset 0 Spectral reach 6 softening 0.6 Reference",
+        2.478e-7,
     ),
     // The validation tier: 384×640, 3 orbits, [1, 3] (tests/torque_frames.rs).
     (
@@ -208,27 +224,27 @@ pub const LINDBLAD: &[(&str, f64)] = &[
         -9.367e-7,
     ),
     (
-        "A Ω_f 1 CFL 0.44 offset 0 Spectral softening 0.6 Fine",
+        "A Ω_f 1 CFL 0.44 offset 0 Spectral reach all softening 0.6 Fine",
         -9.366e-7,
     ),
     (
-        "A Ω_f 1 CFL 0.11 offset 0 Spectral softening 0.6 Fine",
+        "A Ω_f 1 CFL 0.11 offset 0 Spectral reach all softening 0.6 Fine",
         -9.369e-7,
     ),
     (
-        "A Ω_f 0.5 CFL 0.44 offset 0 Spectral softening 0.6 Fine",
+        "A Ω_f 0.5 CFL 0.44 offset 0 Spectral reach all softening 0.6 Fine",
         -9.371e-7,
     ),
     (
-        "A Ω_f 0.5 CFL 0.44 offset 0.25 Spectral softening 0.6 Fine",
+        "A Ω_f 0.5 CFL 0.44 offset 0.25 Spectral reach all softening 0.6 Fine",
         -9.367e-7,
     ),
     (
-        "A Ω_f 0.5 CFL 0.44 offset 0.5 Spectral softening 0.6 Fine",
+        "A Ω_f 0.5 CFL 0.44 offset 0.5 Spectral reach all softening 0.6 Fine",
         -9.365e-7,
     ),
     (
-        "A Ω_f 0.5 CFL 0.44 offset 0.75 Spectral softening 0.6 Fine",
+        "A Ω_f 0.5 CFL 0.44 offset 0.75 Spectral reach all softening 0.6 Fine",
         -9.365e-7,
     ),
     // The validation tier: `circular-planet`, 4 orbits (tests/hydro_physics.rs).

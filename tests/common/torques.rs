@@ -29,6 +29,8 @@ pub enum Body {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Setup {
     pub remap: SubcellRemap,
+    /// `numerics.spectral_reach` (read with the spectral shift).
+    pub reach: f64,
     pub softening: f64,
     pub grid: Grid,
 }
@@ -67,13 +69,24 @@ impl Grid {
 /// default, the spectral shift, is `PRESET.with(SubcellRemap::Spectral)`.
 pub const PRESET: Setup = Setup {
     remap: SubcellRemap::Ppm,
+    reach: DEFAULT_REACH,
     softening: 0.6,
     grid: Grid::Reference,
 };
 
+/// The configuration's default `numerics.spectral_reach`.
+pub const DEFAULT_REACH: f64 = lindblad::config::SPECTRAL_REACH;
+
+/// A reach wider than any grid of these runs: the spectral shift on every row.
+pub const EVERY_ROW: f64 = 1000.0;
+
 impl Setup {
     pub fn with(self, remap: SubcellRemap) -> Setup {
         Setup { remap, ..self }
+    }
+
+    pub fn reach(self, reach: f64) -> Setup {
+        Setup { reach, ..self }
     }
 
     pub fn on(self, grid: Grid) -> Setup {
@@ -98,6 +111,7 @@ pub fn config(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) -> 
     c.numerics.frame_rotation = omega_f;
     c.numerics.cfl = cfl;
     c.numerics.subcell_remap = setup.remap;
+    c.numerics.spectral_reach = setup.reach;
     c.planets[0].softening = setup.softening;
     (c.grid.nr, c.grid.nphi) = setup.grid.cells();
     c.planets[0].lambda0 += offset * std::f64::consts::TAU / c.grid.nphi as f64;
@@ -105,9 +119,9 @@ pub fn config(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup) -> 
     c
 }
 
-/// A run: the planet, the bits of Ω_f, of the CFL number, of the offset and of the
-/// softening, the remap and the grid.
-type Case = (Body, u64, u64, u64, u64, SubcellRemap, Grid);
+/// A run: the planet, the bits of Ω_f, of the CFL number, of the offset, of the
+/// softening and of the reach, the remap and the grid.
+type Case = (Body, u64, u64, u64, u64, u64, SubcellRemap, Grid);
 
 /// Runs already made by another test of this file (the tests share cases).
 static DONE: Mutex<Option<HashMap<Case, f64>>> = Mutex::new(None);
@@ -132,6 +146,7 @@ pub fn torque_with(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup
         cfl.to_bits(),
         offset.to_bits(),
         setup.softening.to_bits(),
+        setup.reach.to_bits(),
         setup.remap,
         setup.grid,
     );
@@ -147,9 +162,15 @@ pub fn torque_with(body: Body, omega_f: f64, cfl: f64, offset: f64, setup: Setup
     let (orbits, from) = setup.grid.orbits();
     let t0 = std::time::Instant::now();
     let t = mean_torque(&c, orbits, from);
+    // The reach names a spectral run's rows: `reach all` where every row is shifted.
+    let remap = match setup.remap {
+        SubcellRemap::Spectral if setup.reach >= EVERY_ROW => "Spectral reach all".to_string(),
+        SubcellRemap::Spectral => format!("Spectral reach {}", setup.reach),
+        other => format!("{other:?}"),
+    };
     let name = format!(
-        "{body:?} Ω_f {omega_f} CFL {cfl} offset {offset} {:?} softening {} {:?}",
-        setup.remap, setup.softening, setup.grid
+        "{body:?} Ω_f {omega_f} CFL {cfl} offset {offset} {remap} softening {} {:?}",
+        setup.softening, setup.grid
     );
     println!(
         "{name}: torque {t:.4e} ({:.0} s)",

@@ -8,6 +8,7 @@ use super::spectral_shift::spectral_shift;
 use crate::config::{Config, SubcellRemap};
 use crate::hydro::kernels::WENO_EPS;
 use crate::hydro::profiles::ell0_slope;
+use crate::hydro::spectral_shift::spectral_rows;
 use crate::hydro::terms::Terms;
 
 /// Σ and the four specific quantities carried with it: v_r at the inner and outer
@@ -262,6 +263,7 @@ pub fn transport(cfg: &Config, sourced: &Sourced, dt: f64, terms: Terms) -> Vec<
     };
     let n = nr * nphi;
     let mut out = vec![0.0; 5 * n];
+    let spectral = spectral_rows(cfg);
     for j in 0..nr {
         let row = &cells[j * nphi..(j + 1) * nphi];
         let dv = &sourced.dv[j * nphi..(j + 1) * nphi];
@@ -274,6 +276,9 @@ pub fn transport(cfg: &Config, sourced: &Sourced, dt: f64, terms: Terms) -> Vec<
         let stage1 = residual(row, dv, vres, dt_az / (m.rc(j as i64) * m.g.dphi));
         let numerics = &m.cfg.numerics;
         let (stage2, shift) = match numerics.subcell_remap {
+            SubcellRemap::Spectral if !spectral[j] => {
+                (uniform(&stage1, c, SubcellRemap::Ppm), shift)
+            }
             SubcellRemap::Spectral if numerics.spectral_shift() => {
                 (spectral_shift(&stage1, c).0, shift)
             }
