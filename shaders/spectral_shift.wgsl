@@ -61,6 +61,10 @@ fn zsub(z: Z3, y: Z3) -> Z3 {
     return Z3(z.a - y.a, z.l - y.l);
 }
 
+fn zscale(z: Z3, k: real) -> Z3 {
+    return Z3(z.a * k, z.l * k);
+}
+
 fn zneg(z: Z3) -> Z3 {
     return Z3(-z.a, -z.l);
 }

@@ -274,7 +274,7 @@ fn gpu_step_matches_the_reference_weno() {
 /// The spectral shift of each row's uniform fraction (a four-step FFT on the GPU, the
 /// textbook DFT here), on rows of 48 = 6·8 cells in every precision and layout, and of
 /// 64 = 8·8, 80 = 8·10, 96 = 8·12, 112 = 8·14 and 176 = 11·16 in f64: column and row
-/// DFTs with factors 2, 3, 4, 5, 7 and 11 (a direct DFT). And from a state with one
+/// DFTs with factors 2, 3, 4, 5, 7 and 11 (odd primes from their symmetric pairs). And from a state with one
 /// cell in eight a thousand times emptier than its neighbours, where some rows fall
 /// back to PPM (the count is the kernel's) and the GPU still follows the reference
 /// cell by cell.

@@ -12,28 +12,6 @@ pub const MIN_NR: u32 = 8;
 /// φ is tiled in blocks of this many cells: NPHI is a multiple of it.
 pub const NPHI_BLOCK: u32 = 16;
 
-/// The spectral shift's FFT radices for a row of n ≥ 1 cells, in order: 8 while it
-/// divides, then 4, 2, then the odd prime factors of what is left, smallest first
-/// (`shaders/spectral_shift.wgsl` runs radices above 8 as a direct DFT).
-pub fn spectral_radices(mut n: u32) -> Vec<u32> {
-    let mut out = Vec::new();
-    for p in [8, 4, 2] {
-        while n.is_multiple_of(p) {
-            out.push(p);
-            n /= p;
-        }
-    }
-    let mut p = 3;
-    while n > 1 {
-        while n.is_multiple_of(p) {
-            out.push(p);
-            n /= p;
-        }
-        p += 2;
-    }
-    out
-}
-
 fn check(ok: bool, field: &str, value: impl Display, allowed: &str) -> Result<()> {
     if ok {
         Ok(())

@@ -31,14 +31,16 @@ pub const SPECTRAL_SHIFT: Kernel = Kernel {
 };
 
 /// Which rows take the spectral shift (the `P_SPECTRAL` plane): those within
-/// `numerics.spectral_reach` scale heights of some body's radial excursion
+/// `numerics.spectral_reach` lengths L = max(H, R_H) of some body's radial excursion
 /// [a(1 − e), a(1 + e)], planets and passive particles alike (a passive's torque is
-/// measured too). The torque on a body comes from the gas within a few H of it: the
-/// Lindblad torque density falls as |r − a|⁻⁴ beyond ~H (Goldreich & Tremaine 1980;
-/// Ward 1997), so the rows beyond carry under (1.3 H/x)³ of it, and there PPM's
-/// remap error on the wake, tens of per cent, weighs on the torque by that fraction
-/// (docs/physics.md). Without a body, or if the orbits cannot be made (the
-/// configuration's check names the field), every row.
+/// measured too), H = h(a)·a its scale height and R_H = a(μ/3)^{1/3} its Hill radius
+/// (0 for a passive). The torque on a body comes from the gas within a few L of it:
+/// a low-mass planet's Lindblad torque density falls as |r − a|⁻⁴ beyond ~H
+/// (Goldreich & Tremaine 1980; Ward 1997), so the rows beyond 6 H carry about
+/// (1.3/6)³ of it, and there PPM's remap error on the wake, tens of per cent, weighs on
+/// the torque by that fraction; a gap-opening planet's torque comes from its gap's
+/// edges, a few R_H out (docs/physics.md). Without a body, or if the orbits cannot be
+/// made (the configuration's check names the field), every row.
 pub fn spectral_rows(cfg: &Config) -> Vec<bool> {
     let g = Radii::of(cfg);
     let disc = Disc::of(cfg);
@@ -47,7 +49,8 @@ pub fn spectral_rows(cfg: &Config) -> Vec<bool> {
         .unwrap_or_default()
         .iter()
         .map(|o| {
-            let room = reach * disc.aspect(o.a) * o.a;
+            let hill = o.a * (o.mu / 3.0).cbrt();
+            let room = reach * (disc.aspect(o.a) * o.a).max(hill);
             (o.a * (1.0 - o.e) - room, o.a * (1.0 + o.e) + room)
         })
         .collect();
@@ -263,7 +266,57 @@ impl Emit {
         out
     }
 
-    /// The p-point DFT of v: 2 and 4 by sums, any other p from its roots.
+    /// k·v for a real constant k.
+    fn scale(&mut self, v: &str, k: f64) -> String {
+        self.bind(format!("zscale({v}, real({k:?}))"))
+    }
+
+    /// The p-point DFT of v for an odd p from the pairs r, p − r: with
+    /// s_r = v_r + v_{p−r} and d_r = v_r − v_{p−r} (r = 1..(p−1)/2), y_0 = v_0 + Σ s_r
+    /// and, for q = 1..(p−1)/2, a_q = v_0 + Σ_r cos(2π rq/p) s_r and
+    /// b_q = Σ_r sin(2π rq/p) d_r give y_q = a_q ∓ i b_q and y_{p−q} = a_q ± i b_q (−
+    /// forward). Half the products of the direct sum, each real times complex.
+    fn odd_butterfly(&mut self, v: &[String], inverse: bool) -> Vec<String> {
+        let p = v.len();
+        let h = (p - 1) / 2;
+        let mut s = Vec::with_capacity(h);
+        let mut d = Vec::with_capacity(h);
+        for r in 1..=h {
+            s.push(self.bind(format!("zadd({}, {})", v[r], v[p - r])));
+            d.push(self.bind(format!("zsub({}, {})", v[r], v[p - r])));
+        }
+        let mut out = vec![String::new(); p];
+        let mut y0 = v[0].clone();
+        for sr in &s {
+            y0 = self.bind(format!("zadd({y0}, {sr})"));
+        }
+        out[0] = y0;
+        let (minus_i, plus_i) = if inverse {
+            ("zpi", "zmi")
+        } else {
+            ("zmi", "zpi")
+        };
+        for q in 1..=h {
+            let mut a = v[0].clone();
+            let mut b: Option<String> = None;
+            for r in 1..=h {
+                let angle = std::f64::consts::TAU * ((r * q) % p) as f64 / p as f64;
+                let cs = self.scale(&s[r - 1], angle.cos());
+                a = self.bind(format!("zadd({a}, {cs})"));
+                let sn = self.scale(&d[r - 1], angle.sin());
+                b = Some(match b {
+                    None => sn,
+                    Some(acc) => self.bind(format!("zadd({acc}, {sn})")),
+                });
+            }
+            let b = b.unwrap_or_default();
+            out[q] = self.bind(format!("zadd({a}, {minus_i}({b}))"));
+            out[p - q] = self.bind(format!("zadd({a}, {plus_i}({b}))"));
+        }
+        out
+    }
+
+    /// The p-point DFT of v: 2 and 4 by sums, an odd p by its pairs (`odd_butterfly`).
     fn butterfly(&mut self, v: &[String], inverse: bool) -> Vec<String> {
         let p = v.len() as u32;
         match p {
@@ -284,16 +337,7 @@ impl Emit {
                     self.bind(format!("zsub({s1}, {t1})")),
                 ]
             }
-            _ => (0..p)
-                .map(|q| {
-                    let mut acc = v[0].clone();
-                    for r in 1..p {
-                        let t = self.turn(&v[r as usize], r * q, p, inverse);
-                        acc = self.bind(format!("zadd({acc}, {t})"));
-                    }
-                    acc
-                })
-                .collect(),
+            _ => self.odd_butterfly(v, inverse),
         }
     }
 }
@@ -338,6 +382,24 @@ mod tests {
         let got = runs(&cfg);
         assert_eq!(got.len(), 1, "{got:?}");
         assert!(got[0].0 >= lo && got[0].0 < lo + dr, "{got:?} vs {lo}");
+        assert!(got[0].1 <= hi && got[0].1 > hi - dr, "{got:?} vs {hi}");
+    }
+
+    /// A planet whose Hill radius exceeds its scale height reaches by the Hill radius:
+    /// μ = 1e-2 at a = 1, R_H = (1e-2/3)^{1/3} = 0.149 (3 H), the rows up to
+    /// 1 + 6 R_H = 1.896 and down to the grid's inner edge; at μ = 1e-5 (R_H = 0.015),
+    /// 1 + 6 H = 1.3.
+    #[test]
+    fn a_heavy_planet_reaches_by_its_hill_radius() {
+        let mut cfg = preset("circular-planet");
+        let last = |cfg: &Config| runs(cfg).last().unwrap().1;
+        let dr = Radii::of(&cfg).dr;
+        assert!(last(&cfg) <= 1.3 && last(&cfg) > 1.3 - dr, "{:?}", runs(&cfg));
+        cfg.planets[0].mass = 1e-2;
+        let hi = 1.0 + 6.0 * (1e-2f64 / 3.0).cbrt();
+        let got = runs(&cfg);
+        assert_eq!(got.len(), 1, "{got:?}");
+        assert!(got[0].0 < 0.2 + dr, "{got:?}");
         assert!(got[0].1 <= hi && got[0].1 > hi - dr, "{got:?} vs {hi}");
     }
 
