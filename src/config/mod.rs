@@ -175,9 +175,9 @@ pub struct Numerics {
     pub subcell_remap: SubcellRemap,
     /// With `subcell_remap = "spectral"`: the rows that take the spectral shift, as a
     /// distance from the nearest body's radial excursion [a(1 − e), a(1 + e)] in units
-    /// of the larger of its scale height h(a)·a and its Hill radius; PPM moves the rows
-    /// beyond. A planet's torque comes from within a few of those lengths of it
-    /// (docs/physics.md); a reach wider than the grid puts every row in.
+    /// of its scale height h(a)·a; PPM moves the rows beyond. A planet's torque comes
+    /// from within a few H of it (docs/physics.md); a planet of a thermal mass (μ ≥ h³)
+    /// or a reach wider than the grid puts every row in.
     pub spectral_reach: f64,
     pub precision: Precision,
     pub boundary: Boundary,
@@ -191,9 +191,8 @@ pub struct Numerics {
     pub disc_indirect_term: bool,
 }
 
-/// The default `numerics.spectral_reach`, in scale heights (Hill radii for a planet
-/// whose Hill radius is the larger): the rows beyond carry about 1% of a low-mass
-/// planet's Lindblad torque ((1.3/6)³, `hydro::spectral_rows`).
+/// The default `numerics.spectral_reach`, in scale heights: the rows beyond carry
+/// about 1% of a planet's Lindblad torque ((1.3/6)³, `hydro::spectral_rows`).
 pub const SPECTRAL_REACH: f64 = 6.0;
 
 impl Numerics {

@@ -31,33 +31,33 @@ pub const SPECTRAL_SHIFT: Kernel = Kernel {
 };
 
 /// Which rows take the spectral shift (the `P_SPECTRAL` plane): those within
-/// `numerics.spectral_reach` lengths L = max(H, R_H) of some body's radial excursion
+/// `numerics.spectral_reach` scale heights H = h(a)·a of some body's radial excursion
 /// [a(1 − e), a(1 + e)], planets and passive particles alike (a passive's torque is
-/// measured too), H = h(a)·a its scale height and R_H = a(μ/3)^{1/3} its Hill radius
-/// (0 for a passive). The torque on a body comes from the gas within a few L of it:
-/// a low-mass planet's Lindblad torque density falls as |r − a|⁻⁴ beyond ~H
-/// (Goldreich & Tremaine 1980; Ward 1997), so the rows beyond 6 H carry about
-/// (1.3/6)³ of it, and there PPM's remap error on the wake, tens of per cent, weighs on
-/// the torque by that fraction; a gap-opening planet's torque comes from its gap's
-/// edges, a few R_H out (docs/physics.md). Without a body, or if the orbits cannot be
-/// made (the configuration's check names the field), every row.
+/// measured too). The torque on a planet below the thermal mass (μ < h³) comes from
+/// the gas within a few H of it: its Lindblad torque density falls as |r − a|⁻⁴
+/// beyond ~H (Goldreich & Tremaine 1980; Ward 1997), so the rows beyond 6 H carry
+/// about (1.3/6)³ of it, and there PPM's remap error on the wake, tens of per cent,
+/// weighs on the torque by that fraction (docs/physics.md). A planet of a thermal mass
+/// or more shocks its wake within about H (Goodman & Rafikov 2001) and carves the
+/// disc far out, so with one every row is taken; so too without any body, or if the
+/// orbits cannot be made (the configuration's check names the field).
 pub fn spectral_rows(cfg: &Config) -> Vec<bool> {
     let g = Radii::of(cfg);
     let disc = Disc::of(cfg);
     let reach = cfg.numerics.spectral_reach;
-    let bands: Vec<(f64, f64)> = orbits_of(cfg)
-        .unwrap_or_default()
+    let orbits = orbits_of(cfg).unwrap_or_default();
+    let thermal = orbits.iter().any(|o| o.mu >= disc.aspect(o.a).powi(3));
+    let bands: Vec<(f64, f64)> = orbits
         .iter()
         .map(|o| {
-            let hill = o.a * (o.mu / 3.0).cbrt();
-            let room = reach * (disc.aspect(o.a) * o.a).max(hill);
+            let room = reach * disc.aspect(o.a) * o.a;
             (o.a * (1.0 - o.e) - room, o.a * (1.0 + o.e) + room)
         })
         .collect();
     (0..g.nr as i64)
         .map(|j| {
             let r = g.centre(j);
-            bands.is_empty() || bands.iter().any(|&(lo, hi)| r >= lo && r <= hi)
+            thermal || bands.is_empty() || bands.iter().any(|&(lo, hi)| r >= lo && r <= hi)
         })
         .collect()
 }
@@ -385,22 +385,19 @@ mod tests {
         assert!(got[0].1 <= hi && got[0].1 > hi - dr, "{got:?} vs {hi}");
     }
 
-    /// A planet whose Hill radius exceeds its scale height reaches by the Hill radius:
-    /// μ = 1e-2 at a = 1, R_H = (1e-2/3)^{1/3} = 0.149 (3 H), the rows up to
-    /// 1 + 6 R_H = 1.896 and down to the grid's inner edge; at μ = 1e-5 (R_H = 0.015),
-    /// 1 + 6 H = 1.3.
+    /// A planet of a thermal mass (μ ≥ h³ = 1.25e-4 on this disc) takes every row;
+    /// just below it, the rows within 6 H; at μ = 1e-5, the rows up to 1 + 6 H = 1.3.
     #[test]
-    fn a_heavy_planet_reaches_by_its_hill_radius() {
+    fn a_planet_of_a_thermal_mass_takes_every_row() {
         let mut cfg = preset("circular-planet");
-        let last = |cfg: &Config| runs(cfg).last().unwrap().1;
         let dr = Radii::of(&cfg).dr;
-        assert!(last(&cfg) <= 1.3 && last(&cfg) > 1.3 - dr, "{:?}", runs(&cfg));
-        cfg.planets[0].mass = 1e-2;
-        let hi = 1.0 + 6.0 * (1e-2f64 / 3.0).cbrt();
-        let got = runs(&cfg);
-        assert_eq!(got.len(), 1, "{got:?}");
-        assert!(got[0].0 < 0.2 + dr, "{got:?}");
-        assert!(got[0].1 <= hi && got[0].1 > hi - dr, "{got:?} vs {hi}");
+        let last = runs(&cfg).last().unwrap().1;
+        assert!(last <= 1.3 && last > 1.3 - dr, "{:?}", runs(&cfg));
+        cfg.planets[0].mass = 1.2e-4;
+        assert_eq!(runs(&cfg).len(), 1);
+        assert!(!spectral_rows(&cfg).iter().all(|&on| on));
+        cfg.planets[0].mass = 1.26e-4;
+        assert!(spectral_rows(&cfg).iter().all(|&on| on));
     }
 
     /// A passive particle's rows are taken as a planet's (its torque is measured);
