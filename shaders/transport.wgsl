@@ -14,7 +14,7 @@
 // c_j ∈ [−1/2, 1/2]; what is left on each face, δv* − ⟨δv*⟩_j, is the residual.
 //   1. the residual, with van Leer (`residual_face`), as the radial step;
 //   2. the uniform fraction, a remap by c_j: with the piecewise parabolic method
-//      (`ppm_mean`, FARGO3D's PPA; the default) or with a fifth-order semi-Lagrangian
+//      (`ppm_mean`, FARGO3D's PPA) or with a fifth-order semi-Lagrangian
 //      WENO (`uniform_face`), whose error per cell moved hardly depends on c (PPM's
 //      does), so that the torque on a planet moving over the grid does not depend on
 //      dt once the planet's potential spans a few cells;
@@ -375,8 +375,8 @@ fn transport_row(st: ptr<function, RowMarch>, rk: RowProfiles, mo: RowMotion, ra
     } else if (SUBCELL_REMAP == REMAP_WENO) {
         fu = uniform_face((*st).e0, (*st).e1, (*st).e2, (*st).e3, (*st).e4, e, mo.c, mo.weno);
     } else {
-        // PPM (also the rows `spectral_shift` leaves): slope of x − 1, interface value between x − 2 and x − 1, the parabola
-        // of x − 2, and the flux from upwind.
+        // PPM (also the rows `spectral_shift` leaves): slope of x − 1, interface value
+        // between x − 2 and x − 1, the parabola of x − 2, and the flux from upwind.
         let e3 = (*st).e3;
         let e4 = (*st).e4;
         var d: MassQ;
