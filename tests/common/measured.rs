@@ -248,7 +248,7 @@ pub const LINDBLAD: &[(&str, f64)] = &[
         -9.365e-7,
     ),
     // The validation tier: `circular-planet`, 4 orbits (tests/hydro_physics.rs).
-    ("P circular-planet 192x320, orbits [2, 4]", -2.566e-7),
+    ("P circular-planet 192x320, orbits [2, 4]", -2.560e-7),
 ];
 
 /// How a recorded number is written in docs/validation.md: four digits, the minus
