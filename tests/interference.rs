@@ -106,8 +106,8 @@ fn interference_writes_its_outputs_and_the_passive_particle_agrees_with_pair_min
     // τ_int up to the disc's nonlinear response (B: μ/h³ = 0.08) and up to how the
     // transport's limiters treat one wake and two on a coarse grid: measured over
     // [0.5, 1] orbit with the grid corotating with B, +3.1% at 96×160 with the default
-    // spectral shift on the rows near a body (−1.4% on every row, −7.7% with PPM; +7.6% at 128×256, +27% at 64×128), so the same
-    // sign and within 25%.
+    // spectral shift on the rows near a body (−1.4% on every row, −7.7% with PPM;
+    // +7.6% at 128×256, +27% at 64×128), so the same sign and within 25%.
     let (ti, tp) = (num(&s, "interference_B"), num(&s, "passive_B"));
     eprintln!(
         "superposition: τ_int {ti:e}, passive {tp:e}: {:+.1}%",

@@ -274,10 +274,10 @@ fn gpu_step_matches_the_reference_weno() {
 /// The spectral shift of each row's uniform fraction (a four-step FFT on the GPU, the
 /// textbook DFT here), on rows of 48 = 6·8 cells in every precision and layout, and of
 /// 64 = 8·8, 80 = 8·10, 96 = 8·12, 112 = 8·14 and 176 = 11·16 in f64: column and row
-/// DFTs with factors 2, 3, 4, 5, 7 and 11 (odd primes from their symmetric pairs). And from a state with one
-/// cell in eight a thousand times emptier than its neighbours, where some rows fall
-/// back to PPM (the count is the kernel's) and the GPU still follows the reference
-/// cell by cell.
+/// DFTs with factors 2, 3, 4, 5, 7 and 11 (odd primes from their symmetric pairs). And
+/// from a state with one cell in eight a thousand times emptier than its neighbours,
+/// where some rows fall back to PPM (the count is the kernel's) and the GPU still
+/// follows the reference cell by cell.
 /// f32: the FFT's round-off, per stored value about ε·log₂N·|row| for the forward and
 /// inverse transforms together (Higham 2002, §24.1): with N = 48 and ε = 6e-8, about
 /// 2 × 6 × 6e-8 = 7e-7 on top of the other terms' 6e-7, within 2e-6.

@@ -47,6 +47,9 @@ pub fn spectral_rows(cfg: &Config) -> Vec<bool> {
     let reach = cfg.numerics.spectral_reach;
     let orbits = orbits_of(cfg).unwrap_or_default();
     let thermal = orbits.iter().any(|o| o.mu >= disc.aspect(o.a).powi(3));
+    if thermal || orbits.is_empty() {
+        return vec![true; g.nr];
+    }
     let bands: Vec<(f64, f64)> = orbits
         .iter()
         .map(|o| {
@@ -57,7 +60,7 @@ pub fn spectral_rows(cfg: &Config) -> Vec<bool> {
     (0..g.nr as i64)
         .map(|j| {
             let r = g.centre(j);
-            thermal || bands.is_empty() || bands.iter().any(|&(lo, hi)| r >= lo && r <= hi)
+            bands.iter().any(|&(lo, hi)| r >= lo && r <= hi)
         })
         .collect()
 }
@@ -298,18 +301,18 @@ impl Emit {
         };
         for q in 1..=h {
             let mut a = v[0].clone();
-            let mut b: Option<String> = None;
+            let mut b = String::new();
             for r in 1..=h {
                 let angle = std::f64::consts::TAU * ((r * q) % p) as f64 / p as f64;
                 let cs = self.scale(&s[r - 1], angle.cos());
                 a = self.bind(format!("zadd({a}, {cs})"));
                 let sn = self.scale(&d[r - 1], angle.sin());
-                b = Some(match b {
-                    None => sn,
-                    Some(acc) => self.bind(format!("zadd({acc}, {sn})")),
-                });
+                b = if r == 1 {
+                    sn
+                } else {
+                    self.bind(format!("zadd({b}, {sn})"))
+                };
             }
-            let b = b.unwrap_or_default();
             out[q] = self.bind(format!("zadd({a}, {minus_i}({b}))"));
             out[p - q] = self.bind(format!("zadd({a}, {plus_i}({b}))"));
         }
