@@ -32,7 +32,11 @@
 // adapter, every lane at the same index. The FFT is a four-step transform (Bailey
 // 1990; `fft_shift`, written out by the host for N, in place in `spectrum`): column
 // DFTs of length n1, twiddles, row DFTs of length n2 with the modes' factors between
-// them and their inverses, then the columns' adjoint. Twiddles e^{−2πi m/N} are the
+// them and their inverses, then the columns' adjoint, Σ's first (the check reads
+// it), the momenta's after (`untwiddled_momenta`): straight into the row at its
+// whole-cell offset where the row keeps the exact shift, which spares a software
+// adapter a pass over the row (it walks the lanes one by one for every load and
+// store, so passes are what a row costs). Twiddles e^{−2πi m/N} are the
 // host's `angles` (f64 where the kernels are: no transcendental function on `real`);
 // the fractional phase comes from `phase`, a polynomial good to 1e-16 on |θ| ≤ π/2.
 //
@@ -49,33 +53,90 @@ fn cmul(z: vec2<real>, w: vec2<real>) -> vec2<real> {
     return vec2<real>(z.x * w.x - z.y * w.y, z.x * w.y + z.y * w.x);
 }
 
-fn zmul(z: Z3, w: vec2<real>) -> Z3 {
-    return Z3(vec4<real>(cmul(z.a.xy, w), cmul(z.a.zw, w)), cmul(z.l, w));
+// The DFTs' helpers for each kind of signal (`Signal` in spectral_shift.rs): z for
+// Z3, l for Σ alone, a for the momenta alone; −i z and +i z are `mi` and `pi`.
+fn ladd(z: vec2<real>, y: vec2<real>) -> vec2<real> {
+    return z + y;
+}
+
+fn lsub(z: vec2<real>, y: vec2<real>) -> vec2<real> {
+    return z - y;
+}
+
+fn lmul(z: vec2<real>, w: vec2<real>) -> vec2<real> {
+    return cmul(z, w);
+}
+
+fn lscale(z: vec2<real>, k: real) -> vec2<real> {
+    return z * k;
+}
+
+fn lneg(z: vec2<real>) -> vec2<real> {
+    return -z;
+}
+
+fn lmi(z: vec2<real>) -> vec2<real> {
+    return vec2<real>(z.y, -z.x);
+}
+
+fn lpi(z: vec2<real>) -> vec2<real> {
+    return vec2<real>(-z.y, z.x);
+}
+
+fn aadd(z: vec4<real>, y: vec4<real>) -> vec4<real> {
+    return z + y;
+}
+
+fn asub(z: vec4<real>, y: vec4<real>) -> vec4<real> {
+    return z - y;
+}
+
+fn amul(z: vec4<real>, w: vec2<real>) -> vec4<real> {
+    return vec4<real>(cmul(z.xy, w), cmul(z.zw, w));
+}
+
+fn ascale(z: vec4<real>, k: real) -> vec4<real> {
+    return z * k;
+}
+
+fn aneg(z: vec4<real>) -> vec4<real> {
+    return -z;
+}
+
+fn ami(z: vec4<real>) -> vec4<real> {
+    return vec4<real>(lmi(z.xy), lmi(z.zw));
+}
+
+fn api(z: vec4<real>) -> vec4<real> {
+    return vec4<real>(lpi(z.xy), lpi(z.zw));
 }
 
 fn zadd(z: Z3, y: Z3) -> Z3 {
-    return Z3(z.a + y.a, z.l + y.l);
+    return Z3(aadd(z.a, y.a), ladd(z.l, y.l));
 }
 
 fn zsub(z: Z3, y: Z3) -> Z3 {
-    return Z3(z.a - y.a, z.l - y.l);
+    return Z3(asub(z.a, y.a), lsub(z.l, y.l));
+}
+
+fn zmul(z: Z3, w: vec2<real>) -> Z3 {
+    return Z3(amul(z.a, w), lmul(z.l, w));
 }
 
 fn zscale(z: Z3, k: real) -> Z3 {
-    return Z3(z.a * k, z.l * k);
+    return Z3(ascale(z.a, k), lscale(z.l, k));
 }
 
 fn zneg(z: Z3) -> Z3 {
-    return Z3(-z.a, -z.l);
+    return Z3(aneg(z.a), lneg(z.l));
 }
 
-// −i z and +i z
 fn zmi(z: Z3) -> Z3 {
-    return Z3(vec4<real>(z.a.y, -z.a.x, z.a.w, -z.a.z), vec2<real>(z.l.y, -z.l.x));
+    return Z3(ami(z.a), lmi(z.l));
 }
 
 fn zpi(z: Z3) -> Z3 {
-    return Z3(vec4<real>(-z.a.y, z.a.x, -z.a.w, z.a.z), vec2<real>(-z.l.y, z.l.x));
+    return Z3(api(z.a), lpi(z.l));
 }
 
 // e^{−2πi m/N}, 0 ≤ m < N, from the cosine and sine of the face angle mΔφ.
@@ -93,13 +154,13 @@ fn root_conj(m: u32) -> vec2<real> {
 // Cell i of row j, where the transform runs in place.
 fn z_load(b: u32, j: u32, i: u32) -> Z3 {
     let s = slot(b, j, i);
-    return Z3(spectrum[s], spectrum_l[s].xy);
+    return Z3(spectrum[s], spectrum_l[s]);
 }
 
 fn z_store(b: u32, j: u32, i: u32, z: Z3) {
     let s = slot(b, j, i);
     spectrum[s] = z.a;
-    spectrum_l[s] = vec4<real>(z.l, real(0.0), real(0.0));
+    spectrum_l[s] = z.l;
 }
 
 // The row's cell i as a Z3.
@@ -232,11 +293,10 @@ fn ppm_row(b: u32, j: u32, c: real) {
 // bound, and next to a planet of μ = 1e-2 it stops the run within an orbit. A
 // planet's wake at 2.5 cells per H rings too, harmlessly (Σ varies by per cents from
 // cell to cell): limiting it there would move A's torque by 17% at 192×320.
-// Two sweeps: `floor_or_steep` reads Σ alone; `velocity_rings` reads the momenta and
-// runs only for a row with a steep cell (a loop of no trips costs a software adapter
-// nothing, a masked branch its every load).
-fn needs_fallback(b: u32, j: u32, c: real) -> bool {
-    let fs = floor_or_steep(b, j, c);
+// Two sweeps: `floor_or_steep` reads Σ alone (its answer is fs); `velocity_rings`
+// reads the momenta and runs only for a row with a steep cell (a loop of no trips
+// costs a software adapter nothing, a masked branch its every load).
+fn needs_fallback(b: u32, j: u32, c: real, fs: vec2<bool>) -> bool {
     let len = select(0u, NPHI, fs.y && !fs.x);
     return fs.x || velocity_rings(b, j, c, len);
 }
@@ -314,20 +374,34 @@ fn spectral_shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let whole = floor(nt + real(0.5));
     let n = whole_cells(whole);
     let c = nt - whole;
-    // The exact shift by c (`fft_shift`, generated for N) into `spectrum`, then PPM
-    // instead where the row needs it.
+    // The exact shift by c (`fft_shift`, generated for N): Σ shifted into
+    // `spectrum_l`, the momenta still in transform in `spectrum`.
     fft_shift(b, j, c);
-    if (needs_fallback(b, j, c)) {
+    // A row with no cell below the floor and no steep cell keeps the exact shift: its
+    // momenta go straight into the row, n whole cells on. Every other row keeps them
+    // in `spectrum` for the check, then PPM instead where the row needs it, then the
+    // whole cells. Loops whose lengths say which rows run them, not branches: a
+    // software adapter runs a masked branch's every load.
+    let fs = floor_or_steep(b, j, c);
+    let kept = fs.x || fs.y;
+    let cols = grid.nphi / N1;
+    untwiddled_momenta(b, j, n, select(cols, 0u, kept));
+    untwiddled_momenta_kept(b, j, select(0u, cols, kept));
+    if (needs_fallback(b, j, c, fs)) {
         ppm_row(b, j, c);
         atomicAdd(&status[status_fallback(b)], NPHI);
     }
-    // Stage 3: the whole cells, a re-indexing on write.
-    for (var i = 0u; i < NPHI; i++) {
-        let q = shifted_load(b, j, i);
-        let dest = i + n - select(0u, NPHI, i + n >= NPHI);
-        let cc = cell(b, j, dest);
-        cons[cc] = vec4<real>(q.m, q.mq.xyz);
-        cons_l[cc] = q.mq.w;
-        check_cell(q.m, b, j, dest);
+    for (var i = 0u; i < select(0u, NPHI, kept); i++) {
+        shifted_to_row(b, j, i, n, shifted_load(b, j, i));
     }
+}
+
+// Stage 3: cell i of the shifted row into the row n whole cells on, a re-indexing
+// on write.
+fn shifted_to_row(b: u32, j: u32, i: u32, n: u32, q: Q5) {
+    let dest = i + n - select(0u, NPHI, i + n >= NPHI);
+    let cc = cell(b, j, dest);
+    cons[cc] = vec4<real>(q.m, q.mq.xyz);
+    cons_l[cc] = q.mq.w;
+    check_cell(q.m, b, j, dest);
 }

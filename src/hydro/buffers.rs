@@ -272,9 +272,9 @@ impl Buf {
             ),
             Buf::SpectrumL => b(
                 "spectrum_l",
-                "array<vec4<real>>",
+                "array<vec2<real>>",
                 (Storage, Interval),
-                |s, _| spectral_rows(s),
+                |s, _| spectral_rows(s) / 2,
                 "the spectral shift's row in transform, one plane: Σ (complex) per cell, \
                  then the shifted row's Σ",
             ),

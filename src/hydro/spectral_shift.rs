@@ -86,6 +86,34 @@ pub fn four_step(n: u32) -> (u32, u32) {
     (n1, n / n1)
 }
 
+/// The complex values a generated DFT works on, by the prefix of their WGSL helpers
+/// (`zadd`, `ladd`, `aadd`, …): `Z3`, every field of a cell; `l`, Σ alone
+/// (`vec2<real>`); `a`, the momenta alone (`vec4<real>`, two complex values).
+#[derive(Clone, Copy)]
+enum Signal {
+    Z3,
+    Sigma,
+    Momenta,
+}
+
+impl Signal {
+    fn ty(self) -> &'static str {
+        match self {
+            Signal::Z3 => "Z3",
+            Signal::Sigma => "vec2<real>",
+            Signal::Momenta => "vec4<real>",
+        }
+    }
+
+    fn prefix(self) -> &'static str {
+        match self {
+            Signal::Z3 => "z",
+            Signal::Sigma => "l",
+            Signal::Momenta => "a",
+        }
+    }
+}
+
 /// `fft_shift` for rows of `v.nphi` cells as WGSL: the exact shift of a row by the
 /// fraction c as a four-step transform (`four_step`), whose column transforms are
 /// written out here, every index a constant, so that a software adapter keeps their
@@ -93,40 +121,47 @@ pub fn four_step(n: u32) -> (u32, u32) {
 /// (`twiddled_columns`): for each n2 < len2, the DFT over n1 of the cells
 /// n2 + len2·n1, twiddled by ω^{n2 k1} (ω = e^{−2πi/N}); step 2 (`shifted_rows`): for
 /// each k1 < len1, the DFT over n2 (modes k1 + len1·k2), the modes' factors, the
-/// inverse; step 3 (`untwiddled_columns`): step 1's adjoint. Each step runs in place
-/// in `spectrum` and `spectrum_l`.
+/// inverse; step 3, step 1's adjoint, for Σ alone (`untwiddled_sigma`), so that the
+/// fallback's check can read the shifted Σ before the momenta are written; then, in
+/// `untwiddled_momenta`, for the momenta, straight into the row at its whole-cell
+/// offset (a pass over memory fewer), or into `spectrum` (`kept`) for a row the
+/// check has to read or replace. Steps 1 and 2 run in place in `spectrum` and
+/// `spectrum_l`.
 fn fft_schedule(v: Variant) -> String {
     let n = v.nphi.max(1);
     let (n1, n2) = four_step(n);
     let mut s = format!("const N1: u32 = {n1}u;\nconst N2: u32 = {n2}u;\n");
-    for (name, len, inverse) in [
-        ("dft_1", n1, false),
-        ("idft_1", n1, true),
-        ("dft_2", n2, false),
-        ("idft_2", n2, true),
+    for (name, sig, len, inverse) in [
+        ("dft_1", Signal::Z3, n1, false),
+        ("dft_2", Signal::Z3, n2, false),
+        ("idft_2", Signal::Z3, n2, true),
+        ("idft_1_l", Signal::Sigma, n1, true),
+        ("idft_1_a", Signal::Momenta, n1, true),
     ] {
-        let mut e = Emit::default();
+        let mut e = Emit::new(sig);
         let x: Vec<String> = (0..len).map(|i| format!("x[{i}]")).collect();
         let out = e.dft(&x, inverse);
+        let ty = sig.ty();
         let _ = writeln!(
             s,
-            "fn {name}(x: array<Z3, {len}>) -> array<Z3, {len}> {{\n{}    return array<Z3, {len}>({});\n}}",
+            "fn {name}(x: array<{ty}, {len}>) -> array<{ty}, {len}> {{\n{}    return array<{ty}, {len}>({});\n}}",
             e.s,
             out.join(", ")
         );
     }
+    // The loops' lengths from the uniform or an argument, not the constants, so that
+    // the compiler keeps them loops: unrolled, their bodies would make the kernel take
+    // minutes to compile on a software adapter.
     let _ = writeln!(s, "fn fft_shift(b: u32, j: u32, c: real) {{");
-    // The loops' lengths from the uniform, not the constants, so that the compiler
-    // keeps them loops: unrolled, their bodies would make the kernel take minutes to
-    // compile on a software adapter.
     let _ = writeln!(
         s,
         "    let len2 = grid.nphi / N1;\n    let len1 = grid.nphi / N2;"
     );
     twiddled_columns(&mut s, n1, n2);
     shifted_rows(&mut s, n1, n2);
-    untwiddled_columns(&mut s, n1, n2);
+    untwiddled_sigma(&mut s, n1, n2);
     let _ = writeln!(s, "}}");
+    untwiddled_momenta(&mut s, n1, n2);
     s
 }
 
@@ -177,36 +212,93 @@ fn shifted_rows(s: &mut String, n1: u32, n2: u32) {
     let _ = writeln!(s, "    }}");
 }
 
-/// Step 3 of `fft_schedule`, step 1's adjoint: each column untwiddled, then its
-/// inverse DFT over n1.
-fn untwiddled_columns(s: &mut String, n1: u32, n2: u32) {
+/// The inverse DFT over n1 of column n2 untwiddled (step 1's adjoint), of the signal
+/// `load(k)` loads at the column's k-th cell.
+fn untwiddled(load: &dyn Fn(u32) -> String, sig: Signal, n1: u32) -> String {
+    let p = sig.prefix();
+    let args = list(
+        &|k| {
+            if k == 0 {
+                load(0)
+            } else {
+                format!("{p}mul({}, root_conj(n2 * {k}u))", load(k))
+            }
+        },
+        n1,
+    );
+    format!("idft_1_{p}(array<{}, {n1}>({args}))", sig.ty())
+}
+
+/// Step 3 of `fft_schedule` for Σ: the shifted row's Σ, the real part, into
+/// `spectrum_l`.
+fn untwiddled_sigma(s: &mut String, n1: u32, n2: u32) {
     let _ = writeln!(s, "    for (var n2 = 0u; n2 < len2; n2++) {{");
+    let load = |k: u32| format!("spectrum_l[slot(b, j, n2 + {}u)]", k * n2);
     let _ = writeln!(
         s,
-        "        let y = idft_1(array<Z3, {n1}>({}));",
-        list(
-            &|k| if k == 0 {
-                "z_load(b, j, n2)".to_string()
-            } else {
-                format!("zmul(z_load(b, j, n2 + {}u), root_conj(n2 * {k}u))", k * n2)
-            },
-            n1
-        )
+        "        let y = {};",
+        untwiddled(&load, Signal::Sigma, n1)
     );
     for k in 0..n1 {
-        let _ = writeln!(s, "        z_store(b, j, n2 + {}u, y[{k}]);", k * n2);
+        let _ = writeln!(
+            s,
+            "        spectrum_l[slot(b, j, n2 + {}u)].x = y[{k}].x;",
+            k * n2
+        );
     }
     let _ = writeln!(s, "    }}");
 }
 
-/// Straight-line WGSL of a DFT over Z3 values: `let` temporaries in `s`.
-#[derive(Default)]
+/// Step 3 of `fft_schedule` for the momenta, over the first `cols` columns:
+/// `untwiddled_momenta` writes the shifted cells (Σ from `untwiddled_sigma`) into the
+/// row n whole cells on (`shifted_to_row`); `untwiddled_momenta_kept` into `spectrum`.
+fn untwiddled_momenta(s: &mut String, n1: u32, n2: u32) {
+    let load = |k: u32| format!("spectrum[slot(b, j, n2 + {}u)]", k * n2);
+    for (name, args, sink) in [
+        (
+            "untwiddled_momenta",
+            "n: u32, ",
+            "shifted_to_row(b, j, n2 + {i}u, n, Q5(spectrum_l[slot(b, j, n2 + {i}u)].x, y[{k}]))",
+        ),
+        (
+            "untwiddled_momenta_kept",
+            "",
+            "spectrum[slot(b, j, n2 + {i}u)] = y[{k}]",
+        ),
+    ] {
+        let _ = writeln!(s, "fn {name}(b: u32, j: u32, {args}cols: u32) {{");
+        let _ = writeln!(s, "    for (var n2 = 0u; n2 < cols; n2++) {{");
+        let _ = writeln!(
+            s,
+            "        let y = {};",
+            untwiddled(&load, Signal::Momenta, n1)
+        );
+        for k in 0..n1 {
+            let line = sink
+                .replace("{i}", &(k * n2).to_string())
+                .replace("{k}", &k.to_string());
+            let _ = writeln!(s, "        {line};");
+        }
+        let _ = writeln!(s, "    }}\n}}");
+    }
+}
+
+/// Straight-line WGSL of a DFT over one kind of `Signal`: `let` temporaries in `s`.
 struct Emit {
     s: String,
     next: usize,
+    p: &'static str,
 }
 
 impl Emit {
+    fn new(sig: Signal) -> Self {
+        Emit {
+            s: String::new(),
+            next: 0,
+            p: sig.prefix(),
+        }
+    }
+
     fn bind(&mut self, expr: String) -> String {
         let name = format!("t{}", self.next);
         self.next += 1;
@@ -214,27 +306,28 @@ impl Emit {
         name
     }
 
+    /// `{p}{op}(args)`: the helper of this signal's kind.
+    fn op(&mut self, op: &str, args: &str) -> String {
+        let p = self.p;
+        self.bind(format!("{p}{op}({args})"))
+    }
+
     /// v · e^{∓2πi num/den} (− forward, + inverse), the quarter turns without a product.
     fn turn(&mut self, v: &str, num: u32, den: u32, inverse: bool) -> String {
         let num = num % den;
-        let (minus_i, plus_i) = if inverse {
-            ("zpi", "zmi")
-        } else {
-            ("zmi", "zpi")
-        };
+        let (minus_i, plus_i) = if inverse { ("pi", "mi") } else { ("mi", "pi") };
         match () {
             _ if num == 0 => v.to_string(),
-            _ if 2 * num == den => self.bind(format!("zneg({v})")),
-            _ if 4 * num == den => self.bind(format!("{minus_i}({v})")),
-            _ if 4 * num == 3 * den => self.bind(format!("{plus_i}({v})")),
+            _ if 2 * num == den => self.op("neg", v),
+            _ if 4 * num == den => self.op(minus_i, v),
+            _ if 4 * num == 3 * den => self.op(plus_i, v),
             _ => {
                 let sign = if inverse { 1.0 } else { -1.0 };
                 let a = sign * std::f64::consts::TAU * num as f64 / den as f64;
-                self.bind(format!(
-                    "zmul({v}, vec2<real>({:?}, {:?}))",
-                    a.cos(),
-                    a.sin()
-                ))
+                self.op(
+                    "mul",
+                    &format!("{v}, vec2<real>({:?}, {:?})", a.cos(), a.sin()),
+                )
             }
         }
     }
@@ -271,7 +364,7 @@ impl Emit {
 
     /// k·v for a real constant k.
     fn scale(&mut self, v: &str, k: f64) -> String {
-        self.bind(format!("zscale({v}, real({k:?}))"))
+        self.op("scale", &format!("{v}, real({k:?})"))
     }
 
     /// The p-point DFT of v for an odd p from the pairs r, p − r: with
@@ -285,36 +378,34 @@ impl Emit {
         let mut s = Vec::with_capacity(h);
         let mut d = Vec::with_capacity(h);
         for r in 1..=h {
-            s.push(self.bind(format!("zadd({}, {})", v[r], v[p - r])));
-            d.push(self.bind(format!("zsub({}, {})", v[r], v[p - r])));
+            s.push(self.op("add", &format!("{}, {}", v[r], v[p - r])));
+            d.push(self.op("sub", &format!("{}, {}", v[r], v[p - r])));
         }
         let mut out = vec![String::new(); p];
         let mut y0 = v[0].clone();
         for sr in &s {
-            y0 = self.bind(format!("zadd({y0}, {sr})"));
+            y0 = self.op("add", &format!("{y0}, {sr}"));
         }
         out[0] = y0;
-        let (minus_i, plus_i) = if inverse {
-            ("zpi", "zmi")
-        } else {
-            ("zmi", "zpi")
-        };
+        let (minus_i, plus_i) = if inverse { ("pi", "mi") } else { ("mi", "pi") };
         for q in 1..=h {
             let mut a = v[0].clone();
             let mut b = String::new();
             for r in 1..=h {
                 let angle = std::f64::consts::TAU * ((r * q) % p) as f64 / p as f64;
                 let cs = self.scale(&s[r - 1], angle.cos());
-                a = self.bind(format!("zadd({a}, {cs})"));
+                a = self.op("add", &format!("{a}, {cs}"));
                 let sn = self.scale(&d[r - 1], angle.sin());
                 b = if r == 1 {
                     sn
                 } else {
-                    self.bind(format!("zadd({b}, {sn})"))
+                    self.op("add", &format!("{b}, {sn}"))
                 };
             }
-            out[q] = self.bind(format!("zadd({a}, {minus_i}({b}))"));
-            out[p - q] = self.bind(format!("zadd({a}, {plus_i}({b}))"));
+            let turned = format!("{}{minus_i}({b})", self.p);
+            out[q] = self.op("add", &format!("{a}, {turned}"));
+            let turned = format!("{}{plus_i}({b})", self.p);
+            out[p - q] = self.op("add", &format!("{a}, {turned}"));
         }
         out
     }
@@ -324,20 +415,20 @@ impl Emit {
         let p = v.len() as u32;
         match p {
             2 => vec![
-                self.bind(format!("zadd({}, {})", v[0], v[1])),
-                self.bind(format!("zsub({}, {})", v[0], v[1])),
+                self.op("add", &format!("{}, {}", v[0], v[1])),
+                self.op("sub", &format!("{}, {}", v[0], v[1])),
             ],
             4 => {
-                let s0 = self.bind(format!("zadd({}, {})", v[0], v[2]));
-                let s1 = self.bind(format!("zsub({}, {})", v[0], v[2]));
-                let t0 = self.bind(format!("zadd({}, {})", v[1], v[3]));
-                let d = self.bind(format!("zsub({}, {})", v[1], v[3]));
+                let s0 = self.op("add", &format!("{}, {}", v[0], v[2]));
+                let s1 = self.op("sub", &format!("{}, {}", v[0], v[2]));
+                let t0 = self.op("add", &format!("{}, {}", v[1], v[3]));
+                let d = self.op("sub", &format!("{}, {}", v[1], v[3]));
                 let t1 = self.turn(&d, 1, 4, inverse);
                 vec![
-                    self.bind(format!("zadd({s0}, {t0})")),
-                    self.bind(format!("zadd({s1}, {t1})")),
-                    self.bind(format!("zsub({s0}, {t0})")),
-                    self.bind(format!("zsub({s1}, {t1})")),
+                    self.op("add", &format!("{s0}, {t0}")),
+                    self.op("add", &format!("{s1}, {t1}")),
+                    self.op("sub", &format!("{s0}, {t0}")),
+                    self.op("sub", &format!("{s1}, {t1}")),
                 ]
             }
             _ => self.odd_butterfly(v, inverse),
