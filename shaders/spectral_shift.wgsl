@@ -35,8 +35,8 @@
 // them and their inverses, then the columns' adjoint, Σ's first (the check reads
 // it), the momenta's after (`untwiddled_momenta`): straight into the row at its
 // whole-cell offset where the row keeps the exact shift, which spares a software
-// adapter a pass over the row (it walks the lanes one by one for every load and
-// store, so passes are what a row costs). Twiddles e^{−2πi m/N} are the
+// adapter a pass over the row (it walks the lanes one by one for every value loaded
+// or stored, so those are what a row costs). Twiddles e^{−2πi m/N} are the
 // host's `angles` (f64 where the kernels are: no transcendental function on `real`);
 // the fractional phase comes from `phase`, a polynomial good to 1e-16 on |θ| ≤ π/2.
 //
