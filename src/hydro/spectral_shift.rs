@@ -253,19 +253,8 @@ fn untwiddled_sigma(s: &mut String, n1: u32, n2: u32) {
 /// `untwiddled_momenta` writes the shifted cells (Σ from `untwiddled_sigma`) into the
 /// row n whole cells on (`shifted_to_row`); `untwiddled_momenta_kept` into `spectrum`.
 fn untwiddled_momenta(s: &mut String, n1: u32, n2: u32) {
-    let load = |k: u32| format!("spectrum[slot(b, j, n2 + {}u)]", k * n2);
-    for (name, args, sink) in [
-        (
-            "untwiddled_momenta",
-            "n: u32, ",
-            "shifted_to_row(b, j, n2 + {i}u, n, Q5(spectrum_l[slot(b, j, n2 + {i}u)].x, y[{k}]))",
-        ),
-        (
-            "untwiddled_momenta_kept",
-            "",
-            "spectrum[slot(b, j, n2 + {i}u)] = y[{k}]",
-        ),
-    ] {
+    let mut emit = |name: &str, args: &str, sink: &dyn Fn(u32, u32) -> String| {
+        let load = |k: u32| format!("spectrum[slot(b, j, n2 + {}u)]", k * n2);
         let _ = writeln!(s, "fn {name}(b: u32, j: u32, {args}cols: u32) {{");
         let _ = writeln!(s, "    for (var n2 = 0u; n2 < cols; n2++) {{");
         let _ = writeln!(
@@ -274,13 +263,18 @@ fn untwiddled_momenta(s: &mut String, n1: u32, n2: u32) {
             untwiddled(&load, Signal::Momenta, n1)
         );
         for k in 0..n1 {
-            let line = sink
-                .replace("{i}", &(k * n2).to_string())
-                .replace("{k}", &k.to_string());
-            let _ = writeln!(s, "        {line};");
+            let _ = writeln!(s, "        {};", sink(k * n2, k));
         }
         let _ = writeln!(s, "    }}\n}}");
-    }
+    };
+    emit("untwiddled_momenta", "n: u32, ", &|at, k| {
+        format!(
+            "shifted_to_row(b, j, n2 + {at}u, n, Q5(spectrum_l[slot(b, j, n2 + {at}u)].x, y[{k}]))"
+        )
+    });
+    emit("untwiddled_momenta_kept", "", &|at, k| {
+        format!("spectrum[slot(b, j, n2 + {at}u)] = y[{k}]")
+    });
 }
 
 /// Straight-line WGSL of a DFT over one kind of `Signal`: `let` temporaries in `s`.
@@ -312,10 +306,20 @@ impl Emit {
         self.bind(format!("{p}{op}({args})"))
     }
 
+    /// The helpers of the forward transform's −i and +i turns (swapped for the
+    /// inverse): `mi` multiplies by −i, `pi` by +i.
+    fn quarter_turns(inverse: bool) -> (&'static str, &'static str) {
+        if inverse {
+            ("pi", "mi")
+        } else {
+            ("mi", "pi")
+        }
+    }
+
     /// v · e^{∓2πi num/den} (− forward, + inverse), the quarter turns without a product.
     fn turn(&mut self, v: &str, num: u32, den: u32, inverse: bool) -> String {
         let num = num % den;
-        let (minus_i, plus_i) = if inverse { ("pi", "mi") } else { ("mi", "pi") };
+        let (minus_i, plus_i) = Self::quarter_turns(inverse);
         match () {
             _ if num == 0 => v.to_string(),
             _ if 2 * num == den => self.op("neg", v),
@@ -387,7 +391,7 @@ impl Emit {
             y0 = self.op("add", &format!("{y0}, {sr}"));
         }
         out[0] = y0;
-        let (minus_i, plus_i) = if inverse { ("pi", "mi") } else { ("mi", "pi") };
+        let (minus_i, plus_i) = Self::quarter_turns(inverse);
         for q in 1..=h {
             let mut a = v[0].clone();
             let mut b = String::new();
