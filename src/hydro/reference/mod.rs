@@ -17,10 +17,12 @@
 //! `tests/step_reference.rs`.
 
 mod common;
+mod multirate;
 mod source;
 mod spectral_shift;
 mod transport;
 
+pub use multirate::multirate_step;
 pub use source::{source, Sourced};
 pub use transport::transport;
 

@@ -55,7 +55,7 @@ fn ppm_row(cons: &[Cell], c: f64) -> Vec<Cell> {
 /// each Fourier mode k of the row's cells (|k| < N/2) times e^{−2πi k s/N}, the
 /// Nyquist mode k = N/2 removed; Σ and each momentum Σq alike. The textbook discrete
 /// Fourier transform, O(N²).
-fn fft_shift(cons: &[Cell], s: f64) -> Vec<Cell> {
+pub(super) fn fft_shift(cons: &[Cell], s: f64) -> Vec<Cell> {
     use std::f64::consts::TAU;
     let n = cons.len();
     let val = |i: usize, k: usize| if k == 0 { cons[i].s } else { cons[i].q[k - 1] };

@@ -25,10 +25,18 @@ impl Cell {
     }
 }
 
+/// What crosses radial face jf of column i in a step (`Crossed`, at `jf·nφ + i`; face 0
+/// and the walls carry nothing), per unit Δφ: the mass v Σ_f Δt r_f, and that times
+/// each carried quantity, v_r⁻, v_r⁺ and the whole ℓ = ℓ0 + δℓ at the left and right
+/// face (not δℓ: ℓ0 is the same on both sides of the face, ℓ0(r_j) is not). Row j
+/// gains ±crossed/(r_j Δr) of it, with ℓ0(r_j) taken off the angular momenta.
+pub(super) type Crossed = [f64; 5];
+
 /// The radial step: Σ and Σq through the inner and outer faces with van Leer's
 /// upwind, time-centred face values (zero slopes next to the walls); ℓ0 = r v_φ0 is
 /// interpolated exactly, so only δℓ is reconstructed (`radial_face`, `radial_row`).
-fn radial(m: &Mesh, sourced: &Sourced, dt: f64) -> Vec<Cell> {
+/// Also returns what crossed each face (`Crossed`).
+fn radial(m: &Mesh, sourced: &Sourced, dt: f64) -> (Vec<Cell>, Vec<Crossed>) {
     let (nr, nphi) = (m.nr(), m.g.nphi as i64);
     let dr = m.g.dr;
     let vr = |j: i64, i: i64| {
@@ -59,6 +67,7 @@ fn radial(m: &Mesh, sourced: &Sourced, dt: f64) -> Vec<Cell> {
     };
     let ell0 = |j: i64| m.disc.ell0(m.rc(j));
     let mut out = Vec::with_capacity((nr * nphi) as usize);
+    let mut crossed = vec![[0.0; 5]; (nr * nphi) as usize];
     for j in 0..nr {
         let r = m.rc(j);
         for i in 0..nphi {
@@ -82,10 +91,21 @@ fn radial(m: &Mesh, sourced: &Sourced, dt: f64) -> Vec<Cell> {
                 let mut qf = [0, 1, 2, 3].map(|k| cu.q[k] + frac * su.q[k]);
                 qf[2] += l0;
                 qf[3] += l0;
-                let flux = sign * v * sf * dt * m.rf(jf) / (r * dr);
+                let amount = v * sf * dt * m.rf(jf);
+                let flux = sign * amount / (r * dr);
                 mass += flux;
                 for k in 0..4 {
                     mq[k] += flux * qf[k];
+                }
+                if sign > 0.0 {
+                    let l = ell0(j);
+                    crossed[m.at(jf, i)] = [
+                        amount,
+                        amount * qf[0],
+                        amount * qf[1],
+                        amount * (qf[2] + l),
+                        amount * (qf[3] + l),
+                    ];
                 }
             };
             if j > 0 {
@@ -100,7 +120,7 @@ fn radial(m: &Mesh, sourced: &Sourced, dt: f64) -> Vec<Cell> {
             });
         }
     }
-    out
+    (out, crossed)
 }
 
 /// The row-uniform part of row j's azimuthal motion (Masset 2000, FARGO3D's
@@ -254,15 +274,32 @@ pub(super) fn uniform(cons: &[Cell], c: f64, remap: SubcellRemap) -> Vec<Cell> {
 /// Leer, uniform fraction with PPM or semi-Lagrangian WENO, whole-cell shift).
 /// Returns the five conservative planes.
 pub fn transport(cfg: &Config, sourced: &Sourced, dt: f64, terms: Terms) -> Vec<f64> {
+    transported(cfg, sourced, dt, terms).planes
+}
+
+/// A transport step's result, and what the multirate step needs of it.
+pub(super) struct Transported {
+    /// The five conservative planes.
+    pub(super) planes: Vec<f64>,
+    /// What crossed each radial face (`Crossed`).
+    pub(super) crossed: Vec<Crossed>,
+    /// Each row's uniform motion s_j = n_j + c_j in cells: what was at column i after
+    /// the radial stage is at about i + s_j.
+    pub(super) motion: Vec<f64>,
+}
+
+/// `transport`, keeping what crossed the radial faces and each row's shift.
+pub(super) fn transported(cfg: &Config, sourced: &Sourced, dt: f64, terms: Terms) -> Transported {
     let m = Mesh::new(cfg);
     let (nr, nphi) = (m.g.nr, m.g.nphi);
-    let cells = if terms.has(Terms::RADIAL) {
+    let (cells, crossed) = if terms.has(Terms::RADIAL) {
         radial(&m, sourced, dt)
     } else {
         radial(&m, sourced, 0.0)
     };
     let n = nr * nphi;
     let mut out = vec![0.0; 5 * n];
+    let mut motion = vec![0.0; nr];
     let spectral = spectral_rows(cfg);
     for j in 0..nr {
         let row = &cells[j * nphi..(j + 1) * nphi];
@@ -285,6 +322,8 @@ pub fn transport(cfg: &Config, sourced: &Sourced, dt: f64, terms: Terms) -> Vec<
             SubcellRemap::Spectral => (stage1, 0),
             remap => (uniform(&stage1, c, remap), shift),
         };
+        // (without orbital advection the row's motion is 0: n_j = c_j = 0)
+        motion[j] = shift as f64 + c;
         for (i, e) in stage2.iter().enumerate() {
             let dest = j * nphi + (i as i64 + shift).rem_euclid(nphi as i64) as usize;
             out[dest] = e.s;
@@ -293,7 +332,11 @@ pub fn transport(cfg: &Config, sourced: &Sourced, dt: f64, terms: Terms) -> Vec<
             }
         }
     }
-    out
+    Transported {
+        planes: out,
+        crossed,
+        motion,
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,498 @@
+//! The multirate step as plain loops: each row steps with its own dt_j = 2^{L_j} dt0,
+//! the levels L_j given (`levels`, neighbouring rows at most one level apart), and the
+//! whole grid arrives at t + 2^{max L} dt0 (docs/physics.md, "Multirate stepping").
+//!
+//! Berger & Colella (1989), recursively from the coarsest level down, on the
+//! operator-split step of `step` (source, then transport):
+//! 1. the rows of level L take one step of dt_L from t, the finer rows (all at t) as
+//!    they are, each coarser row at t interpolated linearly between its own step's
+//!    start and end (`at_time`) along its uniform motion s_j, as
+//!    (1 − w)·T(w s_j) U_start plus w·T((w − 1) s_j) U_end, w the fraction of its
+//!    step gone, T the exact shift: exact for a row that only moves with its uniform motion, and otherwise second
+//!    order in time; blending the two ends where they stand would smear what the
+//!    orbital advection carries by a fraction of the coarse step's motion;
+//! 2. the rows of level L − 1 take two steps of dt_L/2, the same way;
+//! 3. refluxing (`reflux`): at each face between a row of level L and a finer row,
+//!    the coarse row gets what crossed the face in the finer row's two steps less what
+//!    crossed it in its own, so what left one side is what the other received, to
+//!    round-off. The radial stage is the only one that crosses a radial face; the
+//!    azimuthal stages have since moved the coarse row by s_j, so the correction is
+//!    moved by T(s_j) too (exact, and it conserves: T keeps the row's mean).
+//!
+//! Each level's step is `source` and `transport` over the whole grid, of which only
+//! that level's rows are kept: the same arithmetic as the single-rate step row by row,
+//! which is what makes one level everywhere the single-rate step, bit for bit.
+
+use super::common::Mesh;
+use super::source::source;
+use super::spectral_shift::fft_shift;
+use super::transport::{transported, Cell, Crossed};
+use crate::config::Config;
+use crate::hydro::terms::Terms;
+use crate::hydro::BodyStep;
+
+/// One multirate step of the whole grid from t: 2^{max L} steps of dt0 for the rows
+/// of level 0, one of 2^{max L} dt0 for those of the highest. `bodies(t)` are the
+/// bodies at t in the grid's frame, as `step` takes them.
+pub fn multirate_step(
+    cfg: &Config,
+    cons: &[f64],
+    bodies: &dyn Fn(f64) -> Vec<BodyStep>,
+    t: f64,
+    dt0: f64,
+    levels: &[u32],
+    terms: Terms,
+) -> Vec<f64> {
+    Multirate::new(cfg, cons, bodies, dt0, levels, terms, true).run(t)
+}
+
+/// The step's state between its levels.
+struct Multirate<'a> {
+    cfg: &'a Config,
+    m: Mesh<'a>,
+    bodies: &'a dyn Fn(f64) -> Vec<BodyStep>,
+    dt0: f64,
+    levels: &'a [u32],
+    terms: Terms,
+    /// Every row at the end of its latest step (the five planes).
+    now: Vec<f64>,
+    /// Every row at the start of its latest step.
+    before: Vec<f64>,
+    /// When each row's latest step started.
+    started: Vec<f64>,
+    /// Each row's uniform motion in its latest step, in cells.
+    motion: Vec<f64>,
+    /// Per face and column: what crossed it in the coarse row's step, and what has
+    /// crossed it so far in the finer row's steps.
+    coarse: Vec<Crossed>,
+    fine: Vec<Crossed>,
+    /// Off only to measure what refluxing mends.
+    reflux: bool,
+}
+
+impl<'a> Multirate<'a> {
+    fn new(
+        cfg: &'a Config,
+        cons: &[f64],
+        bodies: &'a dyn Fn(f64) -> Vec<BodyStep>,
+        dt0: f64,
+        levels: &'a [u32],
+        terms: Terms,
+        reflux: bool,
+    ) -> Multirate<'a> {
+        let m = Mesh::new(cfg);
+        let (nr, nphi) = (m.g.nr, m.g.nphi);
+        assert_eq!(levels.len(), nr, "one level per row");
+        assert!(
+            levels.windows(2).all(|w| w[0].abs_diff(w[1]) <= 1),
+            "neighbouring rows at most one level apart: {levels:?}"
+        );
+        Multirate {
+            cfg,
+            m,
+            bodies,
+            dt0,
+            levels,
+            terms,
+            now: cons.to_vec(),
+            before: cons.to_vec(),
+            started: vec![0.0; nr],
+            motion: vec![0.0; nr],
+            coarse: vec![[0.0; 5]; nr * nphi],
+            fine: vec![[0.0; 5]; nr * nphi],
+            reflux,
+        }
+    }
+
+    fn run(mut self, t: f64) -> Vec<f64> {
+        self.step(t);
+        self.now
+    }
+
+    /// One multirate step from t, the rows' history kept for the next.
+    fn step(&mut self, t: f64) {
+        let top = self.levels.iter().copied().max().unwrap_or(0);
+        self.advance(top, t);
+    }
+
+    fn dt(&self, level: u32) -> f64 {
+        self.dt0 * (1u64 << level) as f64
+    }
+
+    /// The rows of `level` one step on from t, then the finer levels' two steps each,
+    /// then the refluxing of this level's rows.
+    fn advance(&mut self, level: u32, t: f64) {
+        let dt = self.dt(level);
+        let input = self.at_time(level, t);
+        let sourced = source(self.cfg, &input, &(self.bodies)(t), dt, self.terms);
+        let out = transported(self.cfg, &sourced, dt, self.terms);
+        let (nr, nphi) = (self.m.g.nr, self.m.g.nphi);
+        let n = nr * nphi;
+        for j in (0..nr).filter(|&j| self.levels[j] == level) {
+            for p in 0..5 {
+                let row = p * n + j * nphi..p * n + (j + 1) * nphi;
+                self.before[row.clone()].copy_from_slice(&self.now[row.clone()]);
+                self.now[row.clone()].copy_from_slice(&out.planes[row]);
+            }
+            self.started[j] = t;
+            self.motion[j] = out.motion[j];
+        }
+        for jf in 1..nr {
+            let (lo, hi) = (self.levels[jf - 1], self.levels[jf]);
+            let faces = jf * nphi..(jf + 1) * nphi;
+            if lo.max(hi) == level && lo != hi {
+                self.coarse[faces.clone()].copy_from_slice(&out.crossed[faces]);
+            } else if lo.min(hi) == level && lo != hi {
+                for f in faces {
+                    for k in 0..5 {
+                        self.fine[f][k] += out.crossed[f][k];
+                    }
+                }
+            }
+        }
+        if level > 0 {
+            self.advance(level - 1, t);
+            self.advance(level - 1, t + dt / 2.0);
+        }
+        if self.reflux {
+            self.reflux(level);
+        }
+    }
+
+    /// The grid as level `level` sees it at t: the rows of a coarser level, mid-step,
+    /// interpolated between their step's start and end along their motion; every
+    /// other row as it is.
+    fn at_time(&self, level: u32, t: f64) -> Vec<f64> {
+        let nr = self.m.g.nr;
+        let mut x = self.now.clone();
+        for j in (0..nr).filter(|&j| self.levels[j] > level) {
+            let w = (t - self.started[j]) / self.dt(self.levels[j]);
+            if w == 0.0 {
+                self.put_row(&mut x, j, &self.row(&self.before, j));
+                continue;
+            }
+            let s = self.motion[j];
+            // each end moved to where the row's uniform motion has it at t
+            let ends = [
+                (fft_shift(&self.row(&self.before, j), w * s), 1.0 - w),
+                (fft_shift(&self.row(&self.now, j), (w - 1.0) * s), w),
+            ];
+            let blend: Vec<Cell> = (0..self.m.g.nphi)
+                .map(|i| Cell {
+                    s: ends.iter().map(|(e, l)| l * e[i].s).sum(),
+                    q: std::array::from_fn(|k| ends.iter().map(|(e, l)| l * e[i].q[k]).sum()),
+                })
+                .collect();
+            self.put_row(&mut x, j, &blend);
+        }
+        x
+    }
+
+    /// Row j of the five planes `x` as cells (Σ, and the momenta in `q`).
+    fn row(&self, x: &[f64], j: usize) -> Vec<Cell> {
+        let (n, nphi) = (self.m.g.nr * self.m.g.nphi, self.m.g.nphi);
+        (0..nphi)
+            .map(|i| {
+                let c = j * nphi + i;
+                Cell {
+                    s: x[c],
+                    q: std::array::from_fn(|k| x[c + (k + 1) * n]),
+                }
+            })
+            .collect()
+    }
+
+    fn put_row(&self, x: &mut [f64], j: usize, row: &[Cell]) {
+        let (n, nphi) = (self.m.g.nr * self.m.g.nphi, self.m.g.nphi);
+        for (i, e) in row.iter().enumerate() {
+            let c = j * nphi + i;
+            x[c] = e.s;
+            for k in 0..4 {
+                x[c + (k + 1) * n] = e.q[k];
+            }
+        }
+    }
+
+    /// At each face between a row of `level` and a finer row: the coarse row gets
+    /// what crossed in the finer steps less what crossed in its own, moved as the
+    /// row was after its radial stage.
+    fn reflux(&mut self, level: u32) {
+        let (nr, nphi) = (self.m.g.nr, self.m.g.nphi);
+        let dr = self.m.g.dr;
+        for jf in 1..nr {
+            let (lo, hi) = (self.levels[jf - 1], self.levels[jf]);
+            if lo == hi || lo.max(hi) != level {
+                continue;
+            }
+            // the coarse row, and the sign of what crosses the face into it
+            let (c, sign) = if hi > lo { (jf, 1.0) } else { (jf - 1, -1.0) };
+            let r = self.m.rc(c as i64);
+            let l0 = self.m.disc.ell0(r);
+            let scale = sign / (r * dr);
+            let mend: Vec<Cell> = (0..nphi)
+                .map(|i| {
+                    let f = jf * nphi + i;
+                    let d: [f64; 5] = std::array::from_fn(|k| self.fine[f][k] - self.coarse[f][k]);
+                    self.fine[f] = [0.0; 5];
+                    Cell {
+                        s: scale * d[0],
+                        q: std::array::from_fn(|k| {
+                            let ell0 = if k >= 2 { l0 * d[0] } else { 0.0 };
+                            scale * (d[k + 1] - ell0)
+                        }),
+                    }
+                })
+                .collect();
+            let moved = fft_shift(&mend, self.motion[c]);
+            let mut row = self.row(&self.now, c);
+            for (e, d) in row.iter_mut().zip(&moved) {
+                e.s += d.s;
+                for k in 0..4 {
+                    e.q[k] += d.q[k];
+                }
+            }
+            let mut now = std::mem::take(&mut self.now);
+            self.put_row(&mut now, c, &row);
+            self.now = now;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{Boundary, Planet};
+    use crate::hydro::profiles::Disc;
+    use crate::hydro::reference::step;
+
+    /// The paper's disc on a small grid, closed walls and no wave-killing zones (so
+    /// that the mass in the grid can change only through what crosses a face), with
+    /// one planet whose wake crosses the bands.
+    fn config(nr: u32, nphi: u32) -> Config {
+        let mut c = Config::default();
+        c.grid.nr = nr;
+        c.grid.nphi = nphi;
+        c.grid.r_min = 0.5;
+        c.grid.r_max = 1.8;
+        c.numerics.boundary = Boundary::Closed;
+        c.planets = vec![Planet {
+            name: "B".into(),
+            mass: 1e-4,
+            a: Some(1.0),
+            ..Default::default()
+        }];
+        c.validate().unwrap_or_else(|e| panic!("{e}"));
+        c
+    }
+
+    fn terms() -> Terms {
+        Terms(Terms::ALL.0 & !Terms::DAMPING.0)
+    }
+
+    /// The initial disc, Σ perturbed by a smooth bump and v_r and δv by ripples, so
+    /// that mass crosses every face; each face's velocity the same from both sides.
+    fn state(cfg: &Config) -> Vec<f64> {
+        let m = Mesh::new(cfg);
+        let (nr, nphi) = (m.g.nr, m.g.nphi);
+        let n = nr * nphi;
+        let (dr, dphi) = (m.g.dr, m.g.dphi);
+        let vr = |r: f64, phi: f64| 0.01 * (9.0 * r + phi).sin();
+        let dv = |r: f64, phi: f64| 0.002 * (phi + 3.0 * r).sin();
+        let mut x = vec![0.0; 5 * n];
+        for j in 0..nr {
+            let (r, rin) = (m.rc(j as i64), m.rf(j as i64));
+            for i in 0..nphi {
+                let phi = m.g.phi(i);
+                let bump = (2.0 * phi).cos() * (-((r - 1.1) / 0.15).powi(2)).exp();
+                let s = Disc::of(cfg).sigma(r) * (1.0 + 0.2 * bump);
+                let c = j * nphi + i;
+                let wall = |k: usize| k > 0 && k < nr;
+                x[c] = s;
+                x[c + n] = if wall(j) { s * vr(rin, phi) } else { 0.0 };
+                x[c + 2 * n] = if wall(j + 1) {
+                    s * vr(rin + dr, phi)
+                } else {
+                    0.0
+                };
+                x[c + 3 * n] = s * r * dv(r, phi - 0.5 * dphi);
+                x[c + 4 * n] = s * r * dv(r, phi + 0.5 * dphi);
+            }
+        }
+        x
+    }
+
+    fn bodies(cfg: &Config) -> impl Fn(f64) -> Vec<BodyStep> + '_ {
+        move |t| {
+            let m = crate::hydro::Member::new(cfg.clone()).unwrap();
+            m.orbits
+                .iter()
+                .map(|o| crate::hydro::body_at(o, &m.disc, cfg.numerics.frame_rotation, t))
+                .collect()
+        }
+    }
+
+    fn mass(cfg: &Config, x: &[f64]) -> f64 {
+        let m = Mesh::new(cfg);
+        let nphi = m.g.nphi;
+        (0..m.g.nr)
+            .map(|j| m.rc(j as i64) * x[j * nphi..(j + 1) * nphi].iter().sum::<f64>())
+            .sum()
+    }
+
+    fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Steps of the single-rate reference from t = 0.
+    fn single(cfg: &Config, x: &[f64], dt: f64, steps: usize) -> Vec<f64> {
+        let b = bodies(cfg);
+        (0..steps).fold(x.to_vec(), |x, s| {
+            step(cfg, &x, &b(s as f64 * dt), dt, terms())
+        })
+    }
+
+    /// Multirate steps from t = 0, each 2^{max L} dt0.
+    fn multi(cfg: &Config, x: &[f64], dt0: f64, levels: &[u32], steps: usize) -> Vec<f64> {
+        let b = bodies(cfg);
+        let long = dt0 * (1u64 << levels.iter().max().unwrap()) as f64;
+        let mut mr = Multirate::new(cfg, x, &b, dt0, levels, terms(), true);
+        for s in 0..steps {
+            mr.step(s as f64 * long);
+        }
+        mr.now
+    }
+
+    const DT0: f64 = 0.02;
+
+    /// One level everywhere is the single-rate step of that level's dt, bit for bit.
+    #[test]
+    fn one_level_everywhere_is_the_single_rate_step() {
+        let cfg = config(24, 48);
+        let x = state(&cfg);
+        for level in [0, 1, 2] {
+            let dt = DT0 * (1 << level) as f64;
+            let want = single(&cfg, &x, dt, 1);
+            let got = multi(&cfg, &x, DT0, &[level; 24], 1);
+            assert_eq!(got, want, "level {level} everywhere");
+        }
+    }
+
+    /// Bands of three levels: the mass in the closed grid is kept to round-off, as the
+    /// single-rate step keeps it (1e-14 of it: 24×48 cells of a few ulps each), and
+    /// without refluxing it is not.
+    #[test]
+    fn refluxing_keeps_the_mass_across_band_faces() {
+        let cfg = config(24, 48);
+        let x = state(&cfg);
+        let levels: Vec<u32> = (0..24).map(|j| [0, 1, 2, 1][j / 6]).collect();
+        let m0 = mass(&cfg, &x);
+        let single_rate = mass(&cfg, &single(&cfg, &x, DT0, 8));
+        let b = bodies(&cfg);
+        let mut with = x.clone();
+        let mut without = x.clone();
+        for s in 0..2 {
+            let t = s as f64 * 4.0 * DT0;
+            with = multirate_step(&cfg, &with, &b, t, DT0, &levels, terms());
+            without = Multirate::new(&cfg, &without, &b, DT0, &levels, terms(), false).run(t);
+        }
+        let [e_single, e_with, e_without] =
+            [single_rate, mass(&cfg, &with), mass(&cfg, &without)].map(|m| (m - m0).abs() / m0);
+        println!("mass error: single rate {e_single:.1e}, multirate {e_with:.1e}, without refluxing {e_without:.1e}");
+        assert!(
+            e_single < 1e-14 && e_with < 1e-14,
+            "{e_single:e} {e_with:e}"
+        );
+        assert!(
+            e_without > 1e-9,
+            "refluxing mends nothing here: {e_without:e}"
+        );
+    }
+
+    /// Half the rows at 2 dt0: the multirate result is closer to the single-rate one
+    /// at dt0 than the single-rate one at 2 dt0 is (the fine half is the fine step's
+    /// but for what crosses from the interface; the coarse half the coarse step's).
+    #[test]
+    fn a_coarse_band_errs_no_more_than_the_coarse_step() {
+        let cfg = config(24, 48);
+        let x = state(&cfg);
+        let levels: Vec<u32> = (0..24).map(|j| u32::from(j >= 12)).collect();
+        let fine = single(&cfg, &x, DT0, 8);
+        let coarse = single(&cfg, &x, 2.0 * DT0, 4);
+        let got = multi(&cfg, &x, DT0, &levels, 4);
+        let (e_mr, e_c) = (max_diff(&got, &fine), max_diff(&coarse, &fine));
+        println!("max |multirate − fine| {e_mr:.3e}, |coarse − fine| {e_c:.3e}");
+        assert!(e_mr > 0.0 && e_mr < 0.8 * e_c, "{e_mr:e} against {e_c:e}");
+    }
+
+    /// A sound pulse (Σ up by 1e-4 of Σ0 in a Gaussian of `width` cells, v_r = c_s
+    /// δΣ/Σ0: a simple wave moving outwards) sent from r = 0.85 across a band face at
+    /// r = 1 into rows of twice the step (Courant number 0.4 there): the largest
+    /// departure in the fine rows, over the amplitude, once the pulse has crossed
+    /// (t = 5, the pulse then at r ≈ 1.1). Measured against the single-rate run, less
+    /// the same departure without the pulse (what the band face does to the
+    /// background disc is not a reflection).
+    fn reflected(width: f64) -> f64 {
+        let mut cfg = config(160, 16);
+        cfg.grid.r_min = 0.6;
+        cfg.grid.r_max = 1.4;
+        cfg.planets.clear();
+        cfg.validate().unwrap_or_else(|e| panic!("{e}"));
+        let m = Mesh::new(&cfg);
+        let (nr, nphi) = (160, 16);
+        let n = nr * nphi;
+        let (dt0, steps) = (0.02, 125);
+        let levels: Vec<u32> = (0..nr).map(|j| u32::from(m.rc(j as i64) > 1.0)).collect();
+        let amp = 1e-4;
+        let disc = Disc::of(&cfg);
+        let pulse = |r: f64| amp * (-((r - 0.85) / (width * m.g.dr)).powi(2)).exp();
+        let mut calm = vec![0.0; 5 * n];
+        let mut wave = vec![0.0; 5 * n];
+        for j in 0..nr {
+            let (r, rin) = (m.rc(j as i64), m.rf(j as i64));
+            let s0 = disc.sigma(r);
+            let s = s0 * (1.0 + pulse(r));
+            let v = |rf: f64| disc.cs2(rf).sqrt() * pulse(rf);
+            for i in 0..nphi {
+                let c = j * nphi + i;
+                calm[c] = s0;
+                wave[c] = s;
+                if j > 0 {
+                    wave[c + n] = s * v(rin);
+                }
+                if j + 1 < nr {
+                    wave[c + 2 * n] = s * v(rin + m.g.dr);
+                }
+            }
+        }
+        let depart = |x: &[f64]| {
+            let (mr, sr) = (
+                multi(&cfg, x, dt0, &levels, steps),
+                single(&cfg, x, dt0, 2 * steps),
+            );
+            (0..n).map(|c| mr[c] - sr[c]).collect::<Vec<f64>>()
+        };
+        let (dw, dc) = (depart(&wave), depart(&calm));
+        // the fine rows the pulse has left (its tail there under 1e-16 of it)
+        (0..nr)
+            .filter(|&j| m.rc(j as i64) < 0.97)
+            .flat_map(|j| (0..nphi).map(move |i| j * nphi + i))
+            .map(|c| (dw[c] - dc[c]).abs() / disc.sigma(m.rc((c / nphi) as i64)) / amp)
+            .fold(0.0, f64::max)
+    }
+
+    /// What comes back from the band face: for a pulse of 6 cells (a wake at 2.5
+    /// cells per H, 192×320, is sharper; at 384×640, 5), 1.6e-3 of its amplitude,
+    /// with the bands' states blended linearly in time (a quadratic blend through the
+    /// step before gave 1.7e-3: the blend is not what reflects). It is the coarse
+    /// rows' own time error, seen from the fine rows as a change of the medium. The
+    /// bound leaves a factor 1.6 over the measurement; 1e-3 is not yet met.
+    #[test]
+    fn a_pulse_crosses_a_band_face_reflecting_little() {
+        let back = reflected(6.0);
+        println!("reflected: {back:.2e} of a pulse of 6 cells");
+        assert!(back < 2.5e-3, "{back:e}");
+    }
+}
