@@ -109,7 +109,7 @@ impl<'a> Multirate<'a> {
         self.now
     }
 
-    /// One multirate step from t, the rows' history kept for the next.
+    /// One multirate step from t, in place.
     fn step(&mut self, t: f64) {
         let top = self.levels.iter().copied().max().unwrap_or(0);
         self.advance(top, t);
