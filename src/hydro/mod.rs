@@ -44,6 +44,7 @@ pub mod kernel_timing;
 pub mod kernels;
 pub mod layout;
 pub mod limits;
+pub mod multirate;
 pub mod profiles;
 pub mod reference;
 mod source;

@@ -112,6 +112,11 @@ pub fn static_limit(m: &Member, g: &Radii) -> f64 {
 /// The `source` kernel's inverse timestep for the initial state (no velocities):
 /// sound speed and viscosity in quadrature, divided by CFL.
 pub fn initial_inverse(m: &Member, g: &Radii) -> f64 {
+    initial_row_inverse(m, g).into_iter().fold(0.0, f64::max)
+}
+
+/// `initial_inverse` of each row.
+pub fn initial_row_inverse(m: &Member, g: &Radii) -> Vec<f64> {
     let cfl = m.cfg.numerics.cfl;
     (0..g.nr)
         .map(|j| {
@@ -121,5 +126,5 @@ pub fn initial_inverse(m: &Member, g: &Radii) -> f64 {
             let c7 = 4.0 * m.disc.nu(r) / (dx * dx);
             (c1 * c1 + c7 * c7).sqrt() / cfl
         })
-        .fold(0.0, f64::max)
+        .collect()
 }

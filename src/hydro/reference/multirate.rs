@@ -31,6 +31,10 @@ use crate::config::Config;
 use crate::hydro::terms::Terms;
 use crate::hydro::BodyStep;
 
+/// How far a step reads across rows: `transport` reads the sourced rows j − 2..j + 3
+/// and `source` a row's neighbours on each side, so 6 leaves room.
+const GHOST_ROWS: usize = 6;
+
 /// One multirate step of the whole grid from t: 2^{max L} steps of dt0 for the rows
 /// of level 0, one of 2^{max L} dt0 for those of the highest. `bodies(t)` are the
 /// bodies at t in the grid's frame, as `step` takes them.
@@ -165,7 +169,14 @@ impl<'a> Multirate<'a> {
     fn at_time(&self, level: u32, t: f64) -> Vec<f64> {
         let nr = self.m.g.nr;
         let mut x = self.now.clone();
-        for j in (0..nr).filter(|&j| self.levels[j] > level) {
+        // a row farther than GHOST_ROWS from every row of this level or finer does
+        // not reach them in a step: it stays as it is (and is not kept)
+        let near = |j: usize| {
+            let lo = j.saturating_sub(GHOST_ROWS);
+            let hi = (j + GHOST_ROWS + 1).min(nr);
+            (lo..hi).any(|k| self.levels[k] <= level)
+        };
+        for j in (0..nr).filter(|&j| self.levels[j] > level && near(j)) {
             let w = (t - self.started[j]) / self.dt(self.levels[j]);
             if w == 0.0 {
                 self.put_row(&mut x, j, &self.row(&self.before, j));
@@ -494,5 +505,99 @@ mod tests {
         let back = reflected(6.0);
         println!("reflected: {back:.2e} of a pulse of 6 cells");
         assert!(back < 2.5e-3, "{back:e}");
+    }
+
+    /// The torque on a planet from the state, as `torque::cpu_reference` has it.
+    fn torque(cfg: &Config, x: &[f64], t: f64) -> f64 {
+        let m = crate::hydro::Member::new(cfg.clone()).unwrap();
+        let g = crate::hydro::profiles::Radii::of(cfg);
+        let n = g.nr * g.nphi;
+        let disc = &m.disc;
+        crate::hydro::torque::cpu_reference(
+            &x[..n],
+            &g,
+            &m.orbits[0],
+            |r| disc.aspect(r),
+            cfg.numerics.frame_rotation,
+            t,
+        )
+        .0
+    }
+
+    /// The paper's disc from r = 0.2 (96×256), a planet of μ = 1e-4 at r = 1 where
+    /// the CFL limit allows 8× the inner edge's step: the torque over the second half
+    /// of its first orbit with the planner's levels (`hydro::multirate`), with no band
+    /// face within `NEIGHBOURHOOD_H` of the planet and with the faces where the
+    /// forcing cap alone puts them (the nearest 0.8 H from it), against the
+    /// single-rate run. Measured: 4.9e-4 and 3.9e-2 (2.6 H away: 1.2e-2). The bound
+    /// 0.5% is the issue's; the other, 1%, is what a face among the torque's rows
+    /// costs at least. 2–3 minutes: the validation tier.
+    #[test]
+    #[ignore = "validation tier: cargo test --release -- --ignored"]
+    fn no_band_face_near_a_planet_keeps_its_torque() {
+        use crate::hydro::multirate::{forcing_cap, levels, planet_neighbourhoods, row_limits};
+        use crate::hydro::timestep::initial_row_inverse;
+        let (nr, nphi) = (96usize, 256usize);
+        let mut cfg = config(nr as u32, nphi as u32);
+        cfg.grid.r_min = 0.2;
+        cfg.grid.r_max = 2.0;
+        cfg.numerics.subcell_remap = crate::config::SubcellRemap::Ppm;
+        cfg.validate().unwrap_or_else(|e| panic!("{e}"));
+        let member = crate::hydro::Member::new(cfg.clone()).unwrap();
+        let g = crate::hydro::profiles::Radii::of(&cfg);
+        let limits = row_limits(&member, &g, &initial_row_inverse(&member, &g));
+        let dt0 = limits.iter().cloned().fold(f64::INFINITY, f64::min);
+        let caps = forcing_cap(&member, &g);
+        let reaches = [crate::hydro::multirate::NEIGHBOURHOOD_H, 0.0];
+        let plans: Vec<Vec<u32>> = reaches
+            .iter()
+            .map(|&k| {
+                levels(
+                    &limits,
+                    &caps,
+                    &planet_neighbourhoods(&member, &g, k),
+                    dt0,
+                    3,
+                )
+            })
+            .collect();
+        let m = Mesh::new(&cfg);
+        let n = nr * nphi;
+        let mut x = vec![0.0; 5 * n];
+        for j in 0..nr {
+            for i in 0..nphi {
+                x[j * nphi + i] = m.disc.sigma(m.rc(j as i64));
+            }
+        }
+        let all = Terms::ALL;
+        let b = bodies(&cfg);
+        let long = 8.0 * dt0;
+        let coarse_steps = (std::f64::consts::TAU / long).round() as usize;
+        let half = coarse_steps / 2;
+        let mut sr = x.clone();
+        let mut mean_sr = 0.0;
+        for s in 0..coarse_steps * 8 {
+            let t = s as f64 * dt0;
+            if s % 8 == 0 && s / 8 >= half {
+                mean_sr += torque(&cfg, &sr, t);
+            }
+            sr = step(&cfg, &sr, &b(t), dt0, all);
+        }
+        let run = |lv: &[u32]| {
+            let mut mr = Multirate::new(&cfg, &x, &b, dt0, lv, all, true);
+            let mut mean = 0.0;
+            for s in 0..coarse_steps {
+                let t = s as f64 * long;
+                if s >= half {
+                    mean += torque(&cfg, &mr.now, t);
+                }
+                mr.step(t);
+            }
+            mean
+        };
+        let rel = |v: f64| (v - mean_sr).abs() / mean_sr.abs();
+        let [kept, near] = [0, 1].map(|k| rel(run(&plans[k])));
+        println!("torque {mean_sr:.4e}; multirate apart by {kept:.2e} (faces away), {near:.2e} (a face near)");
+        assert!(kept < 5e-3 && near > 1e-2, "{kept:e} {near:e}");
     }
 }

@@ -54,10 +54,16 @@ fn ppm_row(cons: &[Cell], c: f64) -> Vec<Cell> {
 /// The row-uniform motion of one row by s cells with `subcell_remap = "spectral"`:
 /// each Fourier mode k of the row's cells (|k| < N/2) times e^{−2πi k s/N}, the
 /// Nyquist mode k = N/2 removed; Σ and each momentum Σq alike. The textbook discrete
-/// Fourier transform, O(N²).
+/// Fourier transform, O(N²), its roots e^{−2πi m/N} from one table.
 pub(super) fn fft_shift(cons: &[Cell], s: f64) -> Vec<Cell> {
     use std::f64::consts::TAU;
     let n = cons.len();
+    let roots: Vec<(f64, f64)> = (0..n)
+        .map(|m| {
+            let a = -TAU * m as f64 / n as f64;
+            (a.cos(), a.sin())
+        })
+        .collect();
     let val = |i: usize, k: usize| if k == 0 { cons[i].s } else { cons[i].q[k - 1] };
     let mut out = vec![
         Cell {
@@ -70,25 +76,33 @@ pub(super) fn fft_shift(cons: &[Cell], s: f64) -> Vec<Cell> {
         let spectrum: Vec<(f64, f64)> = (0..n)
             .map(|f| {
                 (0..n).fold((0.0, 0.0), |(re, im), i| {
-                    let a = -TAU * (f * i) as f64 / n as f64;
-                    (re + val(i, k) * a.cos(), im + val(i, k) * a.sin())
+                    let (c, si) = roots[(f * i) % n];
+                    (re + val(i, k) * c, im + val(i, k) * si)
                 })
             })
             .collect();
-        for (i, cell) in out.iter_mut().enumerate() {
-            let mut y = 0.0;
-            for (f, &(re, im)) in spectrum.iter().enumerate() {
-                if 2 * f == n {
-                    continue;
-                }
+        // each mode's phase after the shift, e^{2πi f (i − s)/N} = e^{2πi f i/N} e^{−2πi f s/N}
+        let turned: Vec<(usize, f64, f64)> = spectrum
+            .iter()
+            .enumerate()
+            .filter(|(f, _)| 2 * f != n)
+            .map(|(f, &(re, im))| {
                 let signed = if 2 * f > n {
                     f as f64 - n as f64
                 } else {
                     f as f64
                 };
-                // the mode's value at cell i after the shift: X_f e^{2πi f (i − s)/N}
-                let a = TAU * signed * (i as f64 - s) / n as f64;
-                y += re * a.cos() - im * a.sin();
+                let a = -TAU * signed * s / n as f64;
+                let (c, si) = (a.cos(), a.sin());
+                (f, re * c - im * si, re * si + im * c)
+            })
+            .collect();
+        for (i, cell) in out.iter_mut().enumerate() {
+            let mut y = 0.0;
+            for &(f, re, im) in &turned {
+                // e^{+2πi f i/N} is the conjugate of the table's root
+                let (c, si) = roots[(f * i) % n];
+                y += re * c + im * si;
             }
             let y = y / n as f64;
             if k == 0 {
