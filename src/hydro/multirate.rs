@@ -2,32 +2,18 @@
 //! the multirate step (docs/physics.md, "Multirate stepping"; the step itself is
 //! `reference::multirate_step`). A row's level is the largest the CFL limit allows,
 //! capped where a planet's potential passes it too quickly to be sampled as the
-//! single-rate step samples it (`forcing_cap`), then graded so that neighbouring
-//! rows are at most one level apart. Deterministic: a function of the limits, the
-//! orbits and dt0 only.
+//! single-rate step samples it (`forcing_cap`), the same for every row near a planet
+//! (`planet_neighbourhoods`), then graded so that neighbouring rows are at most one
+//! level apart. Deterministic: a function of the limits, the orbits and dt0 only.
 
 use super::profiles::Radii;
+use super::timestep::shear_limit;
 use super::Member;
-
-/// The Lindblad torque density of a planet below the thermal mass falls as x⁻⁴ beyond
-/// x ≈ 1.3 H (Goldreich & Tremaine 1980; Ward 1997): the gas beyond x carries about
-/// (1.3 H/x)³ of the torque.
-pub const TORQUE_SCALE_H: f64 = 1.3;
 
 /// Each row's longest step: the CFL limits the `source` kernel measures (`inverse`,
 /// per row, the largest inverse timestep over the row's cells; `timestep.rs` applies
 /// its safety factor) and the shear limit between the row and each neighbour.
 pub fn row_limits(m: &Member, g: &Radii, inverse: &[f64]) -> Vec<f64> {
-    let cfl = m.cfg.numerics.cfl;
-    let omega = |j: usize| m.disc.vphi(g.centre(j as i64)) / g.centre(j as i64);
-    let shear = |j: usize| {
-        let d = (omega(j) - omega(j + 1)).abs();
-        if d > 0.0 {
-            cfl * g.dphi / d
-        } else {
-            f64::INFINITY
-        }
-    };
     (0..g.nr)
         .map(|j| {
             let mut dt = if inverse[j] > 0.0 {
@@ -36,10 +22,10 @@ pub fn row_limits(m: &Member, g: &Radii, inverse: &[f64]) -> Vec<f64> {
                 f64::INFINITY
             };
             if j > 0 {
-                dt = dt.min(shear(j - 1));
+                dt = dt.min(shear_limit(m, g, j - 1));
             }
             if j + 1 < g.nr {
-                dt = dt.min(shear(j));
+                dt = dt.min(shear_limit(m, g, j));
             }
             dt
         })

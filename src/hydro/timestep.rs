@@ -90,12 +90,8 @@ impl CflHistory {
 pub fn static_limit(m: &Member, g: &Radii) -> f64 {
     let cfl = m.cfg.numerics.cfl;
     let mut dt = f64::INFINITY;
-    let omega = |j: usize| m.disc.vphi(g.centre(j as i64)) / g.centre(j as i64);
     for j in 0..g.nr.saturating_sub(1) {
-        let d = (omega(j) - omega(j + 1)).abs();
-        if d > 0.0 {
-            dt = dt.min(cfl * g.dphi / d);
-        }
+        dt = dt.min(shear_limit(m, g, j));
     }
     if !m.cfg.numerics.orbital_advection {
         for j in 0..g.nr {
@@ -107,6 +103,17 @@ pub fn static_limit(m: &Member, g: &Radii) -> f64 {
         }
     }
     dt
+}
+
+/// The shear limit between rows j and j + 1: CFL·Δφ/|Ω0(r_j) − Ω0(r_j+1)|.
+pub fn shear_limit(m: &Member, g: &Radii, j: usize) -> f64 {
+    let omega = |j: usize| m.disc.vphi(g.centre(j as i64)) / g.centre(j as i64);
+    let d = (omega(j) - omega(j + 1)).abs();
+    if d > 0.0 {
+        m.cfg.numerics.cfl * g.dphi / d
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// The `source` kernel's inverse timestep for the initial state (no velocities):
