@@ -8,9 +8,10 @@
 //!    they are, each coarser row at t interpolated linearly between its own step's
 //!    start and end (`at_time`) along its uniform motion s_j, as
 //!    (1 − w)·T(w s_j) U_start plus w·T((w − 1) s_j) U_end, w the fraction of its
-//!    step gone, T the exact shift: exact for a row that only moves with its uniform motion, and otherwise second
-//!    order in time; blending the two ends where they stand would smear what the
-//!    orbital advection carries by a fraction of the coarse step's motion;
+//!    step gone, T the exact shift: exact for a row that only moves with its
+//!    uniform motion, and otherwise second order in time; blending the two ends
+//!    where they stand would smear what the orbital advection carries by a fraction
+//!    of the coarse step's motion;
 //! 2. the rows of level L − 1 take two steps of dt_L/2, the same way;
 //! 3. refluxing (`reflux`): at each face between a row of level L and a finer row,
 //!    the coarse row gets what crossed the face in the finer row's two steps less what
@@ -167,7 +168,7 @@ impl<'a> Multirate<'a> {
     /// interpolated between their step's start and end along their motion; every
     /// other row as it is.
     fn at_time(&self, level: u32, t: f64) -> Vec<f64> {
-        let nr = self.m.g.nr;
+        let (nr, nphi) = (self.m.g.nr, self.m.g.nphi);
         let mut x = self.now.clone();
         // a row farther than GHOST_ROWS from every row of this level or finer does
         // not reach them in a step: it stays as it is (and is not kept)
@@ -179,49 +180,24 @@ impl<'a> Multirate<'a> {
         for j in (0..nr).filter(|&j| self.levels[j] > level && near(j)) {
             let w = (t - self.started[j]) / self.dt(self.levels[j]);
             if w == 0.0 {
-                self.put_row(&mut x, j, &self.row(&self.before, j));
+                put_row(&mut x, j, &row(&self.before, j, nphi));
                 continue;
             }
             let s = self.motion[j];
             // each end moved to where the row's uniform motion has it at t
             let ends = [
-                (fft_shift(&self.row(&self.before, j), w * s), 1.0 - w),
-                (fft_shift(&self.row(&self.now, j), (w - 1.0) * s), w),
+                (fft_shift(&row(&self.before, j, nphi), w * s), 1.0 - w),
+                (fft_shift(&row(&self.now, j, nphi), (w - 1.0) * s), w),
             ];
-            let blend: Vec<Cell> = (0..self.m.g.nphi)
+            let blend: Vec<Cell> = (0..nphi)
                 .map(|i| Cell {
                     s: ends.iter().map(|(e, l)| l * e[i].s).sum(),
                     q: std::array::from_fn(|k| ends.iter().map(|(e, l)| l * e[i].q[k]).sum()),
                 })
                 .collect();
-            self.put_row(&mut x, j, &blend);
+            put_row(&mut x, j, &blend);
         }
         x
-    }
-
-    /// Row j of the five planes `x` as cells (Σ, and the momenta in `q`).
-    fn row(&self, x: &[f64], j: usize) -> Vec<Cell> {
-        let (n, nphi) = (self.m.g.nr * self.m.g.nphi, self.m.g.nphi);
-        (0..nphi)
-            .map(|i| {
-                let c = j * nphi + i;
-                Cell {
-                    s: x[c],
-                    q: std::array::from_fn(|k| x[c + (k + 1) * n]),
-                }
-            })
-            .collect()
-    }
-
-    fn put_row(&self, x: &mut [f64], j: usize, row: &[Cell]) {
-        let (n, nphi) = (self.m.g.nr * self.m.g.nphi, self.m.g.nphi);
-        for (i, e) in row.iter().enumerate() {
-            let c = j * nphi + i;
-            x[c] = e.s;
-            for k in 0..4 {
-                x[c + (k + 1) * n] = e.q[k];
-            }
-        }
     }
 
     /// At each face between a row of `level` and a finer row: the coarse row gets
@@ -255,16 +231,41 @@ impl<'a> Multirate<'a> {
                 })
                 .collect();
             let moved = fft_shift(&mend, self.motion[c]);
-            let mut row = self.row(&self.now, c);
-            for (e, d) in row.iter_mut().zip(&moved) {
+            let mut mended = row(&self.now, c, nphi);
+            for (e, d) in mended.iter_mut().zip(&moved) {
                 e.s += d.s;
                 for k in 0..4 {
                     e.q[k] += d.q[k];
                 }
             }
-            let mut now = std::mem::take(&mut self.now);
-            self.put_row(&mut now, c, &row);
-            self.now = now;
+            put_row(&mut self.now, c, &mended);
+        }
+    }
+}
+
+/// Row j of the five planes `x` (rows of `nphi` cells) as cells: Σ, and the momenta
+/// in `q`.
+fn row(x: &[f64], j: usize, nphi: usize) -> Vec<Cell> {
+    let n = x.len() / 5;
+    (0..nphi)
+        .map(|i| {
+            let c = j * nphi + i;
+            Cell {
+                s: x[c],
+                q: std::array::from_fn(|k| x[c + (k + 1) * n]),
+            }
+        })
+        .collect()
+}
+
+/// `row`'s inverse: the cells into row j of the five planes `x`.
+fn put_row(x: &mut [f64], j: usize, cells: &[Cell]) {
+    let (n, nphi) = (x.len() / 5, cells.len());
+    for (i, e) in cells.iter().enumerate() {
+        let c = j * nphi + i;
+        x[c] = e.s;
+        for k in 0..4 {
+            x[c + (k + 1) * n] = e.q[k];
         }
     }
 }
@@ -333,8 +334,8 @@ mod tests {
     }
 
     fn bodies(cfg: &Config) -> impl Fn(f64) -> Vec<BodyStep> + '_ {
+        let m = crate::hydro::Member::new(cfg.clone()).unwrap();
         move |t| {
-            let m = crate::hydro::Member::new(cfg.clone()).unwrap();
             m.orbits
                 .iter()
                 .map(|o| crate::hydro::body_at(o, &m.disc, cfg.numerics.frame_rotation, t))

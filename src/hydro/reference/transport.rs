@@ -288,7 +288,7 @@ pub(super) struct Transported {
     pub(super) motion: Vec<f64>,
 }
 
-/// `transport`, keeping what crossed the radial faces and each row's shift.
+/// `transport`, keeping what crossed the radial faces and each row's motion.
 pub(super) fn transported(cfg: &Config, sourced: &Sourced, dt: f64, terms: Terms) -> Transported {
     let m = Mesh::new(cfg);
     let (nr, nphi) = (m.g.nr, m.g.nphi);
