@@ -77,10 +77,10 @@ struct Run {
     i1: u32,
 }
 
-fn run_of(gid: vec3<u32>) -> Run {
+fn run_of(gid: vec3<u32>, lo: u32) -> Run {
     var r: Run;
     r.b = gid.z;
-    r.j = (gid.x / grid.nchunk) * ROWS;
+    r.j = lo + (gid.x / grid.nchunk) * ROWS;
     r.has1 = r.j + 1u < grid.nr;
     r.j1 = select(r.j, r.j + 1u, r.has1);
     r.run = gid.x % grid.nchunk;
@@ -89,9 +89,82 @@ fn run_of(gid: vec3<u32>) -> Run {
     return r;
 }
 
-// False for the threads past the last run (the dispatch is rounded up).
-fn run_valid(gid: vec3<u32>) -> bool {
-    return gid.x < ((grid.nr + ROWS - 1u) / ROWS) * grid.nchunk;
+// False for the threads past the last run of rows [lo, hi) (the dispatch is rounded
+// up). The rows are the whole grid in the single-rate step, a level's in the multirate
+// step (the step's `source_lo`…, from an even row: the pairs are the single-rate
+// step's).
+fn run_valid(gid: vec3<u32>, lo: u32, hi: u32) -> bool {
+    return gid.x < ((hi - lo + ROWS - 1u) / ROWS) * grid.nchunk;
+}
+
+// The multirate step (src/hydro/multirate.rs; `bands` is `Bands::words`): rows step
+// at their own level L, by 2^L dt0, the coarsest first; a coarser row near a finer
+// level's rows is interpolated in time while they step (its ghost rows), and what
+// crossed a face between levels in the finer steps replaces what crossed it in the
+// coarse step (`reflux`).
+fn row_level(j: u32) -> u32 {
+    return bands[j];
+}
+
+// Whether this step advances row j: every row at single rate, the rows of the step's
+// level in the multirate step.
+fn steps_row(j: u32) -> bool {
+    return (grid.flags & GRID_MULTIRATE) == 0u || bands[j] == step.level;
+}
+
+// Whether row j is a ghost row of this step's level.
+fn is_ghost(j: u32) -> bool {
+    return ((bands[grid.nr + j] >> step.level) & 1u) != 0u;
+}
+
+// The band slot of radial face jf ∈ [0, nr] (between rows jf − 1 and jf), or NO_SLOT.
+fn face_slot(jf: u32) -> u32 {
+    return bands[2u * grid.nr + jf];
+}
+
+fn slot_face(slot: u32) -> u32 {
+    return bands[3u * grid.nr + 1u + slot];
+}
+
+// Part k of band slot `slot`'s register at column `col` (`crossed`): 0 and 1 the
+// coarse step's, 2 and 3 the finer steps'.
+fn register_at(b: u32, slot: u32, k: u32, col: u32) -> u32 {
+    return ((b * MAX_BAND_FACES + slot) * 4u + k) * grid.nphi + col;
+}
+
+// Moving a periodic row on by s cells (`shift_row`, reference/multirate.rs): cell i
+// takes the row's value at i − s, the whole cells ⌊s⌋ re-indexed and the fraction f
+// interpolated through the six cells i − ⌊s⌋ − 3 … i − ⌊s⌋ + 2 with Lagrange's
+// weights w_m = Π_{p ≠ m} (−f − p)/(m − p), m, p ∈ −3..2 (sixth order; they sum to
+// one, so a row's sum is kept).
+struct RowShift {
+    whole: i32,
+    w: array<real, 6>,
+}
+
+fn row_shift(s: real) -> RowShift {
+    var o: RowShift;
+    let whole = floor(s);
+    let x = whole - s;
+    o.whole = i32(whole);
+    for (var k = 0; k < 6; k++) {
+        let m = real(k - 3);
+        var acc = real(1.0);
+        for (var q = 0; q < 6; q++) {
+            let p = real(q - 3);
+            if (q != k) {
+                acc = acc * (x - p) / (m - p);
+            }
+        }
+        o.w[k] = acc;
+    }
+    return o;
+}
+
+// The column the k-th weight of `row_shift` reads for cell i.
+fn shift_source(rs: RowShift, i: u32, k: i32) -> u32 {
+    let n = i32(grid.nphi);
+    return u32((((i32(i) - rs.whole + k - 3) % n) + n) % n);
 }
 
 // Column index i ∈ [−nφ, 2nφ) brought into [0, nφ). No integer division: SIMD has

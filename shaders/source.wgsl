@@ -475,10 +475,10 @@ fn flush_torques(st: RowState, b: u32, j: u32, run: u32) {
 
 @compute @workgroup_size(WG)
 fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (!run_valid(gid)) {
+    if (!run_valid(gid, step.source_lo, step.source_hi)) {
         return;
     }
-    let me = run_of(gid);
+    let me = run_of(gid, step.source_lo);
     let b = me.b;
     let i0 = me.i0;
     let i1 = me.i1;
@@ -524,14 +524,26 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
         source_row(&st1, r1, next1, cm1, st0.phi_here, objs, ang, b, i, update, has1);
     }
 
-    flush_torques(st0, b, u32(j0), me.run);
-    rowsum[(b * grid.nr + u32(j0)) * grid.nchunk + me.run] = st0.dv_sum;
-    var inv = sqrt(r0.cfl_static + st0.inv_max);
-    if (has1) {
-        flush_torques(st1, b, u32(j1), me.run);
-        rowsum[(b * grid.nr + u32(j1)) * grid.nchunk + me.run] = st1.dv_sum;
-        inv = max(inv, sqrt(r1.cfl_static + st1.inv_max));
+    // Only the rows this step advances pull on the bodies (each row's pull summed
+    // over its own steps) and limit the step; the other rows of the dispatch are
+    // sourced for their neighbours' transport only.
+    let steps0 = steps_row(u32(j0));
+    let steps1 = has1 && steps_row(u32(j1));
+    if (steps0) {
+        flush_torques(st0, b, u32(j0), me.run);
     }
+    rowsum[(b * grid.nr + u32(j0)) * grid.nchunk + me.run] = st0.dv_sum;
+    var inv = select(0.0, sqrt(r0.cfl_static + st0.inv_max), steps0);
+    if (has1) {
+        if (steps1) {
+            flush_torques(st1, b, u32(j1), me.run);
+        }
+        rowsum[(b * grid.nr + u32(j1)) * grid.nchunk + me.run] = st1.dv_sum;
+        inv = max(inv, select(0.0, sqrt(r1.cfl_static + st1.inv_max), steps1));
+    }
+    // A row of level L steps 2^{L − top} of the multirate step: its limit, over that,
+    // limits the multirate step (a power of two: exact).
+    let scale = f32(1u << step.level) / f32(1u << grid.top);
     // Positive floats order like their bits: atomicMax gives the exact maximum.
-    atomicMax(&status[status_cfl(b)], bitcast<u32>(inv / grid.cfl));
+    atomicMax(&status[status_cfl(b)], bitcast<u32>(inv / grid.cfl * scale));
 }

@@ -364,9 +364,10 @@ fn velocity_rings(b: u32, j: u32, c: real, len: u32) -> bool {
 @compute @workgroup_size(SPECTRAL_WG)
 fn spectral_shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let b = gid.z;
-    let j = gid.x;
-    // Rows far from every body take PPM in `transport` (P_SPECTRAL, spectral_rows).
-    if (j >= grid.nr || prof(b, P_SPECTRAL, j) < real(0.5)) {
+    let j = step.transport_lo + gid.x;
+    // Rows far from every body take PPM in `transport` (P_SPECTRAL, spectral_rows);
+    // the multirate step shifts only the rows of its level.
+    if (j >= step.transport_hi || prof(b, P_SPECTRAL, j) < real(0.5) || !steps_row(j)) {
         return;
     }
     // s_j in cells, as `transport`'s row_motion: whole cells brought into [0, N).

@@ -219,6 +219,7 @@ fn residual_face(l: RCol, r: RCol, vres: real, dt_rdphi: real) -> MassQ {
 struct RowMotion {
     spectral: bool,         // moved by `spectral_shift`: this kernel leaves the uniform part
     shift: i32,             // whole cells, brought into [0, nφ)
+    cells: real,            // the whole motion in cells, n + c (the multirate step's `motion`)
     vres: real,             // added to δv* on a face: its residual over the grid
     c: real,                // the fraction of a cell moved by the uniform stage, |c| ≤ 1/2
     ppm: vec2<real>,        // c's weights in `ppm_mean`
@@ -236,6 +237,7 @@ fn row_motion(b: u32, j: i32, k: RowProfiles) -> RowMotion {
     m.shift = select(i32(whole_cells(n)), 0, m.spectral);
     m.vres = v0 - u;
     m.c = nt - n;
+    m.cells = n + m.c;
     m.ppm = ppm_weights(m.c);
     m.weno = weno_row(m.c);
     return m;
@@ -401,6 +403,11 @@ fn transport_row(st: ptr<function, RowMarch>, rk: RowProfiles, mo: RowMotion, ra
         let ma = em.m - fu.m + (*st).f_left.m;
         let mqa = em.mq - fu.mq + (*st).f_left.mq;
         let dest = cell(b, u32(j), wrap(m + mo.shift));
+        if ((grid.flags & GRID_MULTIRATE) != 0u) {
+            // the row at its step's start, for the finer levels' ghost rows
+            before[dest] = cons[dest];
+            before_l[dest] = cons_l[dest];
+        }
         cons[dest] = vec4<real>(ma, mqa.x, mqa.y, mqa.z);
         cons_l[dest] = mqa.w;
         check_cell(ma, b, u32(j), u32(m));
@@ -408,12 +415,46 @@ fn transport_row(st: ptr<function, RowMarch>, rk: RowProfiles, mo: RowMotion, ra
     (*st).f_left = fu;
 }
 
-@compute @workgroup_size(WG)
-fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (!run_valid(gid)) {
+// The multirate step's register of band face jf (between rows jf − 1 and jf) at
+// column `col`: what crossed it in this step, v Σ_f Δt r_f per unit Δφ and that times
+// each carried quantity, ℓ from ℓ0 of row jf − 1 (the same on both sides of the face),
+// as `reference::transport`'s `Crossed`. In the step of the face's coarse side it
+// replaces the coarse half and clears the fine half; in a step of its fine side it is
+// added to the fine half.
+fn band_face(b: u32, jf: i32, f: RFace, rf: real, dl0: real, col: u32) {
+    if (jf <= 0 || jf >= i32(grid.nr)) {
         return;
     }
-    let me = run_of(gid);
+    let slot = face_slot(u32(jf));
+    if (slot == NO_SLOT) {
+        return;
+    }
+    let lo = row_level(u32(jf) - 1u);
+    let hi = row_level(u32(jf));
+    let a = term(T_RADIAL) * step_dt() * rf;
+    // ℓ0 at the face is relative to the upwind row's: from above, add ℓ0(r_jf) − ℓ0(r_jf−1)
+    let jump = select(dl0, real(0.0), f.from_below);
+    let x = a * vec4<real>(f.m, f.mq.x, f.mq.y, f.mq.z + f.m * jump);
+    let y = vec4<real>(a * (f.mq.w + f.m * jump), real(0.0), real(0.0), real(0.0));
+    let at = register_at(b, slot, 0u, col);
+    let np = grid.nphi;
+    if (max(lo, hi) == step.level) {
+        crossed[at] = x;
+        crossed[at + np] = y;
+        crossed[at + 2u * np] = vec4<real>(0.0);
+        crossed[at + 3u * np] = vec4<real>(0.0);
+    } else if (min(lo, hi) == step.level) {
+        crossed[at + 2u * np] += x;
+        crossed[at + 3u * np] += y;
+    }
+}
+
+@compute @workgroup_size(WG)
+fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (!run_valid(gid, step.transport_lo, step.transport_hi)) {
+        return;
+    }
+    let me = run_of(gid, step.transport_lo);
     let b = me.b;
     let j0 = i32(me.j);
     let i0 = i32(me.i0);
@@ -424,6 +465,19 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     let rk1 = row_profiles(b, j1);
     let mo0 = row_motion(b, j0, rk0);
     let mo1 = row_motion(b, j1, rk1);
+    // The rows this step advances (both at single rate); in the multirate step each
+    // keeps its motion for its ghost rows and its refluxing.
+    let write0 = steps_row(u32(j0));
+    let write1 = has1 && steps_row(u32(j1));
+    let multirate = (grid.flags & GRID_MULTIRATE) != 0u;
+    if (multirate && me.run == 0u) {
+        if (write0) {
+            motion[b * grid.nr + u32(j0)] = mo0.cells;
+        }
+        if (write1) {
+            motion[b * grid.nr + u32(j1)] = mo1.cells;
+        }
+    }
 
     // Radii of rows j0−2..j0+3.
     let rc0 = rk0.rc.x;
@@ -456,8 +510,12 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
         let fc = radial_face(pf.q4.y, rk0.dt_dr, s3, s4, rk1.lslope.y, rk1.lslope.z);
         let r0 = radial_row(rk0, j0, s2, fa, fb, pf.q2.z);
         let r1 = radial_row(rk1, j0 + 1, s3, fb, fc, pf.q3.z);
+        if (multirate && c - 1 >= i0 && c - 1 < i1) {
+            band_face(b, j0, fa, rk0.rf.x, rk0.dl0.x, wrap(c - 1));
+            band_face(b, j0 + 1, fb, rk0.rf.y, rk0.dl0.y, wrap(c - 1));
+        }
         pf = f;
-        transport_row(&st0, rk0, mo0, r0, b, j0, c, i0, i1, true);
-        transport_row(&st1, rk1, mo1, r1, b, j1, c, i0, i1, has1);
+        transport_row(&st0, rk0, mo0, r0, b, j0, c, i0, i1, write0);
+        transport_row(&st1, rk1, mo1, r1, b, j1, c, i0, i1, write1);
     }
 }

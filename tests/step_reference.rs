@@ -352,3 +352,98 @@ fn both_layouts_give_the_same_bits_over_many_steps() {
     assert_eq!(ta, tb, "torques differ between layouts");
     assert!(a == b, "fields differ between layouts");
 }
+
+/// Levels for the 24 rows of `config`: three bands of each level 0, 1, 2 with four
+/// band faces, one of them between the planets (B at r = 1 is in row 8, A at 1.6 in
+/// row 16), one coarse row between two finer ones (row 21), at least `GHOST_ROWS`
+/// apart nowhere, so that ghost rows of two levels overlap.
+const LEVELS: [u32; 24] = [
+    0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 1, 1, 1, 0, 0, 0, 1, 0, 0, 0,
+];
+
+/// One multirate step on the GPU (levels `LEVELS`, rows stepping 1, 2 and 4 times)
+/// against `reference::multirate_step`, the same recursion as plain loops: ghost rows
+/// blended along their motion, band faces refluxed. Every field, for each term alone
+/// and all together, in f64 and f32 and both layouts, PPM and the spectral shift;
+/// tolerances as the single step's (the multirate step is the same arithmetic row by
+/// row, plus a blend and a refluxing of a few terms each).
+#[test]
+fn gpu_multirate_step_matches_the_reference() {
+    for remap in [SubcellRemap::Ppm, SubcellRemap::Spectral] {
+        for layout in [Layout::Natural, Layout::Interleaved] {
+            compare_multirate(Precision::F64, layout, remap, 1e-12);
+            compare_multirate(Precision::F32, layout, remap, 2e-6);
+        }
+    }
+}
+
+fn compare_multirate(precision: Precision, layout: Layout, remap: SubcellRemap, tol: f64) {
+    let _g = gpu_lock();
+    let gpu = gpu();
+    let mut cfg = config(precision);
+    cfg.numerics.subcell_remap = remap;
+    cfg.numerics.multirate = 2;
+    // one multirate step of 4 dt0 per interval
+    cfg.numerics.fixed_dt = Some(4.0 * ORBIT / 1000.0);
+    cfg.run.torque_samples_per_orbit = 250;
+    let mut e = Ensemble::new(gpu, vec![cfg.clone()]).unwrap_or_else(|err| panic!("{err}"));
+    e.set_runs(16, layout).unwrap();
+    e.set_levels(LEVELS.to_vec()).unwrap();
+    e.advance(9, &mut |_| Ok(())).unwrap();
+    let state = perturbed_state(&e, false);
+    e.upload_cons(&state);
+    let start = e.download_cons();
+    let label = format!("multirate {precision:?} {layout:?} {remap:?}");
+    let mut cases: Vec<(Terms, &str)> = Terms::EACH.iter().map(|&(t, n, _)| (t, n)).collect();
+    cases.push((Terms::ALL, "all terms"));
+    let mut failures = Vec::new();
+    for (terms, name) in cases {
+        e.set_terms(terms);
+        e.upload_cons(&start);
+        let mut step = None;
+        e.advance(1, &mut |r| {
+            step = Some((r.t_start, r.dt, r.steps));
+            Ok(())
+        })
+        .unwrap();
+        let (t, dt, steps) = step.unwrap();
+        assert_eq!(steps, 1, "one multirate step per interval");
+        let m = &e.members[0];
+        let bodies = |t: f64| -> Vec<_> {
+            m.orbits
+                .iter()
+                .map(|o| body_at(o, &m.disc, cfg.numerics.frame_rotation, t))
+                .collect()
+        };
+        let dt0 = dt / 4.0;
+        let want = reference::multirate_step(&cfg, &start, &bodies, t, dt0, &LEVELS, terms);
+        let none = reference::multirate_step(&cfg, &start, &bodies, t, dt0, &LEVELS, Terms(0));
+        let got = e.download_cons();
+        let err = plane_errors(&got, &want);
+        let worst = err.iter().fold(0.0f64, |a, &b| a.max(b));
+        let change = plane_errors(&none, &want)
+            .iter()
+            .fold(0.0f64, |a, &b| a.max(b));
+        println!(
+            "{label} {name:>22} (changed {change:.1e}): {}",
+            PLANES
+                .iter()
+                .zip(err)
+                .map(|(p, x)| format!("{p} {x:.1e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        assert!(
+            change > 20.0 * tol,
+            "{name}: the step changed the state by only {change:.1e} (tolerance {tol:.0e})"
+        );
+        if worst.is_nan() || worst >= tol {
+            failures.push(format!("{name} ({worst:.2e})"));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{label}: GPU multirate step differs from the reference beyond {tol:.0e} in: {}",
+        failures.join(", ")
+    );
+}

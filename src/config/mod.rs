@@ -189,7 +189,14 @@ pub struct Numerics {
     /// indirect term (the star's reflex to the planets, FARGO3D's INDIRECTTERM) is
     /// always in the potential.
     pub disc_indirect_term: bool,
+    /// Multirate stepping: rows step at 2^L of the shortest step, L up to this (0: one
+    /// step for every row), their levels from each row's CFL limit, graded, the rows
+    /// near each planet at one level (`hydro::multirate`, docs/physics.md).
+    pub multirate: u32,
 }
+
+/// The highest `numerics.multirate` level: 64× the shortest step.
+pub const MULTIRATE_MAX: u32 = 6;
 
 /// The default `numerics.spectral_reach`, in scale heights: the rows beyond carry
 /// about 1% of a planet's Lindblad torque ((1.3/6)³, `hydro::spectral_rows`).
@@ -313,6 +320,7 @@ impl Default for Numerics {
             spectral_reach: SPECTRAL_REACH,
             fixed_dt: None,
             disc_indirect_term: false,
+            multirate: 0,
         }
     }
 }

@@ -68,6 +68,7 @@ pub(super) const SCHEMA: &[(&str, &[(&str, Kind)])] = &[
             ("spectral_reach", Float),
             ("fixed_dt", Float),
             ("disc_indirect_term", Bool),
+            ("multirate", Int),
         ],
     ),
     (

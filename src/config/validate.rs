@@ -165,6 +165,16 @@ impl Config {
             positive("numerics.fixed_dt", dt)?;
         }
         check(
+            n.multirate <= super::MULTIRATE_MAX,
+            "numerics.multirate",
+            n.multirate,
+            &format!(
+                "a level from 0 (one step for every row) to {} (rows step at up to 2^{} of the shortest step)",
+                super::MULTIRATE_MAX,
+                super::MULTIRATE_MAX
+            ),
+        )?;
+        check(
             !n.disc_indirect_term,
             "numerics.disc_indirect_term",
             n.disc_indirect_term,

@@ -43,6 +43,13 @@ buffers! {
     Angles,
     Spectrum,
     SpectrumL,
+    Bands,
+    Motion,
+    Register,
+    Before,
+    BeforeL,
+    Held,
+    HeldL,
     Steps,
 }
 
@@ -108,6 +115,16 @@ fn plane(s: &Shape) -> u64 {
 fn spectral_rows(s: &Shape) -> u64 {
     if s.spectral {
         mul(&[4, plane(s), real(s)])
+    } else {
+        0
+    }
+}
+
+/// A plane of the multirate step's (the rows' state at their step's start, the ghost
+/// rows held) exists only where it runs, `per_cell` reals per cell.
+fn multirate_plane(s: &Shape, per_cell: u64) -> u64 {
+    if s.multirate {
+        mul(&[per_cell, plane(s), real(s)])
     } else {
         0
     }
@@ -278,6 +295,71 @@ impl Buf {
                 "the spectral shift's row in transform, one plane: Σ (complex) per cell, \
                  then the shifted row's Σ",
             ),
+            Buf::Bands => b(
+                "bands",
+                "array<u32>",
+                (Storage, Kept),
+                |s, _| mul(&[4, 3 * s.nr + 1 + super::multirate::MAX_BAND_FACES as u64]),
+                "the multirate step's rows (`multirate::Bands::words`): per row its level, \
+                 per row its ghost bits, per face its band slot, per slot its face",
+            ),
+            Buf::Motion => b(
+                "motion",
+                "array<real>",
+                (Storage, Interval),
+                |s, _| mul(&[s.members, s.nr, real(s)]),
+                "each row's uniform motion in its latest step, in cells [member][row]",
+            ),
+            Buf::Register => b(
+                "crossed",
+                "array<vec4<real>>",
+                (Storage, Interval),
+                |s, _| {
+                    if s.multirate {
+                        mul(&[
+                            s.members,
+                            super::multirate::MAX_BAND_FACES as u64,
+                            4,
+                            s.nphi,
+                            4,
+                            real(s),
+                        ])
+                    } else {
+                        0
+                    }
+                },
+                "what crossed each band face per column [member][slot][4][column]: in the \
+                 coarse row's step (mass, ·v_r⁻, ·v_r⁺, ·ℓ⁻; ·ℓ⁺), and so far in the finer \
+                 row's steps (the same), ℓ from ℓ0 of the row below the face",
+            ),
+            Buf::Before => b(
+                "before",
+                "array<vec4<real>>",
+                (Storage, Interval),
+                |s, _| multirate_plane(s, 4),
+                "each row's `cons` at its latest step's start",
+            ),
+            Buf::BeforeL => b(
+                "before_l",
+                "array<real>",
+                (Storage, Interval),
+                |s, _| multirate_plane(s, 1),
+                "each row's `cons_l` at its latest step's start",
+            ),
+            Buf::Held => b(
+                "held",
+                "array<vec4<real>>",
+                (Storage, Interval),
+                |s, _| multirate_plane(s, 4),
+                "the ghost rows' `cons` while a finer level steps",
+            ),
+            Buf::HeldL => b(
+                "held_l",
+                "array<real>",
+                (Storage, Interval),
+                |s, _| multirate_plane(s, 1),
+                "the ghost rows' `cons_l` while a finer level steps",
+            ),
             Buf::Steps => b(
                 "step",
                 "Step",
@@ -309,7 +391,8 @@ impl Buf {
     }
 }
 
-/// Bytes of every buffer of an ensemble, as allocated (at least 16, a multiple of 16).
+/// Bytes of every buffer of an ensemble, as allocated (at least 32, one vec4 of f64, a
+/// multiple of 16).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Sizes {
     bytes: [u64; Buf::ALL.len()],
@@ -317,7 +400,7 @@ pub struct Sizes {
 
 fn allocated(bytes: u64) -> u64 {
     bytes
-        .max(16)
+        .max(32)
         .checked_next_multiple_of(16)
         .unwrap_or(u64::MAX)
 }
@@ -488,14 +571,12 @@ mod tests {
 
     #[test]
     fn every_group_0_buffer_is_bound_by_a_kernel() {
-        use super::super::kernels::STEP_KERNELS;
         for b in Buf::ALL
             .into_iter()
             .filter(|b| b.spec().role != Role::Steps)
         {
             assert!(
-                STEP_KERNELS
-                    .iter()
+                super::super::kernels::all_kernels()
                     .any(|k| k.bindings.iter().any(|&(x, _)| x == b)),
                 "no kernel binds `{}`",
                 b.name()

@@ -5,6 +5,7 @@
 use super::bodies::body_at;
 use super::buffers::{real_bytes, real_values, Buf, Buffers, Life, StatusWord};
 use super::kernels::{StepUniform, OBJECT_REALS, STEP_FIRST, STEP_STRIDE};
+use super::multirate::Op;
 use super::{limits, torque, Ensemble, IntervalReport, Pending, MAXOBJ, RING};
 use crate::config::ORBIT;
 use crate::error::{Error, Result};
@@ -81,9 +82,13 @@ impl Ensemble {
 
     fn submit_interval(&mut self) -> Result<()> {
         let k = self.interval + self.pending.len() as u64;
-        let (dt, nsteps) = self
-            .cfl
-            .plan(k, self.interval_len, &self.members, &self.radii)?;
+        let (dt, nsteps) = self.cfl.plan(
+            k,
+            self.interval_len,
+            &self.members,
+            &self.radii,
+            &self.bands.row_scale(),
+        )?;
         let t_start = self.t;
         // Host time is exact: interval k spans [kΔ, (k+1)Δ] in n steps of Δ/n; the
         // kernels take that dt as an f32 pair, dt_hi + dt_lo (good to about 4e-15).
@@ -95,9 +100,9 @@ impl Ensemble {
                 label: Some("interval"),
                 timestamp_writes: None,
             });
-            for s in 0..nsteps {
-                let offset = (s as u64 * STEP_STRIDE) as u32;
-                self.record_step(&mut pass, offset);
+            let entries = self.bands.entries();
+            for s in 0..nsteps as usize {
+                self.record_step(&mut pass, s * entries);
             }
         }
         // Everything the host needs from this interval, into the next ring buffer.
@@ -125,30 +130,66 @@ impl Ensemble {
         Ok(())
     }
 
-    /// Planets for every step of an interval and the step uniforms, in one upload
-    /// each.
-    pub(super) fn upload_interval(&mut self, t_start: f64, dt: f64, nsteps: u32) -> Result<()> {
-        self.ensure_capacity(nsteps as usize)?;
-        let dt32 = dt as f32;
-        let dt_used = dt;
-        let nm = self.members.len();
-        let mut objs = vec![[0.0f64; OBJECT_REALS]; nsteps as usize * nm * MAXOBJ];
-        let mut uniforms = vec![0u8; nsteps as usize * STEP_STRIDE as usize];
+    /// Each step uniform of an interval of `nsteps` (multirate) steps of dt from
+    /// t_start, in order: its time, its dt and its level's step (`Op::Step`).
+    fn entries(&self, t_start: f64, dt: f64, nsteps: u32) -> Vec<(f64, f64, Op)> {
+        let dt0 = dt / (1u64 << self.bands.top) as f64;
+        let steps: Vec<Op> = self
+            .bands
+            .schedule
+            .iter()
+            .copied()
+            .filter(|op| matches!(op, Op::Step { .. }))
+            .collect();
+        let mut out = Vec::new();
         for s in 0..nsteps as usize {
-            let t = t_start + s as f64 * dt_used;
+            for &op in &steps {
+                let Op::Step { level, substep, .. } = op else {
+                    continue;
+                };
+                let t = t_start + s as f64 * dt + substep as f64 * dt0;
+                out.push((t, dt0 * (1u64 << level) as f64, op));
+            }
+        }
+        out
+    }
+
+    /// Planets for every step of an interval and the step uniforms, in one upload
+    /// each: one per level's step (one per step at single rate).
+    pub(super) fn upload_interval(&mut self, t_start: f64, dt: f64, nsteps: u32) -> Result<()> {
+        let entries = self.entries(t_start, dt, nsteps);
+        self.ensure_capacity(entries.len())?;
+        let nm = self.members.len();
+        let mut objs = vec![[0.0f64; OBJECT_REALS]; entries.len() * nm * MAXOBJ];
+        let mut uniforms = vec![0u8; entries.len() * STEP_STRIDE as usize];
+        let per_step = self.bands.entries();
+        for (e, &(t, dt_e, op)) in entries.iter().enumerate() {
+            let Op::Step { level, substep, .. } = op else {
+                continue;
+            };
             for (b, m) in self.members.iter().enumerate() {
                 for (kk, o) in m.orbits.iter().enumerate() {
-                    objs[(s * nm + b) * MAXOBJ + kk] =
+                    objs[(e * nm + b) * MAXOBJ + kk] =
                         body_at(o, &m.disc, m.cfg.numerics.frame_rotation, t).gpu();
                 }
             }
+            let dt32 = dt_e as f32;
+            let (src, tr) = self.bands.dispatch_rows(level);
+            // Every row's first step of the interval records its instantaneous pull.
+            let first = e < per_step && substep == 0;
             let u = StepUniform {
                 dt_hi: dt32,
-                dt_lo: (dt - dt32 as f64) as f32,
-                slot: s as u32,
-                flags: if s == 0 { STEP_FIRST } else { 0 },
+                dt_lo: (dt_e - dt32 as f64) as f32,
+                slot: e as u32,
+                flags: if first { STEP_FIRST } else { 0 },
+                level,
+                substep,
+                source_lo: src[0],
+                source_hi: src[1],
+                transport_lo: tr[0],
+                transport_hi: tr[1],
             };
-            let off = s * STEP_STRIDE as usize;
+            let off = e * STEP_STRIDE as usize;
             uniforms[off..off + std::mem::size_of::<StepUniform>()]
                 .copy_from_slice(bytemuck::bytes_of(&u));
         }
@@ -193,20 +234,22 @@ impl Ensemble {
         let word = |w: StatusWord, i: usize| w.index(nm as u64, i as u64) as usize;
         let words = |w: StatusWord| word(w, 0)..word(w, nm);
         if status[word(StatusWord::BadStep, 0)] != 0 {
-            let s = u32::MAX - status[word(StatusWord::BadStep, 0)];
-            let c = u32::MAX - status[word(StatusWord::BadCell, s as usize)];
+            let e = u32::MAX - status[word(StatusWord::BadStep, 0)];
+            let c = u32::MAX - status[word(StatusWord::BadCell, e as usize)];
             let cells = g.nr * g.nphi;
             let (b, rest) = (c as usize / cells, c as usize % cells);
             let (j, i) = (rest / g.nphi, rest % g.nphi);
-            let t_bad = p.t_start + s as f64 * p.dt;
+            // the level's step of entry e, within multirate step s
+            let s = e as usize / self.bands.entries();
+            let (t_bad, dt_bad, _) = self.entries(p.t_start, p.dt, p.steps)[e as usize];
             // Later intervals are garbage: forget them.
             self.pending.clear();
             return Err(Error::Run(format!(
                 "NaN or non-positive surface density at step {} (t = {:.6}, orbit {:.4}) in member {b}, \
                  cell (j = {j}, i = {i}) at r = {:.4}, phi = {:.4}",
                 self.steps_before(&p) + s as u64 + 1,
-                t_bad + p.dt,
-                (t_bad + p.dt) / ORBIT,
+                t_bad + dt_bad,
+                (t_bad + dt_bad) / ORBIT,
                 g.centre(j as i64),
                 g.phi(i),
             )));

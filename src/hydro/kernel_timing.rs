@@ -11,9 +11,10 @@ use crate::error::{Error, Result};
 impl Ensemble {
     /// Mean GPU seconds per step of each kernel of the step, by name in step order
     /// (`step_kernel_names`), over `steps` steps of the next interval's plan, or
-    /// `None` without TIMESTAMP_QUERY.
+    /// `None` without TIMESTAMP_QUERY or with multirate stepping (whose levels' steps
+    /// each cover a part of the grid).
     pub fn profile_kernels(&mut self, steps: u32) -> Result<Option<Vec<(&'static str, f64)>>> {
-        if !self.gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY) {
+        if !self.gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY) || self.bands.multirate() {
             return Ok(None);
         }
         let steps = steps.clamp(1, 64);
@@ -36,9 +37,13 @@ impl Ensemble {
             mapped_at_creation: false,
         });
         // Upload planets and uniforms for `steps` steps exactly as a run would.
-        let (dt, _) =
-            self.cfl
-                .plan(self.interval, self.interval_len, &self.members, &self.radii)?;
+        let (dt, _) = self.cfl.plan(
+            self.interval,
+            self.interval_len,
+            &self.members,
+            &self.radii,
+            &[],
+        )?;
         self.upload_interval(self.t, dt, steps)?;
         let mut enc = d.create_command_encoder(&Default::default());
         for s in 0..steps {
@@ -53,7 +58,7 @@ impl Ensemble {
                         end_of_pass_write_index: Some(q + 1),
                     }),
                 });
-                self.dispatch(&mut pass, sk, offset);
+                self.dispatch(&mut pass, sk, offset, [0, self.radii.nr as u32]);
             }
         }
         enc.resolve_query_set(&qs, 0..count, &resolve, 0);

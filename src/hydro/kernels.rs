@@ -51,10 +51,15 @@ uniform_struct! {
         seg_shift: u32,
         /// The terms applied (`Terms`): all but in tests.
         terms: u32,
-        /// Bit 0: orbital advection; bit 1: rows run-interleaved (layout.rs).
+        /// Bit 0: orbital advection; bit 1: rows run-interleaved (layout.rs); bit 2:
+        /// multirate stepping (`bands`).
         flags: u32,
         cfl: f32,
         cvnr: f32,
+        /// The highest level of the multirate step (0: single rate).
+        top: u32,
+        /// Band faces (`multirate::Bands::faces`).
+        nslot: u32,
     }
 }
 
@@ -68,6 +73,16 @@ uniform_struct! {
         slot: u32,
         /// Bit 0: first step of a sample interval (record instantaneous torques).
         flags: u32,
+        /// The level whose rows this step advances, by 2^level dt0 (0: single rate).
+        level: u32,
+        /// Its start within the multirate step, in dt0.
+        substep: u32,
+        /// The rows `source` covers, [source_lo, source_hi), and `transport` and
+        /// `spectral_shift`, [transport_lo, transport_hi) (`Bands::dispatch_rows`).
+        source_lo: u32,
+        source_hi: u32,
+        transport_lo: u32,
+        transport_hi: u32,
     }
 }
 
@@ -106,15 +121,23 @@ pub enum Groups {
     Runs,
     /// An invocation per row, `SPECTRAL_WG` rows a workgroup.
     Rows,
+    /// An invocation per cell of the rows `source` covers (`WG` a workgroup): the
+    /// ghost rows.
+    Cells,
+    /// An invocation per column (`WG` a workgroup): the refluxing.
+    Columns,
 }
 
 impl Groups {
     /// Workgroups along x over `nr` rows of one member (the dispatch and the limits
     /// check both count them here).
     pub fn count(self, placement: &super::layout::Placement, nr: u64) -> u64 {
+        let wg = placement.wg as u64;
         match self {
             Groups::Runs => placement.groups(nr),
             Groups::Rows => nr.div_ceil(SPECTRAL_WG as u64),
+            Groups::Cells => (nr * placement.nphi as u64).div_ceil(wg),
+            Groups::Columns => (placement.nphi as u64).div_ceil(wg),
         }
     }
 }
@@ -127,6 +150,9 @@ impl Groups {
 /// `step` for every kernel.
 pub struct Kernel {
     pub name: &'static str,
+    /// Its file in `shaders/` and the file's text (kernels of one physical step may
+    /// share a file: the ghost rows' three).
+    pub file: &'static str,
     pub wgsl: &'static str,
     pub bindings: &'static [(Buf, Access)],
     /// WGSL the kernel's file calls, written for the variant (the FFT schedule of
@@ -150,6 +176,20 @@ pub const STEP_KERNELS: [&Kernel; 3] = [
     &super::transport::TRANSPORT,
     &super::spectral_shift::SPECTRAL_SHIFT,
 ];
+
+/// The kernels around a level's step in the multirate step (`multirate::Op`): its
+/// ghost rows held, blended and restored, and the refluxing at its band faces.
+pub const BAND_KERNELS: [&Kernel; 4] = [
+    &super::ghost_rows::HOLD_GHOSTS,
+    &super::ghost_rows::BLEND_GHOSTS,
+    &super::ghost_rows::RESTORE_GHOSTS,
+    &super::reflux::REFLUX,
+];
+
+/// Every kernel: the step's, then the multirate step's.
+pub fn all_kernels() -> impl Iterator<Item = &'static Kernel> {
+    STEP_KERNELS.into_iter().chain(BAND_KERNELS)
+}
 
 /// The names of `STEP_KERNELS`, in order (the profiler's and the sweep's columns).
 pub const STEP_KERNEL_NAMES: [&str; STEP_KERNELS.len()] = {
@@ -208,6 +248,8 @@ pub const RING_ROOM: f64 = 1e-3;
 pub const GRID_ORBITAL_ADVECTION: u32 = 1;
 /// `Grid.flags`: rows run-interleaved (layout.rs).
 pub const GRID_INTERLEAVED: u32 = 2;
+/// `Grid.flags`: multirate stepping (rows at their own levels, `bands`).
+pub const GRID_MULTIRATE: u32 = 4;
 /// `Step.flags`: the first step of a sample interval (the instantaneous torques).
 pub const STEP_FIRST: u32 = 1;
 
@@ -237,6 +279,9 @@ fn shared_constants(v: Variant) -> Vec<(String, usize)> {
         GRID_ORBITAL_ADVECTION as usize,
     ));
     c.push(("GRID_INTERLEAVED".into(), GRID_INTERLEAVED as usize));
+    c.push(("GRID_MULTIRATE".into(), GRID_MULTIRATE as usize));
+    c.push(("NO_SLOT".into(), super::multirate::NO_SLOT as usize));
+    c.push(("MAX_BAND_FACES".into(), super::multirate::MAX_BAND_FACES));
     c.push(("STEP_FIRST".into(), STEP_FIRST as usize));
     for list in [PLANES, MISC, TORQUE_PLANES] {
         c.extend(list.iter().map(|&(n, v)| (n.to_string(), v)));
@@ -258,7 +303,7 @@ pub fn shader_source(k: &Kernel, v: Variant) -> String {
         Some(dir) => {
             let dir = std::path::PathBuf::from(dir);
             let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap_or_default();
-            (read("common.wgsl"), read(&format!("{}.wgsl", k.name)))
+            (read("common.wgsl"), read(k.file))
         }
         None => (common.to_string(), k.wgsl.to_string()),
     };
@@ -453,12 +498,15 @@ mod tests {
     fn every_step_kernel_has_its_own_name_and_entry_point() {
         for (i, k) in STEP_KERNELS.iter().enumerate() {
             assert_eq!(STEP_KERNEL_NAMES[i], k.name);
+        }
+        let all: Vec<&Kernel> = all_kernels().collect();
+        for (i, k) in all.iter().enumerate() {
             assert!(
                 k.wgsl.contains(&format!("fn {}(", k.name)),
                 "{}: no entry point of its name",
                 k.name
             );
-            for other in &STEP_KERNELS[i + 1..] {
+            for other in &all[i + 1..] {
                 assert_ne!(k.name, other.name);
             }
         }
@@ -466,7 +514,7 @@ mod tests {
 
     #[test]
     fn every_kernel_binds_each_buffer_once_and_grid_first() {
-        for k in STEP_KERNELS {
+        for k in all_kernels() {
             assert_eq!(k.bindings[0], (Buf::Grid, Uniform), "{}", k.name);
             for (i, (a, _)) in k.bindings.iter().enumerate() {
                 for (b, _) in &k.bindings[i + 1..] {
@@ -506,7 +554,7 @@ mod tests {
         assert!(out.contains("fn f(x: real) -> real { return real(0.0) + x; }"));
         assert!(out.contains("fn f4(x: vec4<real>) -> vec4<real> { return vec4<real>(0.0) + x; }"));
         assert!(out.starts_with("fn a() {}\n") && out.ends_with("fn Tb(t: real) {}\n"));
-        for k in STEP_KERNELS {
+        for k in all_kernels() {
             let v = Variant {
                 precision: Precision::F32,
                 wg: 64,

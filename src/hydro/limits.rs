@@ -13,7 +13,7 @@
 //! (`Gpu::take_error`), and reaches the user as a run error, never as a panic.
 
 use super::buffers::{mul, Sizes};
-use super::kernels::{Access, Groups, STEP_KERNELS};
+use super::kernels::{Access, Groups};
 use super::layout::Placement;
 use super::profiles::Radii;
 use super::timestep::CflHistory;
@@ -38,6 +38,8 @@ pub struct Shape {
     pub capacity: u64,
     /// The spectral shift's `spectrum` and `spectrum_l` are allocated (`subcell_remap = "spectral"`).
     pub spectral: bool,
+    /// The multirate step's buffers are allocated (`numerics.multirate` > 0).
+    pub multirate: bool,
 }
 
 impl Shape {
@@ -54,6 +56,7 @@ impl Shape {
             software: gpu.is_software(),
             capacity,
             spectral: first.numerics.spectral_shift(),
+            multirate: first.numerics.multirate > 0,
         }
     }
 
@@ -119,8 +122,7 @@ pub struct Excess {
 
 /// The most storage buffers one step kernel binds.
 fn storage_per_kernel() -> u32 {
-    STEP_KERNELS
-        .iter()
+    super::kernels::all_kernels()
         .map(|k| {
             k.bindings
                 .iter()
@@ -406,7 +408,7 @@ pub fn shape_of(gpu: &Gpu, configs: &[Config]) -> Result<Option<Shape>> {
     // plan is known now (a plan that fails here fails the run later, with its own
     // message).
     let steps = CflHistory::new(members.len())
-        .plan(0, interval, &members, &radii)
+        .plan(0, interval, &members, &radii, &[])
         .map_or(1, |(_, n)| n as u64);
     Ok(Some(Shape::of(
         first,
@@ -525,6 +527,7 @@ mod tests {
             software: true,
             capacity: 256,
             spectral: false,
+            multirate: false,
         }
     }
 

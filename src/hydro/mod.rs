@@ -39,6 +39,7 @@ macro_rules! indices {
 
 mod bodies;
 mod buffers;
+mod ghost_rows;
 mod interval;
 pub mod kernel_timing;
 pub mod kernels;
@@ -47,6 +48,7 @@ pub mod limits;
 pub mod multirate;
 pub mod profiles;
 pub mod reference;
+mod reflux;
 mod source;
 mod spectral_shift;
 mod state;
@@ -64,7 +66,7 @@ use crate::error::{Error, Result};
 use crate::gpu::Gpu;
 use crate::planets::{orbits_of, Orbit};
 use buffers::{real_bytes, Buf, Buffers};
-use kernels::{GridUniform, Pipeline};
+use kernels::{GridUniform, Pipeline, STEP_STRIDE};
 use profiles::{angle_tables, member_profiles, Disc, Radii, NPROF};
 use std::sync::Arc;
 use timestep::CflHistory;
@@ -177,6 +179,10 @@ pub struct Ensemble {
     bufs: Buffers,
     /// The kernels of `kernels::STEP_KERNELS` that these numerics run, in order.
     step_kernels: Vec<StepKernel>,
+    /// The rows' levels and the multirate step's schedule (one level: single rate).
+    pub bands: multirate::Bands,
+    /// `kernels::BAND_KERNELS`, where the multirate step runs (else empty).
+    band_kernels: Vec<StepKernel>,
     step_layout: wgpu::BindGroupLayout,
     /// Group 1 (`step`) of every kernel.
     bind_step: wgpu::BindGroup,
@@ -247,19 +253,31 @@ impl Ensemble {
             .filter(|k| (k.runs)(&first.numerics))
             .map(|k| (k, k.pipeline(&gpu, &step_layout, variant)))
             .collect();
+        let band_pipelines: Vec<_> = kernels::BAND_KERNELS
+            .into_iter()
+            .filter(|k| (k.runs)(&first.numerics))
+            .map(|k| (k, k.pipeline(&gpu, &step_layout, variant)))
+            .collect();
+        let bands = match first.numerics.multirate {
+            0 => multirate::Bands::single(radii.nr),
+            top => multirate::Bands::plan(&members, &radii, top)?,
+        };
         let interval_len = ORBIT / first.run.torque_samples_per_orbit as f64;
         let cfl = CflHistory::new(members.len());
         let nmembers = members.len();
         let shape = limits::Shape::of(&first, members.len(), nobj, &gpu, 1);
         let bufs = Buffers::new(&gpu, &shape, nchunk);
-        let step_kernels = pipelines
-            .into_iter()
-            .map(|(kernel, pipeline)| StepKernel {
-                kernel,
-                bind: bufs.bind_group(&gpu, kernel, &pipeline),
-                pipeline,
-            })
-            .collect();
+        let bind = |list: Vec<(&'static kernels::Kernel, Pipeline)>| -> Vec<StepKernel> {
+            list.into_iter()
+                .map(|(kernel, pipeline)| StepKernel {
+                    kernel,
+                    bind: bufs.bind_group(&gpu, kernel, &pipeline),
+                    pipeline,
+                })
+                .collect()
+        };
+        let step_kernels = bind(pipelines);
+        let band_kernels = bind(band_pipelines);
         let bind_step = bufs.bind_step(&gpu, &step_layout);
         let mut e = Ensemble {
             gpu,
@@ -277,6 +295,8 @@ impl Ensemble {
             terms: terms::Terms::ALL,
             bufs,
             step_kernels,
+            bands,
+            band_kernels,
             step_layout,
             bind_step,
             capacity: 1,
@@ -310,9 +330,15 @@ impl Ensemble {
                 kernels::GRID_INTERLEAVED
             } else {
                 0
+            } | if self.bands.multirate() {
+                kernels::GRID_MULTIRATE
+            } else {
+                0
             },
             cfl: self.members[0].cfg.numerics.cfl as f32,
             cvnr: self.members[0].cfg.numerics.artificial_viscosity as f32,
+            top: self.bands.top,
+            nslot: self.bands.faces.len() as u32,
         };
         let q = &self.gpu.queue;
         q.write_buffer(&self.bufs[Buf::Grid], 0, bytemuck::bytes_of(&grid));
@@ -330,6 +356,33 @@ impl Ensemble {
             0,
             &real_bytes(&angle_tables(g), self.precision),
         );
+        q.write_buffer(
+            &self.bufs[Buf::Bands],
+            0,
+            bytemuck::cast_slice(&self.bands.words()),
+        );
+    }
+
+    /// Step the rows at `levels` from the next interval on (tests of band faces
+    /// against `reference::multirate_step`; the planner's levels otherwise). The
+    /// multirate step's buffers must exist: `numerics.multirate` > 0.
+    pub fn set_levels(&mut self, levels: Vec<u32>) -> Result<()> {
+        if self.members[0].cfg.numerics.multirate == 0 {
+            return Err(Error::Input(
+                "levels need the multirate step: numerics.multirate > 0".into(),
+            ));
+        }
+        if levels.len() != self.radii.nr {
+            return Err(Error::Input(format!(
+                "{} levels for {} rows",
+                levels.len(),
+                self.radii.nr
+            )));
+        }
+        self.drain()?;
+        self.bands = multirate::Bands::of_levels(levels)?;
+        self.upload_static();
+        Ok(())
     }
 
     /// Apply only `terms` from the next interval on (tests of one term against
@@ -435,17 +488,58 @@ impl Ensemble {
         self.step_kernels.iter().map(|k| k.kernel.name).collect()
     }
 
-    /// Record every kernel of the step whose uniforms sit at `offset`.
-    fn record_step(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {
-        for k in &self.step_kernels {
-            self.dispatch(pass, k, offset);
+    /// Record one multirate step (`Bands::schedule`; at single rate, the step's
+    /// kernels once) whose first step uniform is entry `first` of the interval.
+    fn record_step(&self, pass: &mut wgpu::ComputePass<'_>, first: usize) {
+        let offset = |entry: u32| ((first + entry as usize) as u64 * STEP_STRIDE) as u32;
+        let band = |name: &str| {
+            self.band_kernels
+                .iter()
+                .find(|k| k.kernel.name == name)
+                .expect("the multirate step's kernels are built with its buffers")
+        };
+        let ghosts = self.bands.ghost_bits();
+        for op in &self.bands.schedule {
+            match *op {
+                multirate::Op::Step { level, entry, .. } => {
+                    let (src, tr) = self.bands.dispatch_rows(level);
+                    let o = offset(entry);
+                    let has_ghosts = ghosts.iter().any(|g| g >> level & 1 != 0);
+                    if has_ghosts {
+                        self.dispatch(pass, band("hold_ghosts"), o, src);
+                        self.dispatch(pass, band("blend_ghosts"), o, src);
+                    }
+                    for k in &self.step_kernels {
+                        let rows = if k.kernel.name == source::SOURCE.name {
+                            src
+                        } else {
+                            tr
+                        };
+                        self.dispatch(pass, k, o, rows);
+                    }
+                    if has_ghosts {
+                        self.dispatch(pass, band("restore_ghosts"), o, src);
+                    }
+                }
+                multirate::Op::Reflux { entry, .. } => {
+                    self.dispatch(pass, band("reflux"), offset(entry), [0, 0]);
+                }
+            }
         }
     }
 
-    /// Record one dispatch of a step kernel for the step whose uniforms sit at `offset`.
-    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, k: &StepKernel, offset: u32) {
+    /// Record one dispatch of a kernel over `rows` for the step whose uniforms sit at
+    /// `offset`.
+    fn dispatch(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        k: &StepKernel,
+        offset: u32,
+        rows: [u32; 2],
+    ) {
         // The limits check has held the group counts to the device's, far below u32.
-        let groups = k.kernel.groups.count(&self.placement, self.radii.nr as u64) as u32;
+        let nrows = (rows[1] - rows[0]) as u64;
+        let groups = k.kernel.groups.count(&self.placement, nrows) as u32;
         pass.set_pipeline(&k.pipeline.pipeline);
         pass.set_bind_group(0, &k.bind, &[]);
         pass.set_bind_group(1, &self.bind_step, &[offset]);
@@ -454,7 +548,7 @@ impl Ensemble {
 
     /// Rebuild every bind group (after the buffers grew).
     fn rebind(&mut self) {
-        for k in &mut self.step_kernels {
+        for k in self.step_kernels.iter_mut().chain(&mut self.band_kernels) {
             k.bind = self.bufs.bind_group(&self.gpu, k.kernel, &k.pipeline);
         }
         self.bind_step = self.bufs.bind_step(&self.gpu, &self.step_layout);

@@ -7,8 +7,208 @@
 //! level apart. Deterministic: a function of the limits, the orbits and dt0 only.
 
 use super::profiles::Radii;
-use super::timestep::shear_limit;
+use super::timestep::{initial_row_inverse, shear_limit};
 use super::Member;
+use crate::error::{Error, Result};
+
+/// How far a step reads across rows: `transport` reads the sourced rows j − 2..j + 3
+/// and `source` a row's neighbours j − 2..j + 2, so a row's step, and what crosses its
+/// faces, depends on the rows within 5 of it; 6 leaves room. The rows of a coarser
+/// level this near a level's rows are its ghost rows (interpolated in time).
+pub const GHOST_ROWS: usize = 6;
+
+/// The most faces between rows of different levels (band faces) a grid may have: each
+/// holds a register of what crossed it per column (`crossed`).
+pub const MAX_BAND_FACES: usize = 64;
+
+/// `bands`' word for a face that is no band face.
+pub const NO_SLOT: u32 = u32::MAX;
+
+/// One dispatch group of the multirate step, in the order they run
+/// (`reference::multirate_step`'s recursion, flattened).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Op {
+    /// The rows of `level` one step of 2^level dt0 from t0 + substep·dt0 (its ghost
+    /// rows held, blended and restored around it); `entry` is its step uniform's
+    /// index within the multirate step.
+    Step {
+        level: u32,
+        substep: u32,
+        entry: u32,
+    },
+    /// The refluxing of the band faces whose coarse side is `level`, with the uniform
+    /// of that level's step.
+    Reflux { level: u32, entry: u32 },
+}
+
+/// Each row's level and what the kernels need of them: one multirate step's schedule.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Bands {
+    pub levels: Vec<u32>,
+    /// The highest level: a multirate step is 2^top dt0.
+    pub top: u32,
+    /// The band faces (face jf between rows jf − 1 and jf), in order: face of slot s.
+    pub faces: Vec<u32>,
+    pub schedule: Vec<Op>,
+}
+
+impl Bands {
+    /// Every row at level 0: the single-rate step.
+    pub fn single(nr: usize) -> Bands {
+        Bands::of_levels(vec![0; nr]).expect("one level is always a schedule")
+    }
+
+    /// The bands of given levels (neighbouring rows at most one level apart).
+    pub fn of_levels(levels: Vec<u32>) -> Result<Bands> {
+        if let Some(w) = levels.windows(2).find(|w| w[0].abs_diff(w[1]) > 1) {
+            return Err(Error::Input(format!(
+                "multirate levels: neighbouring rows at {} and {}, at most one level apart",
+                w[0], w[1]
+            )));
+        }
+        let top = levels.iter().copied().max().unwrap_or(0);
+        let faces: Vec<u32> = (1..levels.len())
+            .filter(|&jf| levels[jf - 1] != levels[jf])
+            .map(|jf| jf as u32)
+            .collect();
+        if faces.len() > MAX_BAND_FACES {
+            return Err(Error::Input(format!(
+                "multirate levels: {} band faces, at most {MAX_BAND_FACES}",
+                faces.len()
+            )));
+        }
+        let mut schedule = Vec::new();
+        let present: Vec<bool> = (0..=top).map(|l| levels.contains(&l)).collect();
+        schedule_level(top, 0, &present, &mut schedule);
+        Ok(Bands {
+            levels,
+            top,
+            faces,
+            schedule,
+        })
+    }
+
+    /// The planner's levels for an ensemble (the lowest of its members' per row),
+    /// from the initial state's limits and the shortest of them as dt0, at most
+    /// `max_level`.
+    pub fn plan(members: &[Member], g: &Radii, max_level: u32) -> Result<Bands> {
+        let mut lv = vec![max_level; g.nr];
+        for m in members {
+            let limits = row_limits(m, g, &initial_row_inverse(m, g));
+            let dt0 = limits.iter().cloned().fold(f64::INFINITY, f64::min);
+            let caps = forcing_cap(m, g);
+            let together = planet_neighbourhoods(m, g, NEIGHBOURHOOD_H);
+            for (l, x) in lv
+                .iter_mut()
+                .zip(levels(&limits, &caps, &together, dt0, max_level))
+            {
+                *l = (*l).min(x);
+            }
+        }
+        Bands::of_levels(lv)
+    }
+
+    /// Step uniforms per multirate step.
+    pub fn entries(&self) -> usize {
+        self.schedule
+            .iter()
+            .filter(|op| matches!(op, Op::Step { .. }))
+            .count()
+    }
+
+    /// Whether rows step at more than one rate.
+    pub fn multirate(&self) -> bool {
+        self.top > 0
+    }
+
+    /// The first and one past the last row of `level`.
+    pub fn rows_of(&self, level: u32) -> (usize, usize) {
+        let lo = self.levels.iter().position(|&l| l == level).unwrap_or(0);
+        let hi = self
+            .levels
+            .iter()
+            .rposition(|&l| l == level)
+            .map_or(0, |j| j + 1);
+        (lo, hi)
+    }
+
+    /// The rows the kernels of `level`'s step cover: `source` (every row that what
+    /// the level's rows and band faces need reads) and `transport` (the level's rows,
+    /// and the row pairs holding its band faces), each from an even row, as the
+    /// single-rate step pairs them.
+    pub fn dispatch_rows(&self, level: u32) -> ([u32; 2], [u32; 2]) {
+        let nr = self.levels.len();
+        let (lo, hi) = self.rows_of(level);
+        let range = |reach: usize| {
+            let a = lo.saturating_sub(reach) & !1;
+            [a as u32, (hi + reach).min(nr) as u32]
+        };
+        (range(GHOST_ROWS), range(2))
+    }
+
+    /// Per row, bit L set where the row is a ghost row of level L: of a coarser level,
+    /// within `GHOST_ROWS` of a row of L.
+    pub fn ghost_bits(&self) -> Vec<u32> {
+        let nr = self.levels.len();
+        (0..nr)
+            .map(|j| {
+                let (a, b) = (j.saturating_sub(GHOST_ROWS), (j + GHOST_ROWS + 1).min(nr));
+                (0..self.levels[j])
+                    .filter(|&l| self.levels[a..b].contains(&l))
+                    .fold(0, |bits, l| bits | 1 << l)
+            })
+            .collect()
+    }
+
+    /// The `bands` buffer: per row its level, per row its ghost bits, per face
+    /// 0..=nr its slot (`NO_SLOT` if none), per slot its face.
+    pub fn words(&self) -> Vec<u32> {
+        let nr = self.levels.len();
+        let mut slot = vec![NO_SLOT; nr + 1];
+        for (s, &f) in self.faces.iter().enumerate() {
+            slot[f as usize] = s as u32;
+        }
+        let mut w = self.levels.clone();
+        w.extend(self.ghost_bits());
+        w.extend(slot);
+        w.extend(&self.faces);
+        w
+    }
+
+    /// Per row, its step over the multirate step's, 2^{L_j − top}: the CFL measure of
+    /// a row times this limits the multirate step.
+    pub fn row_scale(&self) -> Vec<f64> {
+        self.levels
+            .iter()
+            .map(|&l| 0.5f64.powi((self.top - l) as i32))
+            .collect()
+    }
+}
+
+/// The schedule of `level`'s steps from substep `at` (in dt0): its step, then each
+/// finer level's two, then its refluxing; levels no row holds pass through.
+fn schedule_level(level: u32, at: u32, present: &[bool], out: &mut Vec<Op>) {
+    let entry = out
+        .iter()
+        .filter(|op| matches!(op, Op::Step { .. }))
+        .count() as u32;
+    let here = present[level as usize];
+    if here {
+        out.push(Op::Step {
+            level,
+            substep: at,
+            entry,
+        });
+    }
+    if level > 0 {
+        let half = 1 << (level - 1);
+        schedule_level(level - 1, at, present, out);
+        schedule_level(level - 1, at + half, present, out);
+        if here {
+            out.push(Op::Reflux { level, entry });
+        }
+    }
+}
 
 /// Each row's longest step: the CFL limits the `source` kernel measures (`inverse`,
 /// per row, the largest inverse timestep over the row's cells; `timestep.rs` applies
@@ -141,6 +341,39 @@ mod tests {
     use super::*;
     use crate::config::{preset_text, Config};
     use crate::hydro::timestep::initial_row_inverse;
+
+    /// The schedule of rows at levels 0, 1 and 2 is the reference's recursion: the
+    /// coarsest first, each finer level twice per coarser step, each refluxing after
+    /// its finer steps.
+    #[test]
+    fn the_schedule_is_the_recursion_coarse_first() {
+        let b = Bands::of_levels(vec![0, 0, 1, 1, 2, 2, 2, 1]).unwrap();
+        assert_eq!(b.faces, vec![2, 4, 7]);
+        let s = |level, substep, entry| Op::Step {
+            level,
+            substep,
+            entry,
+        };
+        let r = |level, entry| Op::Reflux { level, entry };
+        assert_eq!(
+            b.schedule,
+            vec![
+                s(2, 0, 0),
+                s(1, 0, 1),
+                s(0, 0, 2),
+                s(0, 1, 3),
+                r(1, 1),
+                s(1, 2, 4),
+                s(0, 2, 5),
+                s(0, 3, 6),
+                r(1, 4),
+                r(2, 0),
+            ]
+        );
+        assert_eq!(b.entries(), 7);
+        assert!(Bands::of_levels(vec![0, 2]).is_err());
+        assert_eq!(Bands::single(5).schedule, vec![s(0, 0, 0)]);
+    }
 
     #[test]
     fn levels_are_capped_and_graded() {

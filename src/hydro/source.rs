@@ -8,10 +8,12 @@ use super::kernels::{always, Access::*, Groups, Kernel};
 /// the row sums of δv*.
 pub const SOURCE: Kernel = Kernel {
     name: "source",
+    file: "source.wgsl",
     wgsl: include_str!("../../shaders/source.wgsl"),
     bindings: &[
         (Buf::Grid, Uniform),
         (Buf::Profiles, Read),
+        (Buf::Bands, Read),
         (Buf::Cons, Read),
         (Buf::ConsL, Read),
         (Buf::Objects, Read),

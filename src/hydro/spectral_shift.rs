@@ -13,10 +13,12 @@ use std::fmt::Write;
 /// The row-uniform shift of the orbital advection, in Fourier space.
 pub const SPECTRAL_SHIFT: Kernel = Kernel {
     name: "spectral_shift",
+    file: "spectral_shift.wgsl",
     wgsl: include_str!("../../shaders/spectral_shift.wgsl"),
     bindings: &[
         (Buf::Grid, Uniform),
         (Buf::Profiles, Read),
+        (Buf::Bands, Read),
         (Buf::Rowsum, Read),
         (Buf::Angles, Read),
         (Buf::Cons, ReadWrite),

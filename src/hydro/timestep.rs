@@ -52,8 +52,17 @@ impl CflHistory {
         }
     }
 
-    /// dt and the number of steps of interval k.
-    pub fn plan(&self, k: u64, len: f64, members: &[Member], g: &Radii) -> Result<(f64, u32)> {
+    /// dt and the number of steps of interval k. With multirate stepping, dt is the
+    /// multirate step's and `scale` holds each row's step over it (`Bands::row_scale`;
+    /// empty: every row at dt); the kernels' measure is already scaled so.
+    pub fn plan(
+        &self,
+        k: u64,
+        len: f64,
+        members: &[Member],
+        g: &Radii,
+        scale: &[f64],
+    ) -> Result<(f64, u32)> {
         let mut dt = f64::INFINITY;
         let measured = k
             .checked_sub(LAG)
@@ -63,10 +72,10 @@ impl CflHistory {
                 dt = dt.min(fixed);
                 continue;
             }
-            dt = dt.min(static_limit(m, g));
+            dt = dt.min(static_limit(m, g, scale));
             let inv = match measured {
                 Some((_, v)) => v[b],
-                None => initial_inverse(m, g),
+                None => initial_inverse(m, g, scale),
             };
             if inv > 0.0 {
                 dt = dt.min(SAFETY / inv);
@@ -85,20 +94,26 @@ impl CflHistory {
     }
 }
 
+/// Row j's step over the planned one (`CflHistory::plan`'s `scale`).
+fn row_scale(scale: &[f64], j: usize) -> f64 {
+    scale.get(j).copied().unwrap_or(1.0)
+}
+
 /// Limits known before the run: shear, and (without orbital advection) the
-/// Keplerian crossing time.
-pub fn static_limit(m: &Member, g: &Radii) -> f64 {
+/// Keplerian crossing time; of each row's step, over `scale`.
+pub fn static_limit(m: &Member, g: &Radii, scale: &[f64]) -> f64 {
     let cfl = m.cfg.numerics.cfl;
     let mut dt = f64::INFINITY;
     for j in 0..g.nr.saturating_sub(1) {
-        dt = dt.min(shear_limit(m, g, j));
+        let s = row_scale(scale, j).max(row_scale(scale, j + 1));
+        dt = dt.min(shear_limit(m, g, j) / s);
     }
     if !m.cfg.numerics.orbital_advection {
         for j in 0..g.nr {
             let r = g.centre(j as i64);
             let v = (m.disc.vphi(r) - m.cfg.numerics.frame_rotation * r).abs();
             if v > 0.0 {
-                dt = dt.min(cfl * r * g.dphi / v);
+                dt = dt.min(cfl * r * g.dphi / v / row_scale(scale, j));
             }
         }
     }
@@ -117,9 +132,13 @@ pub fn shear_limit(m: &Member, g: &Radii, j: usize) -> f64 {
 }
 
 /// The `source` kernel's inverse timestep for the initial state (no velocities):
-/// sound speed and viscosity in quadrature, divided by CFL.
-pub fn initial_inverse(m: &Member, g: &Radii) -> f64 {
-    initial_row_inverse(m, g).into_iter().fold(0.0, f64::max)
+/// sound speed and viscosity in quadrature, divided by CFL; each row's times `scale`.
+pub fn initial_inverse(m: &Member, g: &Radii, scale: &[f64]) -> f64 {
+    initial_row_inverse(m, g)
+        .into_iter()
+        .enumerate()
+        .map(|(j, inv)| inv * row_scale(scale, j))
+        .fold(0.0, f64::max)
 }
 
 /// `initial_inverse` of each row.

@@ -8,10 +8,16 @@ use super::kernels::{always, Access::*, Groups, Kernel};
 /// Radial then azimuthal transport with orbital advection.
 pub const TRANSPORT: Kernel = Kernel {
     name: "transport",
+    file: "transport.wgsl",
     wgsl: include_str!("../../shaders/transport.wgsl"),
     bindings: &[
         (Buf::Grid, Uniform),
         (Buf::Profiles, Read),
+        (Buf::Bands, Read),
+        (Buf::Motion, ReadWrite),
+        (Buf::Register, ReadWrite),
+        (Buf::Before, ReadWrite),
+        (Buf::BeforeL, ReadWrite),
         (Buf::Sourced, Read),
         (Buf::Rowsum, Read),
         (Buf::Cons, ReadWrite),

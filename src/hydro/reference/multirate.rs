@@ -8,17 +8,19 @@
 //!    they are, each coarser row at t interpolated linearly between its own step's
 //!    start and end (`at_time`) along its uniform motion s_j, as
 //!    (1 − w)·T(w s_j) U_start plus w·T((w − 1) s_j) U_end, w the fraction of its
-//!    step gone, T the exact shift: exact for a row that only moves with its
-//!    uniform motion, and otherwise second order in time; blending the two ends
-//!    where they stand would smear what the orbital advection carries by a fraction
-//!    of the coarse step's motion;
+//!    step gone, T the shift of a row by a number of cells (`shift_row`: whole cells
+//!    re-indexed, the fraction by sixth-order Lagrange interpolation): exact to that
+//!    order for a row that only moves with its uniform motion, and otherwise second
+//!    order in time; blending the two ends where they stand would smear what the
+//!    orbital advection carries by a fraction of the coarse step's motion;
 //! 2. the rows of level L − 1 take two steps of dt_L/2, the same way;
 //! 3. refluxing (`reflux`): at each face between a row of level L and a finer row,
 //!    the coarse row gets what crossed the face in the finer row's two steps less what
 //!    crossed it in its own, so what left one side is what the other received, to
 //!    round-off. The radial stage is the only one that crosses a radial face; the
 //!    azimuthal stages have since moved the coarse row by s_j, so the correction is
-//!    moved by T(s_j) too (exact, and it conserves: T keeps the row's mean).
+//!    moved by T(s_j) too (it conserves: T's weights sum to one, so it keeps the
+//!    row's sum).
 //!
 //! Each level's step is `source` and `transport` over the whole grid, of which only
 //! that level's rows are kept: the same arithmetic as the single-rate step row by row,
@@ -26,15 +28,12 @@
 
 use super::common::Mesh;
 use super::source::source;
-use super::spectral_shift::fft_shift;
 use super::transport::{transported, Cell, Crossed};
 use crate::config::Config;
 use crate::hydro::terms::Terms;
 use crate::hydro::BodyStep;
 
-/// How far a step reads across rows: `transport` reads the sourced rows j − 2..j + 3
-/// and `source` a row's neighbours on each side, so 6 leaves room.
-const GHOST_ROWS: usize = 6;
+use crate::hydro::multirate::GHOST_ROWS;
 
 /// One multirate step of the whole grid from t: 2^{max L} steps of dt0 for the rows
 /// of level 0, one of 2^{max L} dt0 for those of the highest. `bodies(t)` are the
@@ -170,12 +169,13 @@ impl<'a> Multirate<'a> {
     fn at_time(&self, level: u32, t: f64) -> Vec<f64> {
         let (nr, nphi) = (self.m.g.nr, self.m.g.nphi);
         let mut x = self.now.clone();
-        // a row farther than GHOST_ROWS from every row of this level or finer does
-        // not reach them in a step: it stays as it is (and is not kept)
+        // a row farther than GHOST_ROWS from every row of this level does not reach
+        // them, or the faces they share with other rows, in a step: it stays as it is
+        // (and is not kept)
         let near = |j: usize| {
             let lo = j.saturating_sub(GHOST_ROWS);
             let hi = (j + GHOST_ROWS + 1).min(nr);
-            (lo..hi).any(|k| self.levels[k] <= level)
+            (lo..hi).any(|k| self.levels[k] == level)
         };
         for j in (0..nr).filter(|&j| self.levels[j] > level && near(j)) {
             let w = (t - self.started[j]) / self.dt(self.levels[j]);
@@ -186,8 +186,8 @@ impl<'a> Multirate<'a> {
             let s = self.motion[j];
             // each end moved to where the row's uniform motion has it at t
             let ends = [
-                (fft_shift(&row(&self.before, j, nphi), w * s), 1.0 - w),
-                (fft_shift(&row(&self.now, j, nphi), (w - 1.0) * s), w),
+                (shift_row(&row(&self.before, j, nphi), w * s), 1.0 - w),
+                (shift_row(&row(&self.now, j, nphi), (w - 1.0) * s), w),
             ];
             let blend: Vec<Cell> = (0..nphi)
                 .map(|i| Cell {
@@ -230,7 +230,7 @@ impl<'a> Multirate<'a> {
                     }
                 })
                 .collect();
-            let moved = fft_shift(&mend, self.motion[c]);
+            let moved = shift_row(&mend, self.motion[c]);
             let mut mended = row(&self.now, c, nphi);
             for (e, d) in mended.iter_mut().zip(&moved) {
                 e.s += d.s;
@@ -241,6 +241,43 @@ impl<'a> Multirate<'a> {
             put_row(&mut self.now, c, &mended);
         }
     }
+}
+
+/// The cells of a periodic row moved on by s cells (any sign): cell i takes the row's
+/// value at i − s, whole cells re-indexed and the fraction f = s − ⌊s⌋ interpolated
+/// through the six cells around it (`shift_weights`). The kernels' `shift_row` does
+/// the same arithmetic.
+pub(super) fn shift_row(cells: &[Cell], s: f64) -> Vec<Cell> {
+    let n = cells.len() as i64;
+    let whole = s.floor();
+    let w = shift_weights(s - whole);
+    (0..n)
+        .map(|i| {
+            let mut out = Cell::default();
+            for (k, wk) in w.iter().enumerate() {
+                let e = &cells[(i - whole as i64 + k as i64 - 3).rem_euclid(n) as usize];
+                out.s += wk * e.s;
+                for q in 0..4 {
+                    out.q[q] += wk * e.q[q];
+                }
+            }
+            out
+        })
+        .collect()
+}
+
+/// The weights of cells i − n − 3 … i − n + 2 in the value at i − n − f, f ∈ [0, 1):
+/// Lagrange's through six points, w_m = Π_{p ≠ m} (−f − p)/(m − p), m, p ∈ −3..2. They
+/// sum to one, and at f = 0 are exactly (0, 0, 0, 1, 0, 0).
+pub(crate) fn shift_weights(f: f64) -> [f64; 6] {
+    let x = -f;
+    std::array::from_fn(|k| {
+        let m = k as f64 - 3.0;
+        (0..6)
+            .map(|q| q as f64 - 3.0)
+            .filter(|&p| p != m)
+            .fold(1.0, |acc, p| acc * (x - p) / (m - p))
+    })
 }
 
 /// Row j of the five planes `x` (rows of `nphi` cells) as cells: Σ, and the momenta
@@ -375,6 +412,35 @@ mod tests {
             mr.step(s as f64 * long);
         }
         mr.now
+    }
+
+    /// The row shift keeps the row's sum (to round-off: its weights sum to one), is the
+    /// identity at whole cells, and moves a wave of 8 cells per wavelength and amplitude
+    /// 0.1 by any fraction of a cell within 2e-4: the interpolation's error is at most
+    /// 0.1 · (kΔφ)^6 · (0.5 · 1.5 · 2.5)² / 6! = 1.1e-4, at half a cell.
+    #[test]
+    fn the_row_shift_conserves_and_moves_a_wave() {
+        let n = 64;
+        let k = 2.0 * std::f64::consts::PI / 8.0;
+        let wave = |x: f64| 1.0 + 0.1 * (k * x).sin();
+        let row: Vec<Cell> = (0..n)
+            .map(|i| Cell {
+                s: wave(i as f64),
+                q: [0.0; 4],
+            })
+            .collect();
+        assert_eq!(shift_weights(0.0), [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+        let whole = shift_row(&row, -3.0);
+        assert!((0..n).all(|i| whole[i].s == row[(i + 3) % n].s));
+        for s in [0.3, -2.7, 5.5] {
+            let moved = shift_row(&row, s);
+            let sum = |r: &[Cell]| r.iter().map(|c| c.s).sum::<f64>();
+            assert!((sum(&moved) - sum(&row)).abs() < 1e-13 * sum(&row), "{s}");
+            let err = (0..n)
+                .map(|i| (moved[i].s - wave(i as f64 - s)).abs())
+                .fold(0.0, f64::max);
+            assert!(err < 2e-4, "shift {s}: {err:e}");
+        }
     }
 
     const DT0: f64 = 0.02;

@@ -150,7 +150,7 @@ fn case_config(plan: &SweepPlan, (nr, nphi): (usize, usize)) -> Result<(Config, 
     let steps = |cfg: &Config| -> Result<u32> {
         let member = Member::new(cfg.clone())?;
         let len = ORBIT / cfg.run.torque_samples_per_orbit as f64;
-        let (_, n) = CflHistory::new(1).plan(0, len, &[member], &Radii::of(cfg))?;
+        let (_, n) = CflHistory::new(1).plan(0, len, &[member], &Radii::of(cfg), &[])?;
         Ok(n)
     };
     let mut n = steps(&cfg)?;

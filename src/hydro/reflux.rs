@@ -1,0 +1,26 @@
+//! Host side of `shaders/reflux.wgsl`: the multirate step's refluxing at band faces.
+
+use super::buffers::Buf;
+use super::ghost_rows::multirate;
+use super::kernels::{Access::*, Groups, Kernel};
+
+/// What crossed each band face in the finer steps, in place of the coarse step's.
+pub const REFLUX: Kernel = Kernel {
+    name: "reflux",
+    file: "reflux.wgsl",
+    wgsl: include_str!("../../shaders/reflux.wgsl"),
+    bindings: &[
+        (Buf::Grid, Uniform),
+        (Buf::Profiles, Read),
+        (Buf::Rowsum, Read),
+        (Buf::Status, ReadWrite),
+        (Buf::Bands, Read),
+        (Buf::Motion, Read),
+        (Buf::Register, Read),
+        (Buf::Cons, ReadWrite),
+        (Buf::ConsL, ReadWrite),
+    ],
+    generated: None,
+    runs: multirate,
+    groups: Groups::Columns,
+};
