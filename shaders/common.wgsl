@@ -112,18 +112,26 @@ fn steps_row(j: u32) -> bool {
     return (grid.flags & GRID_MULTIRATE) == 0u || bands[j] == step.level;
 }
 
-// Whether row j is a ghost row of this step's level.
-fn is_ghost(j: u32) -> bool {
-    return ((bands[grid.nr + j] >> step.level) & 1u) != 0u;
-}
-
 // The band slot of radial face jf ∈ [0, nr] (between rows jf − 1 and jf), or NO_SLOT.
 fn face_slot(jf: u32) -> u32 {
-    return bands[2u * grid.nr + jf];
+    return bands[grid.nr + jf];
 }
 
 fn slot_face(slot: u32) -> u32 {
-    return bands[3u * grid.nr + 1u + slot];
+    return bands[2u * grid.nr + 1u + slot];
+}
+
+// Row n of list `list` of this step's level (`Bands::row_lists`: 0 its ghost rows,
+// 1 its held rows, 2 its restored rows), n < `listed_count(list)`.
+fn listed_row(list: u32, n: u32) -> u32 {
+    let table = 2u * grid.nr + 1u + MAX_BAND_FACES;
+    let at = table + 2u * (step.level * ROW_LISTS + list);
+    return bands[table + 2u * ROW_LISTS * (MULTIRATE_MAX + 1u) + bands[at] + n];
+}
+
+fn listed_count(list: u32) -> u32 {
+    let table = 2u * grid.nr + 1u + MAX_BAND_FACES;
+    return bands[table + 2u * (step.level * ROW_LISTS + list) + 1u];
 }
 
 // Part k of band slot `slot`'s register at column `col` (`crossed`): 0 and 1 the
@@ -134,37 +142,47 @@ fn register_at(b: u32, slot: u32, k: u32, col: u32) -> u32 {
 
 // Moving a periodic row on by s cells (`shift_row`, reference/multirate.rs): cell i
 // takes the row's value at i − s, the whole cells ⌊s⌋ re-indexed and the fraction f
-// interpolated through the six cells i − ⌊s⌋ − 3 … i − ⌊s⌋ + 2 with Lagrange's
-// weights w_m = Π_{p ≠ m} (−f − p)/(m − p), m, p ∈ −3..2 (sixth order; they sum to
-// one, so a row's sum is kept).
+// interpolated through the six cells i − ⌊s⌋ − 3 … i − ⌊s⌋ + 2 with Lagrange's weights
+// (`shift_weights`, sixth order; they sum to one, so a row's sum is kept). `first` is
+// the first of the six columns for cell 0.
 struct RowShift {
-    whole: i32,
-    w: array<real, 6>,
+    first: u32,
+    w0: vec3<real>,
+    w1: vec3<real>,
 }
 
 fn row_shift(s: real) -> RowShift {
-    var o: RowShift;
     let whole = floor(s);
+    // d_k = x − p_k, x = −f, p = −3 … 2; w_k = Π_{p ≠ p_k} (x − p)/(p_k − p)
     let x = whole - s;
-    o.whole = i32(whole);
-    for (var k = 0; k < 6; k++) {
-        let m = real(k - 3);
-        var acc = real(1.0);
-        for (var q = 0; q < 6; q++) {
-            let p = real(q - 3);
-            if (q != k) {
-                acc = acc * (x - p) / (m - p);
-            }
-        }
-        o.w[k] = acc;
-    }
+    let d0 = x + real(3.0);
+    let d1 = x + real(2.0);
+    let d2 = x + real(1.0);
+    let d3 = x;
+    let d4 = x - real(1.0);
+    let d5 = x - real(2.0);
+    let l1 = d0;
+    let l2 = l1 * d1;
+    let l3 = l2 * d2;
+    let l4 = l3 * d3;
+    let l5 = l4 * d4;
+    let r4 = d5;
+    let r3 = d4 * r4;
+    let r2 = d3 * r3;
+    let r1 = d2 * r2;
+    let r0 = d1 * r1;
+    var o: RowShift;
+    o.w0 = vec3<real>(r0 / real(-120.0), l1 * r1 / real(24.0), l2 * r2 / real(-12.0));
+    o.w1 = vec3<real>(l3 * r3 / real(12.0), l4 * r4 / real(-24.0), l5 / real(120.0));
+    let n = i32(grid.nphi);
+    o.first = u32((((-i32(whole) - 3) % n) + n) % n);
     return o;
 }
 
-// The column the k-th weight of `row_shift` reads for cell i.
-fn shift_source(rs: RowShift, i: u32, k: i32) -> u32 {
-    let n = i32(grid.nphi);
-    return u32((((i32(i) - rs.whole + k - 3) % n) + n) % n);
+// The k-th of the six columns `row_shift` reads for cell i.
+fn shift_col(rs: RowShift, i: u32, k: u32) -> u32 {
+    let c = rs.first + i + k;
+    return c - select(select(0u, grid.nphi, c >= grid.nphi), 2u * grid.nphi, c >= 2u * grid.nphi);
 }
 
 // Column index i ∈ [−nφ, 2nφ) brought into [0, nφ). No integer division: SIMD has

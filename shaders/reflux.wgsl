@@ -6,8 +6,28 @@
 // ℓ0(r_c) taken off the angular momenta (only δℓ is stored). The radial stage is the
 // only one that crosses a radial face, and the azimuthal stages have since moved row c
 // by its uniform motion, so the correction is moved by it too (`row_shift`, which keeps
-// the row's sum). One invocation per column of every member, over every band face
-// whose coarse side is this step's level (two faces may share a coarse row).
+// the row's sum). First the rows the finer steps left blended (ghost_rows.wgsl) get
+// their end of step back from `held`. One invocation per column of every member, over
+// the level's restored rows (list 2) and every band face whose coarse side is this
+// step's level (two faces may share a coarse row).
+
+// The mend of a column of the coarse row: (fine − coarse) × scale, ℓ less `off` per
+// unit mass (Σ, Σv_r⁻, Σv_r⁺, Σδℓ⁻ in q, Σδℓ⁺ in l).
+struct Mend {
+    q: vec4<real>,
+    l: real,
+}
+
+fn mend(b: u32, slot: u32, col: u32, scale: real, off: real) -> Mend {
+    let np = grid.nphi;
+    let at = register_at(b, slot, 0u, col);
+    let dx = crossed[at + 2u * np] - crossed[at];
+    let dy = crossed[at + 3u * np].x - crossed[at + np].x;
+    var o: Mend;
+    o.q = scale * vec4<real>(dx.x, dx.y, dx.z, dx.w - off * dx.x);
+    o.l = scale * (dy - off * dx.x);
+    return o;
+}
 
 @compute @workgroup_size(WG)
 fn reflux(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -16,7 +36,11 @@ fn reflux(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= grid.nphi) {
         return;
     }
-    let np = grid.nphi;
+    for (var n = 0u; n < listed_count(2u); n++) {
+        let c = cell(b, listed_row(2u, n), i);
+        cons[c] = held[c];
+        cons_l[c] = held_l[c];
+    }
     for (var slot = 0u; slot < grid.nslot; slot++) {
         let jf = slot_face(slot);
         let lo = row_level(jf - 1u);
@@ -31,18 +55,23 @@ fn reflux(@builtin(global_invocation_id) gid: vec3<u32>) {
         // the register's ℓ is from ℓ0(r_{jf−1}); ℓ0(r_c) is that plus this
         let off = select(real(0.0), prof(b, P_DL0, jf), up);
         let sh = row_shift(motion[b * grid.nr + c]);
-        var dq = vec4<real>(0.0);
-        var dl = real(0.0);
-        for (var k = 0; k < 6; k++) {
-            let at = register_at(b, slot, 0u, shift_source(sh, i, k));
-            let dx = crossed[at + 2u * np] - crossed[at];
-            let dy = crossed[at + 3u * np].x - crossed[at + np].x;
-            let m = scale * vec4<real>(dx.x, dx.y, dx.z, dx.w - off * dx.x);
-            dq += sh.w[k] * m;
-            dl += sh.w[k] * (scale * (dy - off * dx.x));
-        }
+        let m0 = mend(b, slot, shift_col(sh, i, 0u), scale, off);
+        let m1 = mend(b, slot, shift_col(sh, i, 1u), scale, off);
+        let m2 = mend(b, slot, shift_col(sh, i, 2u), scale, off);
+        let m3 = mend(b, slot, shift_col(sh, i, 3u), scale, off);
+        let m4 = mend(b, slot, shift_col(sh, i, 4u), scale, off);
+        let m5 = mend(b, slot, shift_col(sh, i, 5u), scale, off);
+        let dq = sh.w0.x * m0.q + sh.w0.y * m1.q + sh.w0.z * m2.q
+            + sh.w1.x * m3.q + sh.w1.y * m4.q + sh.w1.z * m5.q;
+        let dl = sh.w0.x * m0.l + sh.w0.y * m1.l + sh.w0.z * m2.l
+            + sh.w1.x * m3.l + sh.w1.y * m4.l + sh.w1.z * m5.l;
+        // the mended row in `held` too: a coarser level's refluxing may put it back
         let cc = cell(b, c, i);
-        cons[cc] += dq;
-        cons_l[cc] += dl;
+        let q = cons[cc] + dq;
+        let l = cons_l[cc] + dl;
+        cons[cc] = q;
+        cons_l[cc] = l;
+        held[cc] = q;
+        held_l[cc] = l;
     }
 }

@@ -361,6 +361,12 @@ const LEVELS: [u32; 24] = [
     0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 2, 2, 1, 1, 1, 0, 0, 0, 1, 0, 0, 0,
 ];
 
+/// Levels whose level-1 rows lie at both ends, 16 rows apart: two parts of one level
+/// (`Bands::parts`), each its own dispatch, within one step of the level.
+const PARTS: [u32; 24] = [
+    1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1,
+];
+
 /// One multirate step on the GPU (levels `LEVELS`, rows stepping 1, 2 and 4 times)
 /// against `reference::multirate_step`, the same recursion as plain loops: ghost rows
 /// blended along their motion, band faces refluxed. Every field, for each term alone
@@ -371,29 +377,44 @@ const LEVELS: [u32; 24] = [
 fn gpu_multirate_step_matches_the_reference() {
     for remap in [SubcellRemap::Ppm, SubcellRemap::Spectral] {
         for layout in [Layout::Natural, Layout::Interleaved] {
-            compare_multirate(Precision::F64, layout, remap, 1e-12);
-            compare_multirate(Precision::F32, layout, remap, 2e-6);
+            compare_multirate(&LEVELS, Precision::F64, layout, remap, 1e-12);
+            compare_multirate(&LEVELS, Precision::F32, layout, remap, 2e-6);
         }
     }
+    compare_multirate(
+        &PARTS,
+        Precision::F64,
+        Layout::Natural,
+        SubcellRemap::Spectral,
+        1e-12,
+    );
 }
 
-fn compare_multirate(precision: Precision, layout: Layout, remap: SubcellRemap, tol: f64) {
+fn compare_multirate(
+    levels: &[u32],
+    precision: Precision,
+    layout: Layout,
+    remap: SubcellRemap,
+    tol: f64,
+) {
     let _g = gpu_lock();
     let gpu = gpu();
     let mut cfg = config(precision);
     cfg.numerics.subcell_remap = remap;
-    cfg.numerics.multirate = 2;
-    // one multirate step of 4 dt0 per interval
-    cfg.numerics.fixed_dt = Some(4.0 * ORBIT / 1000.0);
-    cfg.run.torque_samples_per_orbit = 250;
+    let top = levels.iter().copied().max().unwrap();
+    cfg.numerics.multirate = top;
+    // one multirate step of 2^top dt0 per interval
+    let long = (1u32 << top) as f64;
+    cfg.numerics.fixed_dt = Some(long * ORBIT / 1000.0);
+    cfg.run.torque_samples_per_orbit = 1000 >> top;
     let mut e = Ensemble::new(gpu, vec![cfg.clone()]).unwrap_or_else(|err| panic!("{err}"));
     e.set_runs(16, layout).unwrap();
-    e.set_levels(LEVELS.to_vec()).unwrap();
+    e.set_levels(levels.to_vec()).unwrap();
     e.advance(9, &mut |_| Ok(())).unwrap();
     let state = perturbed_state(&e, false);
     e.upload_cons(&state);
     let start = e.download_cons();
-    let label = format!("multirate {precision:?} {layout:?} {remap:?}");
+    let label = format!("multirate {levels:?} {precision:?} {layout:?} {remap:?}");
     let mut cases: Vec<(Terms, &str)> = Terms::EACH.iter().map(|&(t, n, _)| (t, n)).collect();
     cases.push((Terms::ALL, "all terms"));
     let mut failures = Vec::new();
@@ -415,9 +436,9 @@ fn compare_multirate(precision: Precision, layout: Layout, remap: SubcellRemap, 
                 .map(|o| body_at(o, &m.disc, cfg.numerics.frame_rotation, t))
                 .collect()
         };
-        let dt0 = dt / 4.0;
-        let want = reference::multirate_step(&cfg, &start, &bodies, t, dt0, &LEVELS, terms);
-        let none = reference::multirate_step(&cfg, &start, &bodies, t, dt0, &LEVELS, Terms(0));
+        let dt0 = dt / long;
+        let want = reference::multirate_step(&cfg, &start, &bodies, t, dt0, levels, terms);
+        let none = reference::multirate_step(&cfg, &start, &bodies, t, dt0, levels, Terms(0));
         let got = e.download_cons();
         let err = plane_errors(&got, &want);
         let worst = err.iter().fold(0.0f64, |a, &b| a.max(b));

@@ -299,9 +299,9 @@ impl Buf {
                 "bands",
                 "array<u32>",
                 (Storage, Kept),
-                |s, _| mul(&[4, 3 * s.nr + 1 + super::multirate::MAX_BAND_FACES as u64]),
+                |s, _| mul(&[4, super::multirate::Bands::words_for(s.nr as usize) as u64]),
                 "the multirate step's rows (`multirate::Bands::words`): per row its level, \
-                 per row its ghost bits, per face its band slot, per slot its face",
+                 per face its band slot, per slot its face, per level its ghost rows",
             ),
             Buf::Motion => b(
                 "motion",

@@ -1,6 +1,6 @@
 //! Host side of `shaders/ghost_rows.wgsl`: the multirate step's ghost rows, coarser
-//! rows near a level's rows interpolated in time while it steps (held, blended,
-//! restored).
+//! rows near a level's rows interpolated in time while it steps (held after their
+//! own step, blended before each finer one; `reflux` puts them back).
 
 use super::buffers::Buf;
 use super::kernels::{Access::*, Groups, Kernel};
@@ -26,7 +26,7 @@ const GHOST_BINDINGS: &[(Buf, super::kernels::Access)] = &[
     (Buf::HeldL, ReadWrite),
 ];
 
-/// The ghost rows' end of step into `held`.
+/// A level's rows that finer levels blend, at the end of its step, into `held`.
 pub const HOLD_GHOSTS: Kernel = Kernel {
     name: "hold_ghosts",
     file: "ghost_rows.wgsl",
@@ -40,11 +40,5 @@ pub const HOLD_GHOSTS: Kernel = Kernel {
 /// The ghost rows at the step's time, into `cons`.
 pub const BLEND_GHOSTS: Kernel = Kernel {
     name: "blend_ghosts",
-    ..HOLD_GHOSTS
-};
-
-/// The ghost rows' end of step back from `held`.
-pub const RESTORE_GHOSTS: Kernel = Kernel {
-    name: "restore_ghosts",
     ..HOLD_GHOSTS
 };

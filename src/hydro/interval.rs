@@ -164,7 +164,13 @@ impl Ensemble {
         let mut uniforms = vec![0u8; entries.len() * STEP_STRIDE as usize];
         let per_step = self.bands.entries();
         for (e, &(t, dt_e, op)) in entries.iter().enumerate() {
-            let Op::Step { level, substep, .. } = op else {
+            let Op::Step {
+                level,
+                substep,
+                part,
+                ..
+            } = op
+            else {
                 continue;
             };
             for (b, m) in self.members.iter().enumerate() {
@@ -174,7 +180,7 @@ impl Ensemble {
                 }
             }
             let dt32 = dt_e as f32;
-            let (src, tr) = self.bands.dispatch_rows(level);
+            let (src, tr) = self.bands.dispatch_rows(level, part);
             // Every row's first step of the interval records its instantaneous pull.
             let first = e < per_step && substep == 0;
             let u = StepUniform {

@@ -121,8 +121,7 @@ pub enum Groups {
     Runs,
     /// An invocation per row, `SPECTRAL_WG` rows a workgroup.
     Rows,
-    /// An invocation per cell of the rows `source` covers (`WG` a workgroup): the
-    /// ghost rows.
+    /// An invocation per cell of the rows given (`WG` a workgroup): the ghost rows.
     Cells,
     /// An invocation per column (`WG` a workgroup): the refluxing.
     Columns,
@@ -142,16 +141,18 @@ impl Groups {
     }
 }
 
-/// One compute kernel of the step: its entry point (= its file's name), its bindings of
-/// group 0 numbered in the order listed, when it runs and how it covers the grid. Each
-/// is declared in the host file of its name (`source::SOURCE`, `transport::TRANSPORT`,
-/// `spectral_shift::SPECTRAL_SHIFT`) and listed once in `STEP_KERNELS`, which the
-/// ensemble, the interval, the profiler and the limits check iterate. Group 1 holds
-/// `step` for every kernel.
+/// One compute kernel of the step: its entry point, its file, its bindings of group 0
+/// numbered in the order listed, when it runs and how it covers the grid. Each is
+/// declared in the host file of its file's name (`source::SOURCE`,
+/// `transport::TRANSPORT`, `spectral_shift::SPECTRAL_SHIFT`; the multirate step's
+/// `ghost_rows::HOLD_GHOSTS`, `ghost_rows::BLEND_GHOSTS`, `reflux::REFLUX`) and listed
+/// once in `STEP_KERNELS` or `BAND_KERNELS` (`all_kernels`), which the ensemble, the
+/// interval, the profiler and the limits check iterate. Group 1 holds `step` for every
+/// kernel.
 pub struct Kernel {
     pub name: &'static str,
     /// Its file in `shaders/` and the file's text (kernels of one physical step may
-    /// share a file: the ghost rows' three).
+    /// share a file: the ghost rows' two).
     pub file: &'static str,
     pub wgsl: &'static str,
     pub bindings: &'static [(Buf, Access)],
@@ -178,11 +179,11 @@ pub const STEP_KERNELS: [&Kernel; 3] = [
 ];
 
 /// The kernels around a level's step in the multirate step (`multirate::Op`): its
-/// ghost rows held, blended and restored, and the refluxing at its band faces.
-pub const BAND_KERNELS: [&Kernel; 4] = [
+/// ghost rows blended before it, its rows that are finer levels' ghost rows held
+/// after it, and the refluxing at its band faces (which puts the ghost rows back).
+pub const BAND_KERNELS: [&Kernel; 3] = [
     &super::ghost_rows::HOLD_GHOSTS,
     &super::ghost_rows::BLEND_GHOSTS,
-    &super::ghost_rows::RESTORE_GHOSTS,
     &super::reflux::REFLUX,
 ];
 
@@ -282,6 +283,11 @@ fn shared_constants(v: Variant) -> Vec<(String, usize)> {
     c.push(("GRID_MULTIRATE".into(), GRID_MULTIRATE as usize));
     c.push(("NO_SLOT".into(), super::multirate::NO_SLOT as usize));
     c.push(("MAX_BAND_FACES".into(), super::multirate::MAX_BAND_FACES));
+    c.push((
+        "MULTIRATE_MAX".into(),
+        crate::config::MULTIRATE_MAX as usize,
+    ));
+    c.push(("ROW_LISTS".into(), super::multirate::ROW_LISTS));
     c.push(("STEP_FIRST".into(), STEP_FIRST as usize));
     for list in [PLANES, MISC, TORQUE_PLANES] {
         c.extend(list.iter().map(|&(n, v)| (n.to_string(), v)));

@@ -26,6 +26,11 @@
 //!   measure of interval k−2 — a fixed lag, so the dt sequence is deterministic.
 //! - Members share dt (the smallest of their limits), so runs compared with each
 //!   other (pair vs single) see the same dt sequence.
+//! - With `numerics.multirate`, each row steps at its own level's dt, 2^L dt0, the
+//!   coarsest first (`multirate::Bands`: the levels, their schedule and the rows
+//!   each dispatch covers; Berger & Colella 1989): a step of the interval is then the
+//!   multirate step, each level's step a uniform entry of its own, and the ghost
+//!   rows and the refluxing are the `BAND_KERNELS` around the levels' steps.
 
 /// Declares constants and the (name, value) list the kernels' prelude emits, so a
 /// plane or slot is numbered in one place for the host and the kernels alike.
@@ -183,6 +188,8 @@ pub struct Ensemble {
     pub bands: multirate::Bands,
     /// `kernels::BAND_KERNELS`, where the multirate step runs (else empty).
     band_kernels: Vec<StepKernel>,
+    /// The rows some member's spectral shift moves (`spectral_rows`).
+    spectral: Vec<bool>,
     step_layout: wgpu::BindGroupLayout,
     /// Group 1 (`step`) of every kernel.
     bind_step: wgpu::BindGroup,
@@ -258,6 +265,12 @@ impl Ensemble {
             .filter(|k| (k.runs)(&first.numerics))
             .map(|k| (k, k.pipeline(&gpu, &step_layout, variant)))
             .collect();
+        let spectral = members.iter().fold(vec![false; radii.nr], |acc, m| {
+            acc.iter()
+                .zip(spectral_rows(&m.cfg))
+                .map(|(&a, b)| a || b)
+                .collect()
+        });
         let bands = match first.numerics.multirate {
             0 => multirate::Bands::single(radii.nr),
             top => multirate::Bands::plan(&members, &radii, top)?,
@@ -297,6 +310,7 @@ impl Ensemble {
             step_kernels,
             bands,
             band_kernels,
+            spectral,
             step_layout,
             bind_step,
             capacity: 1,
@@ -479,8 +493,15 @@ impl Ensemble {
     /// Member b's faces moved by the spectral shift's PPM fallback, as a fraction of
     /// every face of every step taken (one face per cell and step).
     pub fn fallback_fraction(&self, b: usize) -> f64 {
-        let faces = (self.radii.nr * self.radii.nphi) as f64 * self.steps.max(1) as f64;
-        self.fallback[b] as f64 / faces
+        let faces = self.cell_updates_per_step() / self.members.len() as f64;
+        self.fallback[b] as f64 / (faces * self.steps.max(1) as f64)
+    }
+
+    /// Cells of every member a step updates: each row 2^{top − L} times in a
+    /// multirate step (nr·nφ·B at single rate).
+    pub fn cell_updates_per_step(&self) -> f64 {
+        let rows: f64 = self.bands.row_scale().iter().map(|s| 1.0 / s).sum();
+        rows * (self.radii.nphi * self.members.len()) as f64
     }
 
     /// The names of the kernels of a step, in order.
@@ -491,6 +512,14 @@ impl Ensemble {
     /// Record one multirate step (`Bands::schedule`; at single rate, the step's
     /// kernels once) whose first step uniform is entry `first` of the interval.
     fn record_step(&self, pass: &mut wgpu::ComputePass<'_>, first: usize) {
+        for (k, offset, rows) in self.step_dispatches(first) {
+            self.dispatch(pass, k, offset, rows);
+        }
+    }
+
+    /// The dispatches of one multirate step, in order: each kernel, its step
+    /// uniform's offset and the rows it covers.
+    fn step_dispatches(&self, first: usize) -> Vec<(&StepKernel, u32, [u32; 2])> {
         let offset = |entry: u32| ((first + entry as usize) as u64 * STEP_STRIDE) as u32;
         let band = |name: &str| {
             self.band_kernels
@@ -498,16 +527,20 @@ impl Ensemble {
                 .find(|k| k.kernel.name == name)
                 .expect("the multirate step's kernels are built with its buffers")
         };
-        let ghosts = self.bands.ghost_bits();
+        let mut out = Vec::new();
         for op in &self.bands.schedule {
             match *op {
-                multirate::Op::Step { level, entry, .. } => {
-                    let (src, tr) = self.bands.dispatch_rows(level);
+                multirate::Op::Step {
+                    level, part, entry, ..
+                } => {
+                    let (src, tr) = self.bands.dispatch_rows(level, part);
                     let o = offset(entry);
-                    let has_ghosts = ghosts.iter().any(|g| g >> level & 1 != 0);
-                    if has_ghosts {
-                        self.dispatch(pass, band("hold_ghosts"), o, src);
-                        self.dispatch(pass, band("blend_ghosts"), o, src);
+                    // the ghost kernels cover the rows they list (`Bands::row_lists`),
+                    // before the level's first part and after its last
+                    let [ghosts, held, _] = self.bands.row_lists(level).map(|l| l.len() as u32);
+                    let last = part as usize + 1 == self.bands.parts[level as usize].len();
+                    if ghosts > 0 && part == 0 {
+                        out.push((band("blend_ghosts"), o, [0, ghosts]));
                     }
                     for k in &self.step_kernels {
                         let rows = if k.kernel.name == source::SOURCE.name {
@@ -515,17 +548,22 @@ impl Ensemble {
                         } else {
                             tr
                         };
-                        self.dispatch(pass, k, o, rows);
+                        // a level with no row of the spectral shift leaves it out
+                        let shifts = (tr[0]..tr[1]).any(|j| self.spectral[j as usize]);
+                        if k.kernel.name != spectral_shift::SPECTRAL_SHIFT.name || shifts {
+                            out.push((k, o, rows));
+                        }
                     }
-                    if has_ghosts {
-                        self.dispatch(pass, band("restore_ghosts"), o, src);
+                    if held > 0 && last {
+                        out.push((band("hold_ghosts"), o, [0, held]));
                     }
                 }
                 multirate::Op::Reflux { entry, .. } => {
-                    self.dispatch(pass, band("reflux"), offset(entry), [0, 0]);
+                    out.push((band("reflux"), offset(entry), [0, 0]));
                 }
             }
         }
+        out
     }
 
     /// Record one dispatch of a kernel over `rows` for the step whose uniforms sit at

@@ -9,6 +9,7 @@
 use super::profiles::Radii;
 use super::timestep::{initial_row_inverse, shear_limit};
 use super::Member;
+use crate::config::MULTIRATE_MAX;
 use crate::error::{Error, Result};
 
 /// How far a step reads across rows: `transport` reads the sourced rows j − 2..j + 3
@@ -24,16 +25,21 @@ pub const MAX_BAND_FACES: usize = 64;
 /// `bands`' word for a face that is no band face.
 pub const NO_SLOT: u32 = u32::MAX;
 
+/// Row lists per level in `bands` (`Bands::row_lists`): ghost, held, restored.
+pub const ROW_LISTS: usize = 3;
+
 /// One dispatch group of the multirate step, in the order they run
 /// (`reference::multirate_step`'s recursion, flattened).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Op {
-    /// The rows of `level` one step of 2^level dt0 from t0 + substep·dt0 (its ghost
-    /// rows held, blended and restored around it); `entry` is its step uniform's
-    /// index within the multirate step.
+    /// The rows of part `part` of `level` (`Bands::parts`) one step of 2^level dt0
+    /// from t0 + substep·dt0 (the level's ghost rows blended before its first part,
+    /// its held rows kept after its last); `entry` is its step uniform's index within
+    /// the multirate step.
     Step {
         level: u32,
         substep: u32,
+        part: u32,
         entry: u32,
     },
     /// The refluxing of the band faces whose coarse side is `level`, with the uniform
@@ -49,8 +55,18 @@ pub struct Bands {
     pub top: u32,
     /// The band faces (face jf between rows jf − 1 and jf), in order: face of slot s.
     pub faces: Vec<u32>,
+    /// Per level, the runs of its rows [lo, hi) that step as one dispatch: runs
+    /// closer than `PART_GAP` rows are one part (the rows between are computed and
+    /// not kept), farther ones each their own, so that a level's rows on both sides
+    /// of a planet do not cost the rows between them.
+    pub parts: Vec<Vec<(usize, usize)>>,
     pub schedule: Vec<Op>,
 }
+
+/// Rows of other levels between two runs of a level's rows below which the runs
+/// step as one part: each part's `source` reads `GHOST_ROWS` beyond it, so two parts
+/// this far apart never read each other's rows, which the first has already moved on.
+pub const PART_GAP: usize = 2 * GHOST_ROWS + 2;
 
 impl Bands {
     /// Every row at level 0: the single-rate step.
@@ -77,13 +93,15 @@ impl Bands {
                 faces.len()
             )));
         }
+        let parts: Vec<Vec<(usize, usize)>> = (0..=top).map(|l| parts_of(&levels, l)).collect();
         let mut schedule = Vec::new();
-        let present: Vec<bool> = (0..=top).map(|l| levels.contains(&l)).collect();
-        schedule_level(top, 0, &present, &mut schedule);
+        let counts: Vec<u32> = parts.iter().map(|p| p.len() as u32).collect();
+        schedule_level(top, 0, &counts, &mut schedule);
         Ok(Bands {
             levels,
             top,
             faces,
+            parts,
             schedule,
         })
     }
@@ -98,10 +116,14 @@ impl Bands {
             let dt0 = limits.iter().cloned().fold(f64::INFINITY, f64::min);
             let caps = forcing_cap(m, g);
             let together = planet_neighbourhoods(m, g, NEIGHBOURHOOD_H);
-            for (l, x) in lv
-                .iter_mut()
-                .zip(levels(&limits, &caps, &together, dt0, max_level))
-            {
+            for (l, x) in lv.iter_mut().zip(levels(
+                &limits,
+                &caps,
+                &together,
+                dt0,
+                max_level,
+                MIN_BAND_ROWS,
+            )) {
                 *l = (*l).min(x);
             }
         }
@@ -121,24 +143,13 @@ impl Bands {
         self.top > 0
     }
 
-    /// The first and one past the last row of `level`.
-    pub fn rows_of(&self, level: u32) -> (usize, usize) {
-        let lo = self.levels.iter().position(|&l| l == level).unwrap_or(0);
-        let hi = self
-            .levels
-            .iter()
-            .rposition(|&l| l == level)
-            .map_or(0, |j| j + 1);
-        (lo, hi)
-    }
-
-    /// The rows the kernels of `level`'s step cover: `source` (every row that what
-    /// the level's rows and band faces need reads) and `transport` (the level's rows,
-    /// and the row pairs holding its band faces), each from an even row, as the
-    /// single-rate step pairs them.
-    pub fn dispatch_rows(&self, level: u32) -> ([u32; 2], [u32; 2]) {
+    /// The rows the kernels of part `part` of `level`'s step cover: `source` (every
+    /// row that what the part's rows and band faces need reads) and `transport` (the
+    /// part's rows, and the row pairs holding its band faces), each from an even row,
+    /// as the single-rate step pairs them.
+    pub fn dispatch_rows(&self, level: u32, part: u32) -> ([u32; 2], [u32; 2]) {
         let nr = self.levels.len();
-        let (lo, hi) = self.rows_of(level);
+        let (lo, hi) = self.parts[level as usize][part as usize];
         let range = |reach: usize| {
             let a = lo.saturating_sub(reach) & !1;
             [a as u32, (hi + reach).min(nr) as u32]
@@ -146,22 +157,43 @@ impl Bands {
         (range(GHOST_ROWS), range(2))
     }
 
-    /// Per row, bit L set where the row is a ghost row of level L: of a coarser level,
-    /// within `GHOST_ROWS` of a row of L.
-    pub fn ghost_bits(&self) -> Vec<u32> {
+    /// The ghost rows of `level`: the rows of a coarser level within `GHOST_ROWS` of
+    /// one of its rows, in order.
+    pub fn ghost_rows(&self, level: u32) -> Vec<u32> {
         let nr = self.levels.len();
         (0..nr)
-            .map(|j| {
+            .filter(|&j| {
                 let (a, b) = (j.saturating_sub(GHOST_ROWS), (j + GHOST_ROWS + 1).min(nr));
-                (0..self.levels[j])
-                    .filter(|&l| self.levels[a..b].contains(&l))
-                    .fold(0, |bits, l| bits | 1 << l)
+                self.levels[j] > level && self.levels[a..b].contains(&level)
             })
+            .map(|j| j as u32)
             .collect()
     }
 
-    /// The `bands` buffer: per row its level, per row its ghost bits, per face
-    /// 0..=nr its slot (`NO_SLOT` if none), per slot its face.
+    /// The rows of `level` that are a finer level's ghost rows: kept in `held` after
+    /// each of the level's steps (`hold_ghosts`).
+    pub fn held_rows(&self, level: u32) -> Vec<u32> {
+        let ghosts: Vec<u32> = (0..level).flat_map(|k| self.ghost_rows(k)).collect();
+        (0..self.levels.len() as u32)
+            .filter(|&j| self.levels[j as usize] == level && ghosts.contains(&j))
+            .collect()
+    }
+
+    /// The rows a finer level's steps may have left blended once `level`'s finer
+    /// steps are done: every ghost row of the levels below it, put back from `held`
+    /// by `reflux` before it mends the level's rows.
+    pub fn restored_rows(&self, level: u32) -> Vec<u32> {
+        let mut rows: Vec<u32> = (0..level).flat_map(|k| self.ghost_rows(k)).collect();
+        rows.sort_unstable();
+        rows.dedup();
+        rows
+    }
+
+    /// The `bands` buffer: per row its level; per face 0..=nr its slot (`NO_SLOT` if
+    /// none); per slot its face (`MAX_BAND_FACES` words); per level 0..=MULTIRATE_MAX
+    /// where its ghost rows, its held rows and its restored rows start in the list
+    /// and how many of each (`ROW_LISTS` pairs); the list (common.wgsl's
+    /// `listed_row`).
     pub fn words(&self) -> Vec<u32> {
         let nr = self.levels.len();
         let mut slot = vec![NO_SLOT; nr + 1];
@@ -169,10 +201,35 @@ impl Bands {
             slot[f as usize] = s as u32;
         }
         let mut w = self.levels.clone();
-        w.extend(self.ghost_bits());
         w.extend(slot);
-        w.extend(&self.faces);
+        let mut faces = self.faces.clone();
+        faces.resize(MAX_BAND_FACES, NO_SLOT);
+        w.extend(faces);
+        let mut list = Vec::new();
+        for level in 0..=MULTIRATE_MAX {
+            for rows in self.row_lists(level) {
+                w.extend([list.len() as u32, rows.len() as u32]);
+                list.extend(rows);
+            }
+        }
+        w.extend(list);
         w
+    }
+
+    /// A level's row lists in `words`' order: ghost, held, restored.
+    pub fn row_lists(&self, level: u32) -> [Vec<u32>; ROW_LISTS] {
+        [
+            self.ghost_rows(level),
+            self.held_rows(level),
+            self.restored_rows(level),
+        ]
+    }
+
+    /// Words of the `bands` buffer for `nr` rows at most: each list holds each row
+    /// at most once per level.
+    pub fn words_for(nr: usize) -> usize {
+        let levels = MULTIRATE_MAX as usize + 1;
+        2 * nr + 1 + MAX_BAND_FACES + 2 * ROW_LISTS * levels + ROW_LISTS * levels * nr
     }
 
     /// Per row, its step over the multirate step's, 2^{L_j − top}: the CFL measure of
@@ -185,25 +242,39 @@ impl Bands {
     }
 }
 
-/// The schedule of `level`'s steps from substep `at` (in dt0): its step, then each
-/// finer level's two, then its refluxing; levels no row holds pass through.
-fn schedule_level(level: u32, at: u32, present: &[bool], out: &mut Vec<Op>) {
+/// The runs of `level`'s rows, those closer than `PART_GAP` joined.
+fn parts_of(levels: &[u32], level: u32) -> Vec<(usize, usize)> {
+    let mut parts: Vec<(usize, usize)> = Vec::new();
+    for (j, _) in levels.iter().enumerate().filter(|(_, &l)| l == level) {
+        match parts.last_mut() {
+            Some(p) if j - p.1 < PART_GAP => p.1 = j + 1,
+            _ => parts.push((j, j + 1)),
+        }
+    }
+    parts
+}
+
+/// The schedule of `level`'s steps from substep `at` (in dt0): its step (one op per
+/// part, `parts` of them), then each finer level's two, then its refluxing; levels no
+/// row holds pass through.
+fn schedule_level(level: u32, at: u32, parts: &[u32], out: &mut Vec<Op>) {
     let entry = out
         .iter()
         .filter(|op| matches!(op, Op::Step { .. }))
         .count() as u32;
-    let here = present[level as usize];
-    if here {
+    let here = parts[level as usize] > 0;
+    for part in 0..parts[level as usize] {
         out.push(Op::Step {
             level,
             substep: at,
-            entry,
+            part,
+            entry: entry + part,
         });
     }
     if level > 0 {
         let half = 1 << (level - 1);
-        schedule_level(level - 1, at, present, out);
-        schedule_level(level - 1, at + half, present, out);
+        schedule_level(level - 1, at, parts, out);
+        schedule_level(level - 1, at + half, parts, out);
         if here {
             out.push(Op::Reflux { level, entry });
         }
@@ -269,22 +340,28 @@ fn passing_rate(m: &Member, o: &crate::planets::Orbit, r: f64) -> f64 {
 }
 
 /// How far from a planet's radial excursion, in its scale heights, no band face may
-/// be: the torque on a planet of μ = 1e-4 (96×256, `reference::multirate`) moved by
-/// 3.9% with a band face 0.8 H from it, 1.2% at 2.6 H, 0.05% at 4.6 H, and 0.07%
-/// with the planet's rows at 8 dt0 and the nearest face 6 H away: the longer step
-/// costs the torque little, a face among the rows that carry it much.
-pub const NEIGHBOURHOOD_H: f64 = 4.0;
+/// be, inside and outside it. On the reference (μ = 1e-4 at r = 1, 96×256) the torque
+/// moved by 3.9% with a face 0.8 H from the planet, 1.2% at 2.6 H, 0.05% at 4.6 H.
+/// On the GPU (the eccentric B alone, 192×320, mean over orbits 5–10): a face 4 H
+/// outside moved it 0.03%, 4 H inside 0.8% and 8 H inside 0.3%; the inner wake
+/// carries the torque farther.
+pub const NEIGHBOURHOOD_H: [f64; 2] = [8.0, 6.0];
 
 /// The rows around each planet that step together, at one level: those within
-/// `reach` scale heights of its radial excursion (`NEIGHBOURHOOD_H`).
-pub fn planet_neighbourhoods(m: &Member, g: &Radii, reach: f64) -> Vec<std::ops::Range<usize>> {
+/// `reach` scale heights (inside, outside) of its radial excursion
+/// (`NEIGHBOURHOOD_H`).
+pub fn planet_neighbourhoods(
+    m: &Member,
+    g: &Radii,
+    reach: [f64; 2],
+) -> Vec<std::ops::Range<usize>> {
     m.orbits
         .iter()
         .filter(|o| o.mu > 0.0)
         .map(|o| {
             let h = m.disc.aspect(o.a) * o.a;
-            let lo = o.a * (1.0 - o.e) - reach * h;
-            let hi = o.a * (1.0 + o.e) + reach * h;
+            let lo = o.a * (1.0 - o.e) - reach[0] * h;
+            let hi = o.a * (1.0 + o.e) + reach[1] * h;
             let row = |r: f64| (((r - g.r_min) / g.dr).floor().max(0.0) as usize).min(g.nr);
             row(lo)..(row(hi) + 1).min(g.nr)
         })
@@ -301,14 +378,16 @@ fn level_of(ratio: f64) -> u32 {
 }
 
 /// Each row's level: the largest its limit allows over dt0, at most its cap and
-/// `max_level`; each of `together` at the lowest of its rows; then lowered until
-/// neighbouring rows are at most one level apart.
+/// `max_level`; each of `together` at the lowest of its rows; then lowered until the
+/// levels rise by at most one per `width` rows (`graded`: the planner's width is
+/// `MIN_BAND_ROWS`).
 pub fn levels(
     limits: &[f64],
     caps: &[u32],
     together: &[std::ops::Range<usize>],
     dt0: f64,
     max_level: u32,
+    width: usize,
 ) -> Vec<u32> {
     let mut l: Vec<u32> = limits
         .iter()
@@ -320,13 +399,31 @@ pub fn levels(
             l[rows.clone()].fill(low);
         }
     }
-    for j in 1..l.len() {
-        l[j] = l[j].min(l[j - 1] + 1);
+    graded(&l, width)
+}
+
+/// The fewest rows a band between a finer and a coarser one may have: a band
+/// narrower than the rows a step reads across (`GHOST_ROWS`) has its finer
+/// neighbour's ghost rows reach past it into rows two and three levels up. Measured
+/// (the eccentric B alone, 192×320, mean torque over orbits 5–10 against single
+/// rate): bands of 1 and 3 rows between levels 0 and 3 moved it 1.9%, bands of 6
+/// 0.1%.
+pub const MIN_BAND_ROWS: usize = GHOST_ROWS;
+
+/// Each level lowered until it rises by at most one per `width` rows from any row:
+/// L_j = min_k (L_k + ⌈|j − k| / width⌉), so neighbouring rows are at most one level
+/// apart and a band between two others is at least `width` rows wide.
+fn graded(l: &[u32], width: usize) -> Vec<u32> {
+    let n = l.len();
+    let mut out = l.to_vec();
+    for (j, o) in out.iter_mut().enumerate() {
+        for (k, &lk) in l.iter().enumerate() {
+            let rise = j.abs_diff(k).div_ceil(width) as u32;
+            *o = (*o).min(lk.saturating_add(rise));
+        }
     }
-    for j in (0..l.len().saturating_sub(1)).rev() {
-        l[j] = l[j].min(l[j + 1] + 1);
-    }
-    l
+    debug_assert!(n < 2 || out.windows(2).all(|w| w[0].abs_diff(w[1]) <= 1));
+    out
 }
 
 /// The cell updates of one step of 2^{max L} dt0 over those of single-rate steps of
@@ -352,6 +449,7 @@ mod tests {
         let s = |level, substep, entry| Op::Step {
             level,
             substep,
+            part: 0,
             entry,
         };
         let r = |level, entry| Op::Reflux { level, entry };
@@ -380,17 +478,22 @@ mod tests {
         let limits = [1.0, 8.0, 64.0, 64.0, 64.0, 2.0, 64.0];
         let caps = [9, 9, 9, 1, 9, 9, 9];
         assert_eq!(
-            levels(&limits, &caps, &[], 1.0, 4),
+            levels(&limits, &caps, &[], 1.0, 4, 1),
             vec![0, 1, 2, 1, 2, 1, 2]
         );
         assert_eq!(
-            levels(&limits, &[9; 7], &[], 1.0, 4),
+            levels(&limits, &[9; 7], &[], 1.0, 4, 1),
             vec![0, 1, 2, 3, 2, 1, 2]
         );
         let around = [2..6, 6..6];
         assert_eq!(
-            levels(&limits, &[9; 7], &around, 1.0, 4),
+            levels(&limits, &[9; 7], &around, 1.0, 4, 1),
             vec![0, 1, 1, 1, 1, 1, 2]
+        );
+        // bands of at least two rows between a finer and a coarser band
+        assert_eq!(
+            levels(&limits, &[9; 7], &[], 1.0, 4, 2),
+            vec![0, 1, 1, 2, 2, 1, 2]
         );
         assert_eq!(
             work_fraction(&[0, 1, 2, 2]),
@@ -413,9 +516,10 @@ mod tests {
         let together = planet_neighbourhoods(&m, &g, NEIGHBOURHOOD_H);
         let free = vec![u32::MAX; g.nr];
         for max_level in [3, 4, 6] {
-            let both = work_fraction(&levels(&limits, &caps, &together, dt0, max_level));
-            let capped = work_fraction(&levels(&limits, &caps, &[], dt0, max_level));
-            let none = work_fraction(&levels(&limits, &free, &[], dt0, max_level));
+            let w = MIN_BAND_ROWS;
+            let both = work_fraction(&levels(&limits, &caps, &together, dt0, max_level, w));
+            let capped = work_fraction(&levels(&limits, &caps, &[], dt0, max_level, w));
+            let none = work_fraction(&levels(&limits, &free, &[], dt0, max_level, w));
             println!(
                 "up to {}× dt0: {:.2}× fewer updates (cap and neighbourhoods), {:.2}× (cap), {:.2}× (neither)",
                 1 << max_level,
@@ -424,7 +528,7 @@ mod tests {
                 1.0 / none
             );
             assert!(
-                both >= capped && capped >= none && 1.0 / both > 2.0,
+                both >= capped && capped >= none && 1.0 / both > 1.5,
                 "{both} {capped} {none}"
             );
         }

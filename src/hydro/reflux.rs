@@ -4,7 +4,8 @@ use super::buffers::Buf;
 use super::ghost_rows::multirate;
 use super::kernels::{Access::*, Groups, Kernel};
 
-/// What crossed each band face in the finer steps, in place of the coarse step's.
+/// The ghost rows put back, then what crossed each band face in the finer steps in
+/// place of the coarse step's.
 pub const REFLUX: Kernel = Kernel {
     name: "reflux",
     file: "reflux.wgsl",
@@ -17,6 +18,8 @@ pub const REFLUX: Kernel = Kernel {
         (Buf::Bands, Read),
         (Buf::Motion, Read),
         (Buf::Register, Read),
+        (Buf::Held, ReadWrite),
+        (Buf::HeldL, ReadWrite),
         (Buf::Cons, ReadWrite),
         (Buf::ConsL, ReadWrite),
     ],

@@ -23,9 +23,8 @@ pub struct Progress<'a> {
 pub fn summary(ens: &Ensemble, w: &WindowSums, p: &Progress) -> Value {
     let g = &ens.radii;
     let cfg = &ens.members[0].cfg;
-    let cells = (g.nr * g.nphi * ens.members.len()) as f64;
     let cups = if p.wall_seconds > 0.0 {
-        cells * ens.steps as f64 / p.wall_seconds
+        ens.cell_updates_per_step() * ens.steps as f64 / p.wall_seconds
     } else {
         0.0
     };

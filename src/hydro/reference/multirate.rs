@@ -267,17 +267,26 @@ pub(super) fn shift_row(cells: &[Cell], s: f64) -> Vec<Cell> {
 }
 
 /// The weights of cells i − n − 3 … i − n + 2 in the value at i − n − f, f ∈ [0, 1):
-/// Lagrange's through six points, w_m = Π_{p ≠ m} (−f − p)/(m − p), m, p ∈ −3..2. They
+/// Lagrange's through six points, w_m = Π_{p ≠ m} (x − p)/(m − p), x = −f, m, p ∈
+/// −3..2, as products of the differences d = x − p from the left and from the right
+/// over the denominators (−120, 24, −12, 12, −24, 120), in the kernels' order. They
 /// sum to one, and at f = 0 are exactly (0, 0, 0, 1, 0, 0).
 pub(crate) fn shift_weights(f: f64) -> [f64; 6] {
     let x = -f;
-    std::array::from_fn(|k| {
-        let m = k as f64 - 3.0;
-        (0..6)
-            .map(|q| q as f64 - 3.0)
-            .filter(|&p| p != m)
-            .fold(1.0, |acc, p| acc * (x - p) / (m - p))
-    })
+    let d = [x + 3.0, x + 2.0, x + 1.0, x, x - 1.0, x - 2.0];
+    let (l1, r4) = (d[0], d[5]);
+    let (l2, r3) = (l1 * d[1], d[4] * r4);
+    let (l3, r2) = (l2 * d[2], d[3] * r3);
+    let (l4, r1) = (l3 * d[3], d[2] * r2);
+    let (l5, r0) = (l4 * d[4], d[1] * r1);
+    [
+        r0 / -120.0,
+        l1 * r1 / 24.0,
+        l2 * r2 / -12.0,
+        l3 * r3 / 12.0,
+        l4 * r4 / -24.0,
+        l5 / 120.0,
+    ]
 }
 
 /// Row j of the five planes `x` (rows of `nphi` cells) as cells: Σ, and the momenta
@@ -615,7 +624,7 @@ mod tests {
         let limits = row_limits(&member, &g, &initial_row_inverse(&member, &g));
         let dt0 = limits.iter().cloned().fold(f64::INFINITY, f64::min);
         let caps = forcing_cap(&member, &g);
-        let reaches = [crate::hydro::multirate::NEIGHBOURHOOD_H, 0.0];
+        let reaches = [crate::hydro::multirate::NEIGHBOURHOOD_H, [0.0; 2]];
         let plans: Vec<Vec<u32>> = reaches
             .iter()
             .map(|&k| {
@@ -625,6 +634,7 @@ mod tests {
                     &planet_neighbourhoods(&member, &g, k),
                     dt0,
                     3,
+                    crate::hydro::multirate::MIN_BAND_ROWS,
                 )
             })
             .collect();

@@ -6,7 +6,7 @@
 pub mod sweep;
 
 use super::summary::precision_name;
-use crate::config::ConfigArgs;
+use crate::config::{ConfigArgs, ORBIT};
 use crate::error::{Error, Result};
 use crate::gpu::{Gpu, GpuArgs};
 use crate::hydro::Ensemble;
@@ -97,13 +97,18 @@ pub fn run_bench(a: &BenchArgs) -> Result<()> {
         Ok(())
     })?;
     let count = a.steps.div_ceil(per_interval);
-    let steps0 = ens.steps;
+    let (steps0, time0) = (ens.steps, ens.t);
     let t0 = Instant::now();
     ens.advance(count, &mut |_| Ok(()))?;
     let wall = t0.elapsed().as_secs_f64();
     let steps = ens.steps - steps0;
+    let orbits = (ens.t - time0) / ORBIT;
     let (nr, nphi) = (ens.radii.nr, ens.radii.nphi);
-    let cells = (nr * nphi * a.members) as f64;
+    // With multirate stepping a step is the multirate step: each row steps 2^{top − L}
+    // times in it, against 2^top times at the shortest step for every row.
+    let bands = ens.bands.clone();
+    let updates = ens.cell_updates_per_step() * steps as f64;
+    let single_rate = (nr * nphi * a.members) as f64 * (1u64 << bands.top) as f64 * steps as f64;
     let profile = ens.profile_kernels(a.profile_steps)?;
     let (per_step, fraction) = match &profile {
         Some(secs) => {
@@ -122,7 +127,13 @@ pub fn run_bench(a: &BenchArgs) -> Result<()> {
         None => (serde_json::Value::Null, serde_json::Value::Null),
     };
     let out = json!({
-        "cell_updates_per_second": cells * steps as f64 / wall,
+        "cell_updates_per_second": updates / wall,
+        "single_rate_cell_updates_per_second": single_rate / wall,
+        "seconds_per_orbit": wall / orbits,
+        "multirate_levels": bands.top,
+        "rows_per_level": (0..=bands.top)
+            .map(|l| bands.levels.iter().filter(|&&x| x == l).count())
+            .collect::<Vec<_>>(),
         "steps": steps,
         "intervals": count,
         "wall_seconds": wall,
