@@ -168,8 +168,9 @@ fn mean_torques(preset: &str, multirate: u32, levels: Option<Vec<u32>>) -> Vec<f
 /// rows at up to 8 dt0) against single rate, 192×320, mean torque over orbits 5–10:
 /// the eccentric B alone (e = 0.1), a circular planet (μ = 1e-5 at r = 1) and the
 /// paper's 2:1 pair, each planet within 0.5% (the bound multirate stepping is held
-/// to). Measured: B alone 0.10%, the circular planet 0.06%, the pair's B and A 0.07%
-/// and 0.03%.
+/// to). The eccentric B's (e = 0.1) rows out to its eccentric resonances step at dt0
+/// (`multirate::eccentric_spans`). Measured before those spans: B alone 0.10%, the
+/// circular planet 0.06%, the pair's B and A 0.07% and 0.03%; the test prints them.
 #[test]
 #[ignore = "validation tier: cargo test --release -- --ignored"]
 fn multirate_keeps_the_torques() {
@@ -191,16 +192,18 @@ fn multirate_keeps_the_torques() {
 }
 
 /// Validation tier (about 1 minute). The forcing cap (`multirate::forcing_cap`) is
-/// what keeps an eccentric planet's rows at the shortest step: planned without it,
-/// B's neighbourhood steps at 4 dt0 and its torque moves by more than 1% (B's torque
-/// at 192×320 itself moves by +0.8% from CFL 0.44 to 0.88: the eccentric planet's
-/// potential sweeps its rows, and a longer step samples that less well); with it,
-/// within 0.5%. Measured: 1.25% and 0.10%.
+/// what keeps an eccentric planet's own rows at the shortest step. With the planets'
+/// neighbourhoods alone (not the eccentric resonances' spans, which also reach the
+/// inner edge here), planned without the cap, B's neighbourhood steps at 4 dt0 and
+/// its torque moves by more than 1% (B's torque at 192×320 itself moves by +0.8%
+/// from CFL 0.44 to 0.88: the eccentric planet's potential sweeps its rows, and a
+/// longer step samples that less well); with the cap, within 0.5%. Measured: 1.25%
+/// and 0.10%.
 #[test]
 #[ignore = "validation tier: cargo test --release -- --ignored"]
 fn the_forcing_cap_keeps_an_eccentric_planets_torque() {
     use lindblad::hydro::multirate::{
-        levels, planet_neighbourhoods, row_limits, MIN_BAND_ROWS, NEIGHBOURHOOD_H,
+        forcing_cap, levels, planet_neighbourhoods, row_limits, MIN_BAND_ROWS, NEIGHBOURHOOD_H,
     };
     use lindblad::hydro::timestep::initial_row_inverse;
     use lindblad::hydro::Member;
@@ -218,24 +221,19 @@ fn the_forcing_cap_keeps_an_eccentric_planets_torque() {
     let limits = row_limits(&m, &g, &initial_row_inverse(&m, &g));
     let dt0 = limits.iter().cloned().fold(f64::INFINITY, f64::min);
     let together = planet_neighbourhoods(&m, &g, NEIGHBOURHOOD_H);
-    let uncapped = levels(
-        &limits,
-        &vec![u32::MAX; g.nr],
-        &together,
-        dt0,
-        3,
-        MIN_BAND_ROWS,
-    );
+    let plan = |caps: &[u32]| levels(&limits, caps, &together, dt0, 3, MIN_BAND_ROWS);
+    let capped = plan(&forcing_cap(&m, &g));
+    let uncapped = plan(&vec![u32::MAX; g.nr]);
     let b = together[0].start + together[0].len() / 2;
     assert!(
-        uncapped[b] >= 2,
-        "B's rows at level {} without the cap",
+        capped[b] == 0 && uncapped[b] >= 2,
+        "B's rows at level {} with the cap, {} without",
+        capped[b],
         uncapped[b]
     );
     let single = mean_torques(preset, 0, None)[0];
-    let capped = mean_torques(preset, 3, None)[0];
-    let free = mean_torques(preset, 3, Some(uncapped))[0];
-    let (with, without) = ((capped / single - 1.0).abs(), (free / single - 1.0).abs());
+    let with = (mean_torques(preset, 3, Some(capped))[0] / single - 1.0).abs();
+    let without = (mean_torques(preset, 3, Some(uncapped))[0] / single - 1.0).abs();
     println!(
         "B alone: {:.3}% apart with the cap, {:.3}% without",
         100.0 * with,

@@ -115,7 +115,8 @@ impl Bands {
             let limits = row_limits(m, g, &initial_row_inverse(m, g));
             let dt0 = limits.iter().cloned().fold(f64::INFINITY, f64::min);
             let caps = forcing_cap(m, g);
-            let together = planet_neighbourhoods(m, g, NEIGHBOURHOOD_H);
+            let mut together = planet_neighbourhoods(m, g, NEIGHBOURHOOD_H);
+            together.extend(eccentric_spans(m, g, NEIGHBOURHOOD_H));
             for (l, x) in lv.iter_mut().zip(levels(
                 &limits,
                 &caps,
@@ -347,6 +348,20 @@ fn passing_rate(m: &Member, o: &crate::planets::Orbit, r: f64) -> f64 {
 /// carries the torque farther.
 pub const NEIGHBOURHOOD_H: [f64; 2] = [8.0, 6.0];
 
+/// The eccentricity from which a planet's neighbourhood spans its first-order
+/// eccentric Lindblad resonances (`planet_neighbourhoods`). The potential of a planet
+/// on an eccentric orbit has, to first order in e, components of pattern speed
+/// n(m ± 1)/m, whose Lindblad resonances lie at a((m ∓ 1)/(m ± 1))^{2/3} (Goldreich &
+/// Tremaine 1980): for m = 2 at 0.48 a and 2.08 a, far outside the excursion. At
+/// 384×640 the paper's B (e = 0.1) moved by about 2% with only the rows at r =
+/// 0.36–0.5 at twice the step; those components scale with e, so below 0.01 their
+/// rows carry a fifth as much or less.
+pub const ECCENTRIC_RESONANCES_E: f64 = 0.01;
+
+/// The first-order eccentric Lindblad resonances a neighbourhood spans, in units of a:
+/// m = 2's, the farthest (m → 1 has no inner one, and higher m lie nearer).
+pub const ECCENTRIC_RESONANCES: [f64; 2] = [0.480_749_856_769_136_1, 2.080_083_823_051_904];
+
 /// The rows around each planet that step together, at one level: those within
 /// `reach` scale heights (inside, outside) of its radial excursion
 /// (`NEIGHBOURHOOD_H`).
@@ -358,14 +373,35 @@ pub fn planet_neighbourhoods(
     m.orbits
         .iter()
         .filter(|o| o.mu > 0.0)
-        .map(|o| {
-            let h = m.disc.aspect(o.a) * o.a;
-            let lo = o.a * (1.0 - o.e) - reach[0] * h;
-            let hi = o.a * (1.0 + o.e) + reach[1] * h;
-            let row = |r: f64| (((r - g.r_min) / g.dr).floor().max(0.0) as usize).min(g.nr);
-            row(lo)..(row(hi) + 1).min(g.nr)
-        })
+        .map(|o| span_rows(m, g, o, [o.a * (1.0 - o.e), o.a * (1.0 + o.e)], reach))
         .collect()
+}
+
+/// The rows from each eccentric planet's (`ECCENTRIC_RESONANCES_E`) inner to its
+/// outer first-order eccentric Lindblad resonance, `reach` scale heights beyond,
+/// which step together too.
+pub fn eccentric_spans(m: &Member, g: &Radii, reach: [f64; 2]) -> Vec<std::ops::Range<usize>> {
+    m.orbits
+        .iter()
+        .filter(|o| o.mu > 0.0 && o.e >= ECCENTRIC_RESONANCES_E)
+        .map(|o| span_rows(m, g, o, ECCENTRIC_RESONANCES.map(|x| x * o.a), reach))
+        .collect()
+}
+
+/// The rows from `radii[0]` less `reach[0]` of `o`'s scale heights to `radii[1]`
+/// plus `reach[1]` of them.
+fn span_rows(
+    m: &Member,
+    g: &Radii,
+    o: &crate::planets::Orbit,
+    radii: [f64; 2],
+    reach: [f64; 2],
+) -> std::ops::Range<usize> {
+    let h = m.disc.aspect(o.a) * o.a;
+    let lo = radii[0] - reach[0] * h;
+    let hi = radii[1] + reach[1] * h;
+    let row = |r: f64| (((r - g.r_min) / g.dr).floor().max(0.0) as usize).min(g.nr);
+    row(lo)..(row(hi) + 1).min(g.nr)
 }
 
 /// The largest L with 2^L ≤ ratio (0 below 2).
@@ -473,6 +509,16 @@ mod tests {
         assert_eq!(Bands::single(5).schedule, vec![s(0, 0, 0)]);
     }
 
+    /// m = 2's first-order eccentric Lindblad resonances, of the components of
+    /// pattern speed 3n/2 and n/2: 2(Ω − 3n/2) = κ and 2(Ω − n/2) = −κ, with
+    /// κ = Ω = r^{−3/2} (a = n = 1).
+    #[test]
+    fn the_eccentric_resonances_are_m_2s() {
+        let [inner, outer] = ECCENTRIC_RESONANCES;
+        assert!((inner.powf(-1.5) - 3.0).abs() < 1e-12);
+        assert!((outer.powf(-1.5) - 1.0 / 3.0).abs() < 1e-12);
+    }
+
     #[test]
     fn levels_are_capped_and_graded() {
         let limits = [1.0, 8.0, 64.0, 64.0, 64.0, 2.0, 64.0];
@@ -513,7 +559,8 @@ mod tests {
         let limits = row_limits(&m, &g, &initial_row_inverse(&m, &g));
         let dt0 = limits.iter().cloned().fold(f64::INFINITY, f64::min);
         let caps = forcing_cap(&m, &g);
-        let together = planet_neighbourhoods(&m, &g, NEIGHBOURHOOD_H);
+        let mut together = planet_neighbourhoods(&m, &g, NEIGHBOURHOOD_H);
+        together.extend(eccentric_spans(&m, &g, NEIGHBOURHOOD_H));
         let free = vec![u32::MAX; g.nr];
         for max_level in [3, 4, 6] {
             let w = MIN_BAND_ROWS;
