@@ -1,10 +1,12 @@
 //! Which rows may take a longer step: each row's level L_j (dt_j = 2^{L_j} dt0) for
 //! the multirate step (docs/physics.md, "Multirate stepping"; the step itself is
-//! `reference::multirate_step`). A row's level is the largest the CFL limit allows,
-//! capped where a planet's potential passes it too quickly to be sampled as the
-//! single-rate step samples it (`forcing_cap`), the same for every row near a planet
-//! (`planet_neighbourhoods`), then graded so that neighbouring rows are at most one
-//! level apart. Deterministic: a function of the limits, the orbits and dt0 only.
+//! `reference::multirate_step`, and in the kernels the schedule of `Bands`). A row's
+//! level is the largest the CFL limit allows, capped where a planet's potential
+//! passes it too quickly to be sampled as the single-rate step samples it
+//! (`forcing_cap`), the same for every row near a planet (`planet_neighbourhoods`)
+//! and between an eccentric planet's resonances (`eccentric_spans`), then graded so
+//! that the levels rise by at most one per `MIN_BAND_ROWS` rows. Deterministic: a
+//! function of the limits, the orbits and dt0 only.
 
 use super::profiles::Radii;
 use super::timestep::{initial_row_inverse, shear_limit};
