@@ -185,6 +185,14 @@ fn shift_col(rs: RowShift, i: u32, k: u32) -> u32 {
     return c - select(select(0u, grid.nphi, c >= grid.nphi), 2u * grid.nphi, c >= 2u * grid.nphi);
 }
 
+// The six cells of row j (`cell` indices) `row_shift` reads for cell i.
+fn shift_cells(b: u32, j: u32, i: u32, rs: RowShift) -> array<u32, 6> {
+    return array<u32, 6>(
+        cell(b, j, shift_col(rs, i, 0u)), cell(b, j, shift_col(rs, i, 1u)),
+        cell(b, j, shift_col(rs, i, 2u)), cell(b, j, shift_col(rs, i, 3u)),
+        cell(b, j, shift_col(rs, i, 4u)), cell(b, j, shift_col(rs, i, 5u)));
+}
+
 // Column index i ∈ [−nφ, 2nφ) brought into [0, nφ). No integer division: SIMD has
 // none, and a software adapter would run it lane by lane for every cell.
 fn wrap(i: i32) -> u32 {
@@ -298,6 +306,13 @@ fn ppm_mean$(q: T, al0: T, ar0: T, pw: vec2<real>) -> T {
     let ar = select(select(ar0, real(3.0) * q - real(2.0) * al0, -d2 > mid), q, flat);
     let sum = al + ar;
     return real(0.5) * sum + pw.x * (ar - al) + pw.y * (real(6.0) * q - real(3.0) * sum);
+}
+
+// The value `row_shift` gives a cell from the six columns' values it reads
+// (`shift_col`), in order.
+fn shift_sum$(rs: RowShift, v0: T, v1: T, v2: T, v3: T, v4: T, v5: T) -> T {
+    return rs.w0.x * v0 + rs.w0.y * v1 + rs.w0.z * v2 + rs.w1.x * v3 + rs.w1.y * v4
+        + rs.w1.z * v5;
 }
 
 // end generic<T>

@@ -48,32 +48,22 @@ struct Shifted {
 }
 
 fn shifted_before(b: u32, j: u32, i: u32, rs: RowShift) -> Shifted {
-    let c0 = cell(b, j, shift_col(rs, i, 0u));
-    let c1 = cell(b, j, shift_col(rs, i, 1u));
-    let c2 = cell(b, j, shift_col(rs, i, 2u));
-    let c3 = cell(b, j, shift_col(rs, i, 3u));
-    let c4 = cell(b, j, shift_col(rs, i, 4u));
-    let c5 = cell(b, j, shift_col(rs, i, 5u));
+    let c = shift_cells(b, j, i, rs);
     var o: Shifted;
-    o.q = rs.w0.x * before[c0] + rs.w0.y * before[c1] + rs.w0.z * before[c2]
-        + rs.w1.x * before[c3] + rs.w1.y * before[c4] + rs.w1.z * before[c5];
-    o.l = rs.w0.x * before_l[c0] + rs.w0.y * before_l[c1] + rs.w0.z * before_l[c2]
-        + rs.w1.x * before_l[c3] + rs.w1.y * before_l[c4] + rs.w1.z * before_l[c5];
+    o.q = shift_sum4(rs, before[c[0]], before[c[1]], before[c[2]], before[c[3]],
+        before[c[4]], before[c[5]]);
+    o.l = shift_sum(rs, before_l[c[0]], before_l[c[1]], before_l[c[2]], before_l[c[3]],
+        before_l[c[4]], before_l[c[5]]);
     return o;
 }
 
 fn shifted_held(b: u32, j: u32, i: u32, rs: RowShift) -> Shifted {
-    let c0 = cell(b, j, shift_col(rs, i, 0u));
-    let c1 = cell(b, j, shift_col(rs, i, 1u));
-    let c2 = cell(b, j, shift_col(rs, i, 2u));
-    let c3 = cell(b, j, shift_col(rs, i, 3u));
-    let c4 = cell(b, j, shift_col(rs, i, 4u));
-    let c5 = cell(b, j, shift_col(rs, i, 5u));
+    let c = shift_cells(b, j, i, rs);
     var o: Shifted;
-    o.q = rs.w0.x * held[c0] + rs.w0.y * held[c1] + rs.w0.z * held[c2]
-        + rs.w1.x * held[c3] + rs.w1.y * held[c4] + rs.w1.z * held[c5];
-    o.l = rs.w0.x * held_l[c0] + rs.w0.y * held_l[c1] + rs.w0.z * held_l[c2]
-        + rs.w1.x * held_l[c3] + rs.w1.y * held_l[c4] + rs.w1.z * held_l[c5];
+    o.q = shift_sum4(rs, held[c[0]], held[c[1]], held[c[2]], held[c[3]], held[c[4]],
+        held[c[5]]);
+    o.l = shift_sum(rs, held_l[c[0]], held_l[c[1]], held_l[c[2]], held_l[c[3]],
+        held_l[c[4]], held_l[c[5]]);
     return o;
 }
 

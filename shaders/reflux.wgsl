@@ -61,10 +61,8 @@ fn reflux(@builtin(global_invocation_id) gid: vec3<u32>) {
         let m3 = mend(b, slot, shift_col(sh, i, 3u), scale, off);
         let m4 = mend(b, slot, shift_col(sh, i, 4u), scale, off);
         let m5 = mend(b, slot, shift_col(sh, i, 5u), scale, off);
-        let dq = sh.w0.x * m0.q + sh.w0.y * m1.q + sh.w0.z * m2.q
-            + sh.w1.x * m3.q + sh.w1.y * m4.q + sh.w1.z * m5.q;
-        let dl = sh.w0.x * m0.l + sh.w0.y * m1.l + sh.w0.z * m2.l
-            + sh.w1.x * m3.l + sh.w1.y * m4.l + sh.w1.z * m5.l;
+        let dq = shift_sum4(sh, m0.q, m1.q, m2.q, m3.q, m4.q, m5.q);
+        let dl = shift_sum(sh, m0.l, m1.l, m2.l, m3.l, m4.l, m5.l);
         // the mended row in `held` too: a coarser level's refluxing may put it back
         let cc = cell(b, c, i);
         let q = cons[cc] + dq;
