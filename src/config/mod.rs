@@ -208,6 +208,11 @@ impl Numerics {
     pub fn spectral_shift(&self) -> bool {
         self.subcell_remap == SubcellRemap::Spectral && self.orbital_advection
     }
+
+    /// The multirate step's kernels and buffers exist: `multirate` > 0.
+    pub fn multirate_step(&self) -> bool {
+        self.multirate > 0
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

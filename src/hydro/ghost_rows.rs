@@ -6,11 +6,6 @@ use super::buffers::Buf;
 use super::kernels::{Access::*, Groups, Kernel};
 use crate::config::Numerics;
 
-/// Whether the multirate step's kernels run.
-pub fn multirate(n: &Numerics) -> bool {
-    n.multirate > 0
-}
-
 const GHOST_BINDINGS: &[(Buf, super::kernels::Access)] = &[
     (Buf::Grid, Uniform),
     (Buf::Profiles, Read),
@@ -33,7 +28,7 @@ pub const HOLD_GHOSTS: Kernel = Kernel {
     wgsl: include_str!("../../shaders/ghost_rows.wgsl"),
     bindings: GHOST_BINDINGS,
     generated: None,
-    runs: multirate,
+    runs: Numerics::multirate_step,
     groups: Groups::Cells,
 };
 

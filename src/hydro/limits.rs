@@ -56,7 +56,7 @@ impl Shape {
             software: gpu.is_software(),
             capacity,
             spectral: first.numerics.spectral_shift(),
-            multirate: first.numerics.multirate > 0,
+            multirate: first.numerics.multirate_step(),
         }
     }
 

@@ -381,7 +381,7 @@ impl Ensemble {
     /// against `reference::multirate_step`; the planner's levels otherwise). The
     /// multirate step's buffers must exist: `numerics.multirate` > 0.
     pub fn set_levels(&mut self, levels: Vec<u32>) -> Result<()> {
-        if self.members[0].cfg.numerics.multirate == 0 {
+        if !self.members[0].cfg.numerics.multirate_step() {
             return Err(Error::Input(
                 "levels need the multirate step: numerics.multirate > 0".into(),
             ));
@@ -537,7 +537,11 @@ impl Ensemble {
                     let o = offset(entry);
                     // the ghost kernels cover the rows they list (`Bands::row_lists`),
                     // before the level's first part and after its last
-                    let [ghosts, held, _] = self.bands.row_lists(level).map(|l| l.len() as u32);
+                    let [ghosts, held, _] = self
+                        .bands
+                        .row_lists(level)
+                        .each_ref()
+                        .map(|l| l.len() as u32);
                     let last = part as usize + 1 == self.bands.parts[level as usize].len();
                     if ghosts > 0 && part == 0 {
                         out.push((band("blend_ghosts"), o, [0, ghosts]));

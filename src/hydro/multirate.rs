@@ -63,6 +63,8 @@ pub struct Bands {
     /// of a planet do not cost the rows between them.
     pub parts: Vec<Vec<(usize, usize)>>,
     pub schedule: Vec<Op>,
+    /// Per level 0..=MULTIRATE_MAX, its row lists (`row_lists`).
+    lists: Vec<[Vec<u32>; ROW_LISTS]>,
 }
 
 /// Rows of other levels between two runs of a level's rows below which the runs
@@ -99,12 +101,16 @@ impl Bands {
         let mut schedule = Vec::new();
         let counts: Vec<u32> = parts.iter().map(|p| p.len() as u32).collect();
         schedule_level(top, 0, &counts, &mut schedule);
+        let lists = (0..=MULTIRATE_MAX)
+            .map(|l| row_lists_of(&levels, l))
+            .collect();
         Ok(Bands {
             levels,
             top,
             faces,
             parts,
             schedule,
+            lists,
         })
     }
 
@@ -160,38 +166,6 @@ impl Bands {
         (range(GHOST_ROWS), range(2))
     }
 
-    /// The ghost rows of `level`: the rows of a coarser level within `GHOST_ROWS` of
-    /// one of its rows, in order.
-    pub fn ghost_rows(&self, level: u32) -> Vec<u32> {
-        let nr = self.levels.len();
-        (0..nr)
-            .filter(|&j| {
-                let (a, b) = (j.saturating_sub(GHOST_ROWS), (j + GHOST_ROWS + 1).min(nr));
-                self.levels[j] > level && self.levels[a..b].contains(&level)
-            })
-            .map(|j| j as u32)
-            .collect()
-    }
-
-    /// The rows of `level` that are a finer level's ghost rows: kept in `held` after
-    /// each of the level's steps (`hold_ghosts`).
-    pub fn held_rows(&self, level: u32) -> Vec<u32> {
-        let ghosts: Vec<u32> = (0..level).flat_map(|k| self.ghost_rows(k)).collect();
-        (0..self.levels.len() as u32)
-            .filter(|&j| self.levels[j as usize] == level && ghosts.contains(&j))
-            .collect()
-    }
-
-    /// The rows a finer level's steps may have left blended once `level`'s finer
-    /// steps are done: every ghost row of the levels below it, put back from `held`
-    /// by `reflux` before it mends the level's rows.
-    pub fn restored_rows(&self, level: u32) -> Vec<u32> {
-        let mut rows: Vec<u32> = (0..level).flat_map(|k| self.ghost_rows(k)).collect();
-        rows.sort_unstable();
-        rows.dedup();
-        rows
-    }
-
     /// The `bands` buffer: per row its level; per face 0..=nr its slot (`NO_SLOT` if
     /// none); per slot its face (`MAX_BAND_FACES` words); per level 0..=MULTIRATE_MAX
     /// where its ghost rows, its held rows and its restored rows start in the list
@@ -208,24 +182,21 @@ impl Bands {
         let mut faces = self.faces.clone();
         faces.resize(MAX_BAND_FACES, NO_SLOT);
         w.extend(faces);
-        let mut list = Vec::new();
+        let mut list: Vec<u32> = Vec::new();
         for level in 0..=MULTIRATE_MAX {
             for rows in self.row_lists(level) {
                 w.extend([list.len() as u32, rows.len() as u32]);
-                list.extend(rows);
+                list.extend(rows.iter().copied());
             }
         }
         w.extend(list);
         w
     }
 
-    /// A level's row lists in `words`' order: ghost, held, restored.
-    pub fn row_lists(&self, level: u32) -> [Vec<u32>; ROW_LISTS] {
-        [
-            self.ghost_rows(level),
-            self.held_rows(level),
-            self.restored_rows(level),
-        ]
+    /// A level's row lists in `words`' order (`row_lists_of`): ghost, held,
+    /// restored.
+    pub fn row_lists(&self, level: u32) -> &[Vec<u32>; ROW_LISTS] {
+        &self.lists[level as usize]
     }
 
     /// Words of the `bands` buffer for `nr` rows at most: each list holds each row
@@ -243,6 +214,34 @@ impl Bands {
             .map(|&l| 0.5f64.powi((self.top - l) as i32))
             .collect()
     }
+}
+
+/// The row lists of `level` at `levels`, in order:
+/// - its ghost rows: the rows of a coarser level within `GHOST_ROWS` of one of its
+///   rows;
+/// - its held rows: those of its rows that are a finer level's ghost rows, kept in
+///   `held` after each of the level's steps (`hold_ghosts`);
+/// - its restored rows: the rows a finer level's steps may have left blended once
+///   the level's finer steps are done, every ghost row of the levels below it, put
+///   back from `held` by `reflux` before it mends the level's rows.
+fn row_lists_of(levels: &[u32], level: u32) -> [Vec<u32>; ROW_LISTS] {
+    let nr = levels.len();
+    let ghosts = |l: u32| {
+        (0..nr).filter(move |&j| {
+            let (a, b) = (j.saturating_sub(GHOST_ROWS), (j + GHOST_ROWS + 1).min(nr));
+            levels[j] > l && levels[a..b].contains(&l)
+        })
+    };
+    let mut restored: Vec<usize> = (0..level).flat_map(ghosts).collect();
+    restored.sort_unstable();
+    restored.dedup();
+    let held: Vec<usize> = restored
+        .iter()
+        .copied()
+        .filter(|&j| levels[j] == level)
+        .collect();
+    let rows = |v: Vec<usize>| v.into_iter().map(|j| j as u32).collect::<Vec<u32>>();
+    [rows(ghosts(level).collect()), rows(held), rows(restored)]
 }
 
 /// The runs of `level`'s rows, those closer than `PART_GAP` joined.

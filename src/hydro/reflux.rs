@@ -1,8 +1,8 @@
 //! Host side of `shaders/reflux.wgsl`: the multirate step's refluxing at band faces.
 
 use super::buffers::Buf;
-use super::ghost_rows::multirate;
 use super::kernels::{Access::*, Groups, Kernel};
+use crate::config::Numerics;
 
 /// The ghost rows put back, then what crossed each band face in the finer steps in
 /// place of the coarse step's.
@@ -24,6 +24,6 @@ pub const REFLUX: Kernel = Kernel {
         (Buf::ConsL, ReadWrite),
     ],
     generated: None,
-    runs: multirate,
+    runs: Numerics::multirate_step,
     groups: Groups::Columns,
 };
