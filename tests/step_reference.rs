@@ -142,23 +142,32 @@ fn compare_at(
     let _g = gpu_lock();
     let (mut e, cfg, start) = ensemble_at_start(nphi, precision, layout, remap, notches);
     let label = format!("{precision:?} {layout:?} {remap:?}");
+    let mut fallback = 0;
+    every_term(&label, "step", tol, |terms, name| {
+        let (worst, moved) = step_error(&mut e, &cfg, &start, terms, name, tol, &label);
+        fallback = moved;
+        worst
+    });
+    fallback
+}
+
+/// `error(terms, name)` for each term alone and for all terms together, then a
+/// failure naming every case whose error is not below `tol`.
+fn every_term(label: &str, what: &str, tol: f64, mut error: impl FnMut(Terms, &str) -> f64) {
     let mut cases: Vec<(Terms, &str)> = Terms::EACH.iter().map(|&(t, n, _)| (t, n)).collect();
     cases.push((Terms::ALL, "all terms"));
     let mut failures = Vec::new();
-    let mut fallback = 0;
     for (terms, name) in cases {
-        let (worst, moved) = step_error(&mut e, &cfg, &start, terms, name, tol, &label);
-        fallback = moved;
+        let worst = error(terms, name);
         if worst.is_nan() || worst >= tol {
             failures.push(format!("{name} ({worst:.2e})"));
         }
     }
     assert!(
         failures.is_empty(),
-        "{label}: GPU step differs from the reference beyond {tol:.0e} in: {}",
+        "{label}: GPU {what} differs from the reference beyond {tol:.0e} in: {}",
         failures.join(", ")
     );
-    fallback
 }
 
 /// `config(precision)` on `nphi` columns as an ensemble in `layout` with `remap`,
@@ -224,14 +233,21 @@ fn step_error(
         .collect();
     let want = reference::step(cfg, start, &bodies, dt, terms);
     let none = reference::step(cfg, start, &bodies, dt, Terms(0));
-    let got = e.download_cons();
-    let err = plane_errors(&got, &want);
+    let worst = judge(&e.download_cons(), &want, &none, tol, label, name);
+    (worst, fallback)
+}
+
+/// The GPU's state `got` against the reference's `want`, printed per plane after
+/// `label` and `name`: the worst plane's error. Panics if the terms changed the state
+/// too little for the comparison at `tol` to mean anything.
+fn judge(got: &[f64], want: &[f64], none: &[f64], tol: f64, label: &str, name: &str) -> f64 {
+    let err = plane_errors(got, want);
     let worst = err.iter().fold(0.0f64, |a, &b| a.max(b));
-    // What the term did in this step (against a step with no term, which only
+    // What the terms did in this step (against a step with none, which only
     // re-forms each face's momenta from the two cells sharing it), on the same
-    // scale: agreement below the tolerance means something only if the term
+    // scale: agreement below the tolerance means something only if the terms
     // changed the state well above it.
-    let change = plane_errors(&none, &want)
+    let change = plane_errors(none, want)
         .iter()
         .fold(0.0f64, |a, &b| a.max(b));
     assert!(
@@ -247,7 +263,7 @@ fn step_error(
             .collect::<Vec<_>>()
             .join(", ")
     );
-    (worst, fallback)
+    worst
 }
 
 /// One remap in every precision and layout: f64 and f32, rows in φ order and
@@ -415,10 +431,7 @@ fn compare_multirate(
     e.upload_cons(&state);
     let start = e.download_cons();
     let label = format!("multirate {levels:?} {precision:?} {layout:?} {remap:?}");
-    let mut cases: Vec<(Terms, &str)> = Terms::EACH.iter().map(|&(t, n, _)| (t, n)).collect();
-    cases.push((Terms::ALL, "all terms"));
-    let mut failures = Vec::new();
-    for (terms, name) in cases {
+    every_term(&label, "multirate step", tol, |terms, name| {
         e.set_terms(terms);
         e.upload_cons(&start);
         let mut step = None;
@@ -439,32 +452,6 @@ fn compare_multirate(
         let dt0 = dt / long;
         let want = reference::multirate_step(&cfg, &start, &bodies, t, dt0, levels, terms);
         let none = reference::multirate_step(&cfg, &start, &bodies, t, dt0, levels, Terms(0));
-        let got = e.download_cons();
-        let err = plane_errors(&got, &want);
-        let worst = err.iter().fold(0.0f64, |a, &b| a.max(b));
-        let change = plane_errors(&none, &want)
-            .iter()
-            .fold(0.0f64, |a, &b| a.max(b));
-        println!(
-            "{label} {name:>22} (changed {change:.1e}): {}",
-            PLANES
-                .iter()
-                .zip(err)
-                .map(|(p, x)| format!("{p} {x:.1e}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        assert!(
-            change > 20.0 * tol,
-            "{name}: the step changed the state by only {change:.1e} (tolerance {tol:.0e})"
-        );
-        if worst.is_nan() || worst >= tol {
-            failures.push(format!("{name} ({worst:.2e})"));
-        }
-    }
-    assert!(
-        failures.is_empty(),
-        "{label}: GPU multirate step differs from the reference beyond {tol:.0e} in: {}",
-        failures.join(", ")
-    );
+        judge(&e.download_cons(), &want, &none, tol, &label, name)
+    });
 }
