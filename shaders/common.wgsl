@@ -106,10 +106,14 @@ fn row_level(j: u32) -> u32 {
     return bands[j];
 }
 
+fn multirate_on() -> bool {
+    return (grid.flags & GRID_MULTIRATE) != 0u;
+}
+
 // Whether this step advances row j: every row at single rate, the rows of the step's
 // level in the multirate step.
 fn steps_row(j: u32) -> bool {
-    return (grid.flags & GRID_MULTIRATE) == 0u || bands[j] == step.level;
+    return !multirate_on() || bands[j] == step.level;
 }
 
 // The band slot of radial face jf ∈ [0, nr] (between rows jf − 1 and jf), or NO_SLOT.
@@ -135,7 +139,8 @@ fn listed_count(list: u32) -> u32 {
 }
 
 // Part k of band slot `slot`'s register at column `col` (`crossed`): 0 and 1 the
-// coarse step's, 2 and 3 the finer steps'.
+// coarse step's, 2 and 3 the finer steps' (in each pair, what the radial stage carried,
+// and in the second's .y what the viscous stress did, `band_stress`).
 fn register_at(b: u32, slot: u32, k: u32, col: u32) -> u32 {
     return ((b * MAX_BAND_FACES + slot) * 4u + k) * grid.nphi + col;
 }

@@ -1,7 +1,8 @@
 // reflux.wgsl — the multirate step's refluxing (Berger & Colella 1989; `reflux` in
 // src/hydro/reference/multirate.rs). Once the finer rows beside a band face have taken
 // their two steps, the face's coarse row c gets what crossed the face in them less
-// what crossed it in its own step (`crossed`, written by `transport`), so what left
+// what crossed it in its own step (`crossed`: written by `transport`, and by `source`
+// for the viscous stress's angular momentum), so what left
 // one side is what the other received, to round-off: ±1/(r_c Δr) of it per unit area,
 // ℓ0(r_c) taken off the angular momenta (only δℓ is stored). The radial stage is the
 // only one that crosses a radial face, and the azimuthal stages have since moved row c
@@ -18,14 +19,19 @@ struct Mend {
     l: real,
 }
 
+// The viscous stress's at the corner on a column's left face goes to the column's
+// Σδℓ⁻ and to its left neighbour's Σδℓ⁺: each cell holds a copy of both its faces'
+// δℓ, and the angular momentum counts their mean.
 fn mend(b: u32, slot: u32, col: u32, scale: real, off: real) -> Mend {
     let np = grid.nphi;
     let at = register_at(b, slot, 0u, col);
+    let right = register_at(b, slot, 0u, select(col + 1u, 0u, col + 1u == np));
     let dx = crossed[at + 2u * np] - crossed[at];
-    let dy = crossed[at + 3u * np].x - crossed[at + np].x;
+    let dy = crossed[at + 3u * np] - crossed[at + np];
+    let dv = crossed[right + 3u * np].y - crossed[right + np].y;
     var o: Mend;
-    o.q = scale * vec4<real>(dx.x, dx.y, dx.z, dx.w - off * dx.x);
-    o.l = scale * (dy - off * dx.x);
+    o.q = scale * vec4<real>(dx.x, dx.y, dx.z, dx.w + dy.y - off * dx.x);
+    o.l = scale * (dy.x + dv - off * dx.x);
     return o;
 }
 

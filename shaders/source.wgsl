@@ -223,6 +223,7 @@ struct RowS {
     inv_rfdr: real,
     inv_rc2dr: real,
     cfl_static: f32,        // CFL terms fixed for the row: sound speed and viscosity
+    band: vec2<u32>,        // the band slots of the row's inner and outer face (`stress_slot`)
 }
 
 fn row_source(b: u32, j: i32) -> RowS {
@@ -250,7 +251,47 @@ fn row_source(b: u32, j: i32) -> RowS {
     let c1 = sqrt(f32(r.cs2)) / dxmin;
     let c7 = 4.0 * f32(r.k.nu_c.y) / (dxmin * dxmin);
     r.cfl_static = c1 * c1 + c7 * c7;
+    r.band = vec2<u32>(stress_slot(ju, ju), stress_slot(ju, ju + 1u));
     return r;
+}
+
+// The band slot of face jf of row j where this step registers what the viscous stress
+// carries across it (`band_stress`): a face between levels, in the multirate step, of
+// a row the step advances; NO_SLOT elsewhere.
+fn stress_slot(j: u32, jf: u32) -> u32 {
+    if (!multirate_on() || !steps_row(j) || jf == 0u || jf >= grid.nr) {
+        return NO_SLOT;
+    }
+    return face_slot(jf);
+}
+
+// The multirate step's register of the angular momentum the viscous stress carries
+// across row j's band faces at column i's left corners, −Δt r_f² τ_rφ per unit Δφ
+// (`viscosity`'s r_f² τ_rφ difference: the only term that moves angular momentum from
+// row to row), in part 1's and 3's .y of `crossed` (`reference::source`'s `stressed`):
+// the coarse side's in its step, the fine side's summed over its steps (`transport`
+// clears that sum in the coarse side's step, after this). `reflux` mends the coarse
+// row by the difference, as it does what the radial stage carried.
+// Loops of at most one trip, not branches: a software adapter runs a masked branch's
+// every load, and a loop no lane enters not at all.
+fn band_stress(b: u32, rs: RowS, i: u32, k: vec2<real>) {
+    let a = -term(T_VISCOSITY) * step_dt();
+    let rout = rs.rc + real(0.5) * grid_dr();
+    for (var n = select(1u, 0u, rs.band.x != NO_SLOT); n < 1u; n++) {
+        stress_face(b, rs.band.x, u32(rs.j), i, a * rs.rf * rs.rf * k.x);
+    }
+    for (var n = select(1u, 0u, rs.band.y != NO_SLOT); n < 1u; n++) {
+        stress_face(b, rs.band.y, u32(rs.j) + 1u, i, a * rout * rout * k.y);
+    }
+}
+
+fn stress_face(b: u32, slot: u32, jf: u32, i: u32, v: real) {
+    let at = register_at(b, slot, 0u, i);
+    if (max(row_level(jf - 1u), row_level(jf)) == step.level) {
+        crossed[at + grid.nphi].y = v;
+    } else {
+        crossed[at + 3u * grid.nphi].y += v;
+    }
 }
 
 // What a row's march carries from one column to the next.
@@ -441,6 +482,7 @@ fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, 
         (*st).dv_sum += dv_new;
         if (write) {
             sourced[cell(b, u32(rs.j), i)] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
+            band_stress(b, rs, i, cur.k);
         }
         (*st).inv_max = max((*st).inv_max, cfl_cell(rs, a));
     }

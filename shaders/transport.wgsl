@@ -440,7 +440,8 @@ fn band_face(b: u32, jf: i32, f: RFace, rf: real, dl0: real, col: u32) {
     let np = grid.nphi;
     if (max(lo, hi) == step.level) {
         crossed[at] = x;
-        crossed[at + np] = y;
+        // .y is the viscous stress's, registered by this step's `source`
+        crossed[at + np] = vec4<real>(y.x, crossed[at + np].y, real(0.0), real(0.0));
         crossed[at + 2u * np] = vec4<real>(0.0);
         crossed[at + 3u * np] = vec4<real>(0.0);
     } else if (min(lo, hi) == step.level) {

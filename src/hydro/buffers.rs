@@ -329,7 +329,8 @@ impl Buf {
                     }
                 },
                 "what crossed each band face per column [member][slot][4][column]: in the \
-                 coarse row's step (mass, ·v_r⁻, ·v_r⁺, ·ℓ⁻; ·ℓ⁺), and so far in the finer \
+                 coarse row's step (mass, ·v_r⁻, ·v_r⁺, ·ℓ⁻; ·ℓ⁺, the viscous stress's \
+                 angular momentum at the column's left corner), and so far in the finer \
                  row's steps (the same), ℓ from ℓ0 of the row below the face",
             ),
             Buf::Before => b(

@@ -14,6 +14,7 @@ pub const SOURCE: Kernel = Kernel {
         (Buf::Grid, Uniform),
         (Buf::Profiles, Read),
         (Buf::Bands, Read),
+        (Buf::Register, ReadWrite),
         (Buf::Cons, Read),
         (Buf::ConsL, Read),
         (Buf::Objects, Read),

@@ -143,13 +143,21 @@ impl<'a> Multirate<'a> {
         }
         for jf in 1..nr {
             let (lo, hi) = (self.levels[jf - 1], self.levels[jf]);
-            let faces = jf * nphi..(jf + 1) * nphi;
-            if lo.max(hi) == level && lo != hi {
-                self.coarse[faces.clone()].copy_from_slice(&out.crossed[faces]);
-            } else if lo.min(hi) == level && lo != hi {
-                for f in faces {
-                    for k in 0..5 {
-                        self.fine[f][k] += out.crossed[f][k];
+            if lo == hi || (lo.max(hi) != level && lo.min(hi) != level) {
+                continue;
+            }
+            for i in 0..nphi {
+                let f = jf * nphi + i;
+                let crossed = with_stress(
+                    out.crossed[f],
+                    &sourced.stressed[jf * nphi..(jf + 1) * nphi],
+                    i,
+                );
+                if lo.max(hi) == level {
+                    self.coarse[f] = crossed;
+                } else {
+                    for (k, c) in crossed.iter().enumerate() {
+                        self.fine[f][k] += c;
                     }
                 }
             }
@@ -241,6 +249,18 @@ impl<'a> Multirate<'a> {
             put_row(&mut self.now, c, &mended);
         }
     }
+}
+
+/// What crossed a radial face at column i in a step with what the viscous stress
+/// carried across it (`Sourced::stressed`, the face's row of it): the angular
+/// momentum of the corner on the cell's left face is the cell's Σδℓ⁻ and its left
+/// neighbour's Σδℓ⁺ (each cell holds a copy of both its faces' δℓ, and the angular
+/// momentum counts their mean), so the corner at i − 1/2 goes to this column's Σδℓ⁻
+/// and the corner at i + 1/2 to its Σδℓ⁺.
+fn with_stress(mut crossed: Crossed, stressed: &[f64], i: usize) -> Crossed {
+    crossed[3] += stressed[i];
+    crossed[4] += stressed[(i + 1) % stressed.len()];
+    crossed
 }
 
 /// The cells of a periodic row moved on by s cells (any sign): cell i takes the row's
@@ -495,6 +515,72 @@ mod tests {
         assert!(
             e_without > 1e-9,
             "refluxing mends nothing here: {e_without:e}"
+        );
+    }
+
+    /// The angular momentum of the grid, Σ_cells (ℓ0 Σ + ½(Σδℓ⁻ + Σδℓ⁺)) r Δr Δφ.
+    fn angular_momentum(cfg: &Config, x: &[f64]) -> f64 {
+        let m = Mesh::new(cfg);
+        let (nr, nphi) = (m.g.nr, m.g.nphi);
+        let n = nr * nphi;
+        (0..nr)
+            .map(|j| {
+                let r = m.rc(j as i64);
+                let l0 = m.disc.ell0(r);
+                let row = j * nphi..(j + 1) * nphi;
+                let l: f64 = row
+                    .map(|c| l0 * x[c] + 0.5 * (x[c + 3 * n] + x[c + 4 * n]))
+                    .sum();
+                l * r * m.g.dr * m.g.dphi
+            })
+            .sum()
+    }
+
+    /// A viscous disc (α = 0.01), no planet: the angular momentum changes only through
+    /// the walls' viscous stress, at single rate and in the multirate step alike, once
+    /// what the stress carried across each band face is refluxed with the rest. The
+    /// wall rows are at the top level, so that the stress on each wall acts once per
+    /// multirate step, from its start (`Sourced::stressed` of faces 0 and nr). Kept to
+    /// 1e-14 of the grid's angular momentum (the closed inviscid disc's round-off);
+    /// with the stress's share left out of the refluxing, 7e-11 (3e-16 with it).
+    #[test]
+    fn refluxing_keeps_the_angular_momentum_of_a_viscous_disc() {
+        let mut cfg = config(30, 48);
+        cfg.planets.clear();
+        cfg.disc.alpha = Some(0.01);
+        cfg.validate().unwrap();
+        let x = state(&cfg);
+        let terms = Terms(terms().0 & !Terms::PLANETS.0);
+        let levels: Vec<u32> = (0..30).map(|j| [2, 1, 0, 1, 2][j / 6]).collect();
+        let long = 4.0 * DT0;
+        let nphi = cfg.grid.nphi as usize;
+        let nr = cfg.grid.nr as usize;
+        let none = |_: f64| Vec::new();
+        let dphi = Mesh::new(&cfg).g.dphi;
+        let l0 = angular_momentum(&cfg, &x);
+        let mut now = x.clone();
+        let mut walls = 0.0;
+        for s in 0..3 {
+            let t = s as f64 * long;
+            let st = source(&cfg, &now, &[], long, terms).stressed;
+            let inner: f64 = st[..nphi].iter().sum();
+            let outer: f64 = st[nr * nphi..].iter().sum();
+            walls += (inner - outer) * dphi;
+            now = multirate_step(&cfg, &now, &none, t, DT0, &levels, terms);
+        }
+        let l1 = angular_momentum(&cfg, &now);
+        let off = (l1 - l0 - walls).abs() / l0.abs();
+        println!(
+            "angular momentum {l0:.6e}: walls moved {:.3e} of it, the rest {off:.1e}",
+            walls / l0
+        );
+        assert!(
+            walls.abs() > 1e-9 * l0.abs(),
+            "the walls do nothing: {walls:e}"
+        );
+        assert!(
+            off < 1e-14,
+            "{off:e} of the angular momentum unaccounted for"
         );
     }
 

@@ -14,6 +14,11 @@ pub struct Sourced {
     pub sigma: Vec<f64>,
     pub vr: Vec<f64>,
     pub dv: Vec<f64>,
+    /// Per radial face jf and column i (at `jf·nφ + i`, face 0 the inner wall): the
+    /// angular momentum the viscous stress carried up across the face at the corner
+    /// (r_jf−1/2, φ_i−1/2) in the step, −Δt r_f² τ_rφ per unit Δφ (`viscosity`'s
+    /// r_f² τ_rφ difference, the only term that moves angular momentum between rows).
+    pub stressed: Vec<f64>,
 }
 
 /// The primitive fields at the start of the step, with the ghost rows' values.
@@ -229,7 +234,16 @@ pub fn source(cfg: &Config, cons: &[f64], bodies: &[BodyStep], dt: f64, terms: T
         sigma: vec![0.0; n],
         vr: vec![0.0; n],
         dv: vec![0.0; n],
+        stressed: vec![0.0; n + m.g.nphi],
     };
+    let on = terms.on(Terms::VISCOSITY);
+    for jf in 0..=m.nr() {
+        let rf = m.rf(jf);
+        for i in 0..m.g.nphi as i64 {
+            out.stressed[jf as usize * m.g.nphi + i as usize] =
+                -dt * rf * rf * on * corner_stress(&p, jf, i);
+        }
+    }
     for j in 0..m.nr() {
         let r = m.rc(j);
         let kd = dt * damping_rate(cfg, r) * terms.on(Terms::DAMPING);
