@@ -3,7 +3,9 @@
 //! step; here, over many steps:
 //! - in a closed inviscid disc (walls, no wave-killing zones, no planet), the mass and
 //!   the angular momentum are kept to round-off, as the single-rate step keeps them;
-//! - the same bits from the same input, run after run.
+//! - the same bits from the same input, run after run;
+//! - validation tier: each planet's torque and the pair's τ_int against single rate,
+//!   and what the forcing cap keeps.
 
 mod common;
 
@@ -164,19 +166,25 @@ fn mean_torques(preset: &str, multirate: u32, levels: Option<Vec<u32>>) -> Vec<f
     sum.iter().map(|s| s / span).collect()
 }
 
-/// Validation tier (about 3 minutes). The planner's levels (`numerics.multirate = 3`,
+/// Validation tier (about 4 minutes). The planner's levels (`numerics.multirate = 3`,
 /// rows at up to 8 dt0) against single rate, 192×320, mean torque over orbits 5–10:
-/// the eccentric B alone (e = 0.1), a circular planet (μ = 1e-5 at r = 1) and the
-/// paper's 2:1 pair, each planet within 0.5% (the bound multirate stepping is held
-/// to). The eccentric B's (e = 0.1) rows out to its eccentric resonances step at dt0
-/// (`multirate::eccentric_spans`). Measured before those spans: B alone 0.10%, the
-/// circular planet 0.06%, the pair's B and A 0.07% and 0.03%; the test prints them.
+/// the eccentric B alone (e = 0.1), a circular planet (μ = 1e-5 at r = 1), the
+/// paper's 2:1 pair and its non-resonant pair (A at 1.7), each planet within 0.5%
+/// (the bound multirate stepping is held to). The eccentric B's (e = 0.1) rows out
+/// to its eccentric resonances step at dt0 (`multirate::eccentric_spans`). With
+/// bands of 6 rows instead of `MIN_BAND_ROWS`, the non-resonant pair's A was 1.18%
+/// apart; the test prints each.
 #[test]
 #[ignore = "validation tier: cargo test --release -- --ignored"]
 fn multirate_keeps_the_torques() {
     let _g = gpu_lock();
     let mut worst = 0.0f64;
-    for preset in ["paper-single-inner", "circular-planet", "paper-2to1"] {
+    for preset in [
+        "paper-single-inner",
+        "circular-planet",
+        "paper-2to1",
+        "paper-nonres",
+    ] {
         let single = mean_torques(preset, 0, None);
         let multi = mean_torques(preset, 3, None);
         for (k, (s, m)) in single.iter().zip(&multi).enumerate() {
@@ -197,8 +205,8 @@ fn multirate_keeps_the_torques() {
 /// inner edge here), planned without the cap, B's neighbourhood steps at 4 dt0 and
 /// its torque moves by more than 1% (B's torque at 192×320 itself moves by +0.8%
 /// from CFL 0.44 to 0.88: the eccentric planet's potential sweeps its rows, and a
-/// longer step samples that less well); with the cap, within 0.5%. Measured: 1.25%
-/// and 0.10%.
+/// longer step samples that less well); with the cap, within 0.5%. Measured (bands
+/// of 12 rows): 2.87% and 0.18%.
 #[test]
 #[ignore = "validation tier: cargo test --release -- --ignored"]
 fn the_forcing_cap_keeps_an_eccentric_planets_torque() {
@@ -243,4 +251,89 @@ fn the_forcing_cap_keeps_an_eccentric_planets_torque() {
         with < 5e-3 && without > 1e-2,
         "{with:e} with the cap, {without:e} without"
     );
+}
+
+/// Per orbit from orbit `from` on, the mean torque on each member's body `name`
+/// (members of one ensemble, `multirate` levels at most).
+fn torque_per_orbit(members: &[Config], name: &str, multirate: u32, from: usize) -> Vec<Vec<f64>> {
+    let configs: Vec<Config> = members
+        .iter()
+        .cloned()
+        .map(|mut c| {
+            c.numerics.multirate = multirate;
+            c
+        })
+        .collect();
+    let orbits = configs[0].run.orbits.round() as usize;
+    let per_orbit = configs[0].run.torque_samples_per_orbit as u64;
+    let mut e = Ensemble::new(gpu(), configs).unwrap_or_else(|err| panic!("{err}"));
+    let at: Vec<usize> = (0..members.len())
+        .map(|b| lindblad::interference::body_index(&e, b, name).unwrap())
+        .collect();
+    let mut sums = vec![vec![0.0; orbits]; members.len()];
+    let mut spans = vec![0.0; orbits];
+    e.advance(orbits as u64 * per_orbit, &mut |r| {
+        let k = ((r.t_start / ORBIT) + 1e-9).floor() as usize;
+        for (b, s) in sums.iter_mut().enumerate() {
+            s[k] += r.bodies[b][at[b]].torque_dt;
+        }
+        spans[k] += r.t_end - r.t_start;
+        Ok(())
+    })
+    .unwrap();
+    sums.iter()
+        .map(|s| (from..orbits).map(|k| s[k] / spans[k]).collect())
+        .collect()
+}
+
+/// Validation tier (about 5 minutes). The paper's interference torque on B, τ_int =
+/// τ_B(pair) − τ_B(B alone), of the 2:1 pair at Q = 0 and at Q = π, at 192×320, mean
+/// over orbits 6–12: with `numerics.multirate = 3` within 0.5% of single rate at each
+/// Q. Its standard error (the scatter of the orbit means, over √6) is printed: the
+/// window's time scatter, common to both runs, which the comparison does not see (the
+/// members of one ensemble share its steps, so the difference holds no noise of its
+/// own).
+#[test]
+#[ignore = "validation tier: cargo test --release -- --ignored"]
+fn multirate_keeps_the_interference_torque() {
+    use lindblad::interference::{at_q, single_inner};
+    let _g = gpu_lock();
+    let cfg = lindblad::config::ConfigArgs {
+        preset: Some("paper-2to1".into()),
+        grid: Some("192x320".into()),
+        orbits: Some(12.0),
+        ..Default::default()
+    }
+    .resolve()
+    .unwrap_or_else(|e| panic!("{e}"));
+    let r = lindblad::pair::roles(&cfg).unwrap();
+    let members = vec![
+        at_q(&cfg, &r, 0.0).unwrap(),
+        at_q(&cfg, &r, std::f64::consts::PI).unwrap(),
+        single_inner(&cfg, &r).unwrap(),
+    ];
+    let tau_int = |multirate: u32| -> Vec<(f64, f64)> {
+        let t = torque_per_orbit(&members, &r.b, multirate, 6);
+        (0..2)
+            .map(|q| {
+                let d: Vec<f64> = t[q].iter().zip(&t[2]).map(|(p, a)| p - a).collect();
+                let n = d.len() as f64;
+                let mean = d.iter().sum::<f64>() / n;
+                let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+                (mean, (var / n).sqrt())
+            })
+            .collect()
+    };
+    let single = tau_int(0);
+    let multi = tau_int(3);
+    let mut worst = 0.0f64;
+    for (q, ((s, err), (m, _))) in ["0", "π"].iter().zip(single.iter().zip(&multi)) {
+        let apart = (m / s - 1.0).abs();
+        println!(
+            "Q = {q}: τ_int single {s:.4e} (standard error {err:.2e}), multirate {m:.4e}, {:.3}% apart",
+            100.0 * apart
+        );
+        worst = worst.max(apart);
+    }
+    assert!(worst < 5e-3, "τ_int {:.2}% apart", 100.0 * worst);
 }

@@ -439,13 +439,16 @@ pub fn levels(
     graded(&l, width)
 }
 
-/// The fewest rows a band between a finer and a coarser one may have: a band
-/// narrower than the rows a step reads across (`GHOST_ROWS`) has its finer
-/// neighbour's ghost rows reach past it into rows two and three levels up. Measured
-/// (the eccentric B alone, 192×320, mean torque over orbits 5–10 against single
-/// rate): bands of 1 and 3 rows between levels 0 and 3 moved it 1.9%, bands of 6
-/// 0.1%.
-pub const MIN_BAND_ROWS: usize = GHOST_ROWS;
+/// The fewest rows a band between a finer and a coarser one may have: twice the rows
+/// a step reads across (`GHOST_ROWS`), so that the ghost rows a finer level reads in
+/// the band (interpolated from the band's own steps) lie clear of the band's rows
+/// that read the next coarser level's ghosts in turn. A narrower band hands the
+/// interpolation's error on from face to face. Measured against single rate (192×320,
+/// mean torque per orbit): the eccentric B alone (orbits 5–10) moved 1.9% with bands
+/// of 1 and 3 rows between levels 0 and 3, 0.1% with 6; A of `paper-nonres` (a =
+/// 1.7), its band faces 8 and 9.6 H outside it, drifted from 0.05% at orbit 6 to 2.7%
+/// in orbit 10 with 6-row bands, while with bands of 12 rows it stayed within 0.01%.
+pub const MIN_BAND_ROWS: usize = 2 * GHOST_ROWS;
 
 /// Each level lowered until it rises by at most one per `width` rows from any row:
 /// L_j = min_k (L_k + ⌈|j − k| / width⌉), so neighbouring rows are at most one level
