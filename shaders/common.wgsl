@@ -106,8 +106,9 @@ fn row_level(j: u32) -> u32 {
     return bands[j];
 }
 
+// The multirate step runs: its kernels are built (MULTIRATE) and this step is one.
 fn multirate_on() -> bool {
-    return (grid.flags & GRID_MULTIRATE) != 0u;
+    return MULTIRATE != 0u && (grid.flags & GRID_MULTIRATE) != 0u;
 }
 
 // Whether this step advances row j: every row at single rate, the rows of the step's

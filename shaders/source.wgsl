@@ -482,7 +482,9 @@ fn source_row(st: ptr<function, RowState>, rs: RowS, next: Col, cm: vec4<real>, 
         (*st).dv_sum += dv_new;
         if (write) {
             sourced[cell(b, u32(rs.j), i)] = vec4<real>(s_new, vr_new, dv_new, real(0.0));
-            band_stress(b, rs, i, cur.k);
+            if (MULTIRATE != 0u) {
+                band_stress(b, rs, i, cur.k);
+            }
         }
         (*st).inv_max = max((*st).inv_max, cfl_cell(rs, a));
     }

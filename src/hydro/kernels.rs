@@ -215,6 +215,10 @@ pub struct Variant {
     pub remap: SubcellRemap,
     /// Cells per row: the spectral shift's FFT schedule is fixed per pipeline.
     pub nphi: u32,
+    /// The multirate step's kernels and registers are there (`numerics.multirate` >
+    /// 0): without them, what only the multirate step does is compiled out of the
+    /// single-rate kernels (`MULTIRATE`), not skipped at run time.
+    pub multirate: bool,
 }
 
 /// The sub-cell remaps as the kernels name them.
@@ -281,6 +285,7 @@ fn shared_constants(v: Variant) -> Vec<(String, usize)> {
     ));
     c.push(("GRID_INTERLEAVED".into(), GRID_INTERLEAVED as usize));
     c.push(("GRID_MULTIRATE".into(), GRID_MULTIRATE as usize));
+    c.push(("MULTIRATE".into(), v.multirate as usize));
     c.push(("NO_SLOT".into(), super::multirate::NO_SLOT as usize));
     c.push(("MAX_BAND_FACES".into(), super::multirate::MAX_BAND_FACES));
     c.push((
@@ -538,6 +543,7 @@ mod tests {
             nobj: 2,
             remap: SubcellRemap::Weno,
             nphi: 320,
+            multirate: true,
         };
         let src = shader_source(&super::super::source::SOURCE, v);
         for (name, v) in shared_constants(v) {
@@ -567,6 +573,7 @@ mod tests {
                 nobj: 2,
                 remap: SubcellRemap::Ppm,
                 nphi: 320,
+                multirate: false,
             };
             let s = shader_source(k, v);
             assert!(!s.contains('$'), "{}: a `$` left after expansion", k.name);

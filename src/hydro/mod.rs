@@ -254,6 +254,7 @@ impl Ensemble {
             nobj,
             remap: first.numerics.subcell_remap,
             nphi: radii.nphi as u32,
+            multirate: first.numerics.multirate_step(),
         };
         let pipelines: Vec<_> = kernels::STEP_KERNELS
             .into_iter()
