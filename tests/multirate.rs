@@ -253,74 +253,54 @@ fn the_forcing_cap_keeps_an_eccentric_planets_torque() {
     );
 }
 
-/// Per orbit from orbit `from` on, the mean torque on each member's body `name`
-/// (members of one ensemble, `multirate` levels at most).
-fn torque_per_orbit(members: &[Config], name: &str, multirate: u32, from: usize) -> Vec<Vec<f64>> {
-    let configs: Vec<Config> = members
-        .iter()
-        .cloned()
-        .map(|mut c| {
-            c.numerics.multirate = multirate;
-            c
-        })
-        .collect();
-    let orbits = configs[0].run.orbits.round() as usize;
-    let per_orbit = configs[0].run.torque_samples_per_orbit as u64;
-    let mut e = Ensemble::new(gpu(), configs).unwrap_or_else(|err| panic!("{err}"));
-    let at: Vec<usize> = (0..members.len())
-        .map(|b| lindblad::interference::body_index(&e, b, name).unwrap())
-        .collect();
-    let mut sums = vec![vec![0.0; orbits]; members.len()];
-    let mut spans = vec![0.0; orbits];
-    e.advance(orbits as u64 * per_orbit, &mut |r| {
-        let k = ((r.t_start / ORBIT) + 1e-9).floor() as usize;
-        for (b, s) in sums.iter_mut().enumerate() {
-            s[k] += r.bodies[b][at[b]].torque_dt;
-        }
-        spans[k] += r.t_end - r.t_start;
-        Ok(())
-    })
-    .unwrap();
-    sums.iter()
-        .map(|s| (from..orbits).map(|k| s[k] / spans[k]).collect())
-        .collect()
-}
-
 /// Validation tier (about 5 minutes). The paper's interference torque on B, τ_int =
-/// τ_B(pair) − τ_B(B alone), of the 2:1 pair at Q = 0 and at Q = π, at 192×320, mean
-/// over orbits 6–12: with `numerics.multirate = 3` within 0.5% of single rate at each
-/// Q. Its standard error (the scatter of the orbit means, over √6) is printed: the
+/// τ_B(pair) − τ_B(B alone), of the 2:1 pair at Q = 0 and at Q = π, at 192×320, over
+/// the window of orbits 6–12, as `lindblad interference` measures it (`run_ensemble`,
+/// `window_stats`): with `numerics.multirate = 3` within 0.5% of single rate at each
+/// Q. Its standard error (from the scatter of the interval means) is printed: the
 /// window's time scatter, common to both runs, which the comparison does not see (the
 /// members of one ensemble share its steps, so the difference holds no noise of its
 /// own).
 #[test]
 #[ignore = "validation tier: cargo test --release -- --ignored"]
 fn multirate_keeps_the_interference_torque() {
-    use lindblad::interference::{at_q, single_inner};
+    use lindblad::interference::{at_q, body_index, run_ensemble, single_inner, window_stats};
     let _g = gpu_lock();
     let cfg = lindblad::config::ConfigArgs {
         preset: Some("paper-2to1".into()),
         grid: Some("192x320".into()),
         orbits: Some(12.0),
+        window: Some("6:12".into()),
         ..Default::default()
     }
     .resolve()
     .unwrap_or_else(|e| panic!("{e}"));
     let r = lindblad::pair::roles(&cfg).unwrap();
-    let members = vec![
+    let members = [
         at_q(&cfg, &r, 0.0).unwrap(),
         at_q(&cfg, &r, std::f64::consts::PI).unwrap(),
         single_inner(&cfg, &r).unwrap(),
     ];
     let tau_int = |multirate: u32| -> Vec<(f64, f64)> {
-        let t = torque_per_orbit(&members, &r.b, multirate, 6);
+        let configs: Vec<Config> = members
+            .iter()
+            .cloned()
+            .map(|mut c| {
+                c.numerics.multirate = multirate;
+                c
+            })
+            .collect();
+        let run = run_ensemble(gpu(), configs, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+        let at: Vec<usize> = (0..members.len())
+            .map(|m| body_index(&run.ens, m, &r.b).unwrap())
+            .collect();
         (0..2)
             .map(|q| {
-                let d: Vec<f64> = t[q].iter().zip(&t[2]).map(|(p, a)| p - a).collect();
-                let n = d.len() as f64;
-                let mean = d.iter().sum::<f64>() / n;
-                let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
-                (mean, (var / n).sqrt())
+                let w = window_stats(&run.samples, cfg.window_orbits(), &|s| {
+                    let (p, a) = (s.bodies[q][at[q]], s.bodies[2][at[2]]);
+                    (p[0] - a[0], p[2] - a[2])
+                });
+                (w.mean, w.stderr)
             })
             .collect()
     };
